@@ -1,0 +1,1 @@
+# comms: targets are added by its owner

@@ -1,0 +1,1 @@
+# firmware: targets are added by its owner

@@ -1,0 +1,1 @@
+# hal: targets are added by its owner

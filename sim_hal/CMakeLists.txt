@@ -1,0 +1,1 @@
+# sim_hal: targets are added by its owner
