@@ -76,7 +76,7 @@
     <child link="l_hip_yaw_link"/>
     <origin xyz="0 0.1 -0.03" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.5" upper="0.8" effort="24.8" velocity="15"/>
+    <limit lower="-0.5" upper="0.8" effort="24.8" velocity="40"/>
   </joint>
   <!-- Hip yaw actuator (AK70-10) and bracket: cylinder r 0.045 h 0.05, 0.8 kg. -->
   <link name="l_hip_yaw_link">
@@ -95,7 +95,7 @@
     <child link="l_hip_roll_link"/>
     <origin xyz="0 0 -0.05" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.4" upper="0.8" effort="120" velocity="6"/>
+    <limit lower="-0.4" upper="0.8" effort="120" velocity="5.7"/>
   </joint>
   <!-- Hip roll actuator (AK80-64) and hip-pitch housing: box 0.1 x 0.09 x 0.09, 1 kg. -->
   <link name="l_hip_roll_link">
@@ -114,7 +114,7 @@
     <child link="l_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.8" upper="0.6" effort="120" velocity="6"/>
+    <limit lower="-1.8" upper="0.6" effort="120" velocity="5.7"/>
   </joint>
   <!-- Thigh with hip-pitch and knee actuators (AK80-64) near the hip: box 0.08 x 0.08 x 0.23, 2.6 kg, CoM 0.09 m below the hip. -->
   <link name="l_thigh">
@@ -133,7 +133,7 @@
     <child link="l_shank"/>
     <origin xyz="0 0 -0.23" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2.2" effort="120" velocity="6"/>
+    <limit lower="0" upper="2.2" effort="120" velocity="5.7"/>
   </joint>
   <!-- Shank with the ankle-pitch actuator (AK80-64) near the knee: box 0.07 x 0.07 x 0.23, 1.8 kg. -->
   <link name="l_shank">
@@ -152,7 +152,7 @@
     <child link="l_ankle_pitch_link"/>
     <origin xyz="0 0 -0.23" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="0.8" effort="120" velocity="6"/>
+    <limit lower="-1" upper="0.8" effort="120" velocity="5.7"/>
   </joint>
   <!-- Ankle cross (pitch/roll axes meet at its origin): box 0.05 m, 0.4 kg. -->
   <link name="l_ankle_pitch_link">
@@ -171,7 +171,7 @@
     <child link="l_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.5" upper="0.5" effort="24.8" velocity="15"/>
+    <limit lower="-0.5" upper="0.5" effort="24.8" velocity="40"/>
   </joint>
   <!-- Foot (ankle-roll link, AK70-10 drive, F/T sensor, sole plate): 0.9 kg; sole box 0.22 x 0.11 x 0.025, bottom 0.055 m below the ankle. -->
   <link name="l_foot">
@@ -212,7 +212,7 @@
     <child link="r_hip_yaw_link"/>
     <origin xyz="0 -0.1 -0.03" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.8" upper="0.5" effort="24.8" velocity="15"/>
+    <limit lower="-0.8" upper="0.5" effort="24.8" velocity="40"/>
   </joint>
   <!-- Hip yaw actuator (AK70-10) and bracket: cylinder r 0.045 h 0.05, 0.8 kg. -->
   <link name="r_hip_yaw_link">
@@ -231,7 +231,7 @@
     <child link="r_hip_roll_link"/>
     <origin xyz="0 0 -0.05" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.8" upper="0.4" effort="120" velocity="6"/>
+    <limit lower="-0.8" upper="0.4" effort="120" velocity="5.7"/>
   </joint>
   <!-- Hip roll actuator (AK80-64) and hip-pitch housing: box 0.1 x 0.09 x 0.09, 1 kg. -->
   <link name="r_hip_roll_link">
@@ -250,7 +250,7 @@
     <child link="r_thigh"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.8" upper="0.6" effort="120" velocity="6"/>
+    <limit lower="-1.8" upper="0.6" effort="120" velocity="5.7"/>
   </joint>
   <!-- Thigh with hip-pitch and knee actuators (AK80-64) near the hip: box 0.08 x 0.08 x 0.23, 2.6 kg, CoM 0.09 m below the hip. -->
   <link name="r_thigh">
@@ -269,7 +269,7 @@
     <child link="r_shank"/>
     <origin xyz="0 0 -0.23" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="2.2" effort="120" velocity="6"/>
+    <limit lower="0" upper="2.2" effort="120" velocity="5.7"/>
   </joint>
   <!-- Shank with the ankle-pitch actuator (AK80-64) near the knee: box 0.07 x 0.07 x 0.23, 1.8 kg. -->
   <link name="r_shank">
@@ -288,7 +288,7 @@
     <child link="r_ankle_pitch_link"/>
     <origin xyz="0 0 -0.23" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1" upper="0.8" effort="120" velocity="6"/>
+    <limit lower="-1" upper="0.8" effort="120" velocity="5.7"/>
   </joint>
   <!-- Ankle cross (pitch/roll axes meet at its origin): box 0.05 m, 0.4 kg. -->
   <link name="r_ankle_pitch_link">
@@ -307,7 +307,7 @@
     <child link="r_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.5" upper="0.5" effort="24.8" velocity="15"/>
+    <limit lower="-0.5" upper="0.5" effort="24.8" velocity="40"/>
   </joint>
   <!-- Foot (ankle-roll link, AK70-10 drive, F/T sensor, sole plate): 0.9 kg; sole box 0.22 x 0.11 x 0.025, bottom 0.055 m below the ankle. -->
   <link name="r_foot">
