@@ -1,0 +1,133 @@
+// The robot configuration (robot.yaml) as typed structs, and its loader. The schema, key by key,
+// with units and defaults, is written in the shipped firmware/robots/stride_biped/robot.yaml.
+//
+// Growth: one struct and one parse function per top-level section. A new section (control gains,
+// supervisor thresholds, telemetry rates, ...) adds a struct here, a member of RobotConfig and a
+// parse_<section>() in config.cpp; until then the strict reader refuses it as an unknown key, so a
+// config never carries values nothing reads.
+//
+// Validation happens in two places on purpose: the YAML-level checks (types, presence, per-value
+// ranges, names) here, the CAN-level checks (ids, ranges, limits vs drive range, bus load) in
+// hal::validate(), which also guards configs built in code (simulator, tests). Both report the
+// YAML key path.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "stride/firmware/yaml_reader.hpp"
+#include "stride/hal/bus_load.hpp"
+#include "stride/hal/can_robot_hal.hpp"
+#include "stride/hal/mit_protocol.hpp"
+
+namespace stride::firmware {
+
+struct BusConfig {
+  std::string name;       // logical name, referenced by joints/sensors
+  std::string interface;  // OS interface name (can0, vcan0)
+  std::uint32_t bitrate_bps = 1'000'000;
+  std::uint32_t host_id = 0;
+};
+
+struct JointLimits {
+  double position_min_rad = 0.0;
+  double position_max_rad = 0.0;
+  double velocity_max_radps = 0.0;
+  double effort_max_Nm = 0.0;
+};
+
+struct JointGains {  // posture hold impedance
+  double kp_Nm_per_rad = 0.0;
+  double kd_Nm_s_per_rad = 0.0;
+};
+
+struct JointConfig {
+  std::string name;
+  std::size_t bus = 0;  // index into RobotConfig::buses (the YAML names the bus)
+  std::uint32_t drive_id = 0;
+  int direction = 1;
+  double zero_offset_rad = 0.0;
+  std::uint32_t reply_bytes = 8;
+  hal::MitRanges ranges{};
+  JointLimits limits{};
+  JointGains gains{};
+};
+
+struct ImuConfig {
+  std::size_t bus = 0;
+  std::uint32_t base_id = 0;
+  double rate_hz = 0.0;  // 0 = loop rate
+};
+
+struct FtSensorConfig {
+  std::string name;  // l_foot, r_foot
+  std::size_t bus = 0;
+  std::uint32_t base_id = 0;
+  double rate_hz = 0.0;  // 0 = loop rate
+};
+
+struct PlausibilityConfig {
+  double position_margin_rad = 0.2;
+  double jump_slack_rad = 0.05;
+};
+
+struct PostureHoldSettings {
+  double ramp_time_s = 0.0;      // 0 = hold the target from the first cycle
+  bool enter_motor_mode = true;  // send "enter motor mode" once before the first command
+  std::vector<double> q_rad;     // per joint, in RobotConfig::joints order
+};
+
+struct Thresholds {
+  std::uint32_t joint_missed_reads_max = 5;     // consecutive reads without a reply -> fault
+  std::uint32_t imu_missed_reads_max = 5;
+  std::uint32_t ft_missed_reads_max = 10;
+  std::uint32_t deadline_misses_consecutive_max = 3;
+};
+
+struct RealtimeConfig {
+  int priority = 80;  // SCHED_FIFO priority of the control thread, 1..99
+  int cpu = -1;       // CPU to pin the control thread to; -1 = not pinned
+};
+
+struct RobotConfig {
+  std::filesystem::path source;  // the YAML file (empty when parsed from a string)
+  std::string robot;
+  std::filesystem::path urdf;  // absolute (resolved relative to the YAML file)
+  double loop_rate_hz = 500.0;
+  double bus_load_budget = hal::kDefaultBusLoadBudget;
+  std::vector<BusConfig> buses;
+  std::vector<JointConfig> joints;
+  std::optional<ImuConfig> imu;
+  std::vector<FtSensorConfig> ft_sensors;
+  PlausibilityConfig plausibility{};
+  PostureHoldSettings posture_hold{};
+  Thresholds thresholds{};
+  RealtimeConfig realtime{};
+
+  std::int64_t period_ns() const;
+  std::optional<std::size_t> joint_index(std::string_view name) const;
+  std::optional<std::size_t> bus_index(std::string_view name) const;
+};
+
+struct LoadOptions {
+  // Check that the URDF file exists (off for configs parsed from strings in tests).
+  bool require_urdf_file = true;
+};
+
+// Throw ConfigError with the key path (and line) of the first problem.
+RobotConfig load_robot_config(const std::filesystem::path& yaml_file, LoadOptions options = {});
+RobotConfig parse_robot_config(std::string_view yaml_text, std::string source_name = "<string>",
+                               std::filesystem::path base_dir = {}, LoadOptions options = {});
+
+// The HAL's view of the config (same joint, bus and sensor order).
+hal::CanRobotConfig to_can_robot_config(const RobotConfig& config);
+std::vector<hal::BusLoad> bus_loads(const RobotConfig& config);
+
+// Human-readable summary: robot, rate, buses with their loads, joints per bus, sensors.
+std::string summary(const RobotConfig& config);
+
+}  // namespace stride::firmware

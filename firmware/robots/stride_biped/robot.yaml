@@ -1,0 +1,218 @@
+# stride_biped, 12 joints at 500 Hz: the configuration the firmware and the simulator load.
+# Loaded by stride::firmware::load_robot_config() (firmware/include/stride/firmware/config.hpp);
+# check it with `stride-config-check robot.yaml`. Strict: every key below is required unless
+# marked (optional), unknown keys and duplicate keys are errors, and every error names the key's
+# path, e.g. "joints[3].ranges.kp_max: must be > kp_min (got 0; kp_min is 0)".
+# SI units, suffix in the key. Integers are decimal or 0x-hex. Numbers must not be quoted.
+#
+# Schema
+#   robot                 name
+#   urdf                  path, relative to this file
+#   loop_rate_hz          control cycle rate, (0, 10000]
+#   bus_load_budget       (optional, 0.70) worst-case load allowed on every bus, (0, 1]
+#   buses[]               name (referenced below), interface (can0...), bitrate_bps (<= 1000000),
+#                         host_id (11-bit id every drive on the bus replies on)
+#   joints[]              name (URDF joint), bus (a bus name), drive_id (1..255; byte 0 of its
+#                         replies), direction (+1/-1), zero_offset_rad (drive reading at joint
+#                         zero: q = direction * (p_drive - zero_offset_rad)),
+#                         reply_bytes (optional, 8: 6..8),
+#                         ranges {p_min_rad p_max_rad v_min_radps v_max_radps kp_min kp_max
+#                                 kd_min kd_max tau_min_Nm tau_max_Nm}: the drive's MIT ranges,
+#                         limits {position_min_rad position_max_rad velocity_max_radps
+#                                 effort_max_Nm}: calibrated joint-side limits,
+#                         gains {kp kd}: posture-hold impedance (within ranges)
+#   imu                   (optional) bus, base_id (3 ids), rate_hz (optional, 0 = loop rate)
+#   ft_sensors[]          (optional) name, bus, base_id (2 ids), rate_hz (optional, 0 = loop rate)
+#   plausibility          (optional) position_margin_rad (0.2), jump_slack_rad (0.05): replies
+#                         this far outside the limits, or jumping further than velocity_max allows
+#                         plus the slack, are rejected
+#   posture_hold          ramp_time_s (0 = no ramp), enter_motor_mode (optional, true),
+#                         posture {<joint name>: q_rad, for every joint}
+#   thresholds            joint_missed_reads_max, imu_missed_reads_max, ft_missed_reads_max,
+#                         deadline_misses_consecutive_max (consecutive counts before a fault)
+#   realtime              priority (SCHED_FIFO 1..99), cpu (-1 = not pinned)
+#
+# Bus budget (every frame counted worst case with bit stuffing, Davis et al. 2007: 135 bits for
+# 8 data bytes; see hal/include/stride/hal/bus_load.hpp). Per joint per cycle one command and one
+# reply: 270 bits. At 500 Hz a 70 % budget is 1400 bits per cycle and bus, i.e. at most 5 joints,
+# or 3 joints and the IMU (3 frames, 405 bits). Six joints and their sensors on each of two
+# buses would be 17 x 135 x 500 = 1 147 500 bit/s, 115 % of 1 Mbit/s: four buses, one per half leg.
+#   left_hip    3 joints + IMU     (6 + 3) x 135 x 500 = 607 500 bit/s = 60.75 %
+#   left_lower  3 joints + l_foot  (6 + 2) x 135 x 500 = 540 000 bit/s = 54.0 %
+#   right_hip   3 joints            6      x 135 x 500 = 405 000 bit/s = 40.5 %
+#   right_lower 3 joints + r_foot  (6 + 2) x 135 x 500 = 540 000 bit/s = 54.0 %
+#
+# Drive ids are unique on the whole robot (not just per bus): a drive plugged into the wrong bus
+# then shows up as unknown_id_frames instead of silently driving another joint.
+# The right leg's pitch drives are mounted mirrored (direction -1). Zero offsets are 0 here: the
+# simulated drives are calibrated; on hardware, read p_drive with the joint at its URDF zero.
+
+robot: stride_biped
+urdf: robot.urdf
+loop_rate_hz: 500
+bus_load_budget: 0.70
+
+buses:
+  - {name: left_hip, interface: can0, bitrate_bps: 1000000, host_id: 0x000}
+  - {name: left_lower, interface: can1, bitrate_bps: 1000000, host_id: 0x000}
+  - {name: right_hip, interface: can2, bitrate_bps: 1000000, host_id: 0x000}
+  - {name: right_lower, interface: can3, bitrate_bps: 1000000, host_id: 0x000}
+
+imu: {bus: left_hip, base_id: 0x040}
+
+ft_sensors:
+  - {name: l_foot, bus: left_lower, base_id: 0x050}
+  - {name: r_foot, bus: right_lower, base_id: 0x052}
+
+plausibility:
+  position_margin_rad: 0.2
+  jump_slack_rad: 0.05
+
+joints:
+  - name: l_hip_yaw
+    bus: left_hip
+    drive_id: 1
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: &ak70_10  # CubeMars AK70-10 MIT-mode ranges (drive firmware constants)
+      p_min_rad: -12.5
+      p_max_rad: 12.5
+      v_min_radps: -50.0
+      v_max_radps: 50.0
+      kp_min: 0.0
+      kp_max: 500.0
+      kd_min: 0.0
+      kd_max: 5.0
+      tau_min_Nm: -25.0
+      tau_max_Nm: 25.0
+    limits: {position_min_rad: -0.5, position_max_rad: 0.8, velocity_max_radps: 40.0, effort_max_Nm: 24.8}
+    gains: {kp: 40.0, kd: 1.0}
+  - name: l_hip_roll
+    bus: left_hip
+    drive_id: 2
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: &ak80_64  # CubeMars AK80-64 MIT-mode ranges
+      p_min_rad: -12.5
+      p_max_rad: 12.5
+      v_min_radps: -8.0
+      v_max_radps: 8.0
+      kp_min: 0.0
+      kp_max: 500.0
+      kd_min: 0.0
+      kd_max: 5.0
+      tau_min_Nm: -144.0
+      tau_max_Nm: 144.0
+    limits: {position_min_rad: -0.4, position_max_rad: 0.8, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 200.0, kd: 4.0}
+  - name: l_hip_pitch
+    bus: left_hip
+    drive_id: 3
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: *ak80_64
+    limits: {position_min_rad: -1.8, position_max_rad: 0.6, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 200.0, kd: 4.0}
+  - name: l_knee
+    bus: left_lower
+    drive_id: 4
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: *ak80_64
+    limits: {position_min_rad: 0.0, position_max_rad: 2.2, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 200.0, kd: 4.0}
+  - name: l_ankle_pitch
+    bus: left_lower
+    drive_id: 5
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: *ak80_64
+    limits: {position_min_rad: -1.0, position_max_rad: 0.8, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 150.0, kd: 3.0}
+  - name: l_ankle_roll
+    bus: left_lower
+    drive_id: 6
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: *ak70_10
+    limits: {position_min_rad: -0.5, position_max_rad: 0.5, velocity_max_radps: 40.0, effort_max_Nm: 24.8}
+    gains: {kp: 40.0, kd: 1.0}
+  - name: r_hip_yaw
+    bus: right_hip
+    drive_id: 7
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: *ak70_10
+    limits: {position_min_rad: -0.8, position_max_rad: 0.5, velocity_max_radps: 40.0, effort_max_Nm: 24.8}
+    gains: {kp: 40.0, kd: 1.0}
+  - name: r_hip_roll
+    bus: right_hip
+    drive_id: 8
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: *ak80_64
+    limits: {position_min_rad: -0.8, position_max_rad: 0.4, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 200.0, kd: 4.0}
+  - name: r_hip_pitch
+    bus: right_hip
+    drive_id: 9
+    direction: -1
+    zero_offset_rad: 0.0
+    ranges: *ak80_64
+    limits: {position_min_rad: -1.8, position_max_rad: 0.6, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 200.0, kd: 4.0}
+  - name: r_knee
+    bus: right_lower
+    drive_id: 10
+    direction: -1
+    zero_offset_rad: 0.0
+    ranges: *ak80_64
+    limits: {position_min_rad: 0.0, position_max_rad: 2.2, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 200.0, kd: 4.0}
+  - name: r_ankle_pitch
+    bus: right_lower
+    drive_id: 11
+    direction: -1
+    zero_offset_rad: 0.0
+    ranges: *ak80_64
+    limits: {position_min_rad: -1.0, position_max_rad: 0.8, velocity_max_radps: 5.7, effort_max_Nm: 120.0}
+    gains: {kp: 150.0, kd: 3.0}
+  - name: r_ankle_roll
+    bus: right_lower
+    drive_id: 12
+    direction: 1
+    zero_offset_rad: 0.0
+    ranges: *ak70_10
+    limits: {position_min_rad: -0.5, position_max_rad: 0.5, velocity_max_radps: 40.0, effort_max_Nm: 24.8}
+    gains: {kp: 40.0, kd: 1.0}
+
+# Slightly crouched stance, feet under the hips: hip pitch -a, knee 2a, ankle pitch -a (equal
+# thigh and shank lengths keep the foot flat and under the hip centre), a = 0.3 rad: 2 cm lower
+# than straight legs, knees away from their singularity.
+posture_hold:
+  ramp_time_s: 2.0
+  enter_motor_mode: true
+  posture:
+    l_hip_yaw: 0.0
+    l_hip_roll: 0.0
+    l_hip_pitch: -0.3
+    l_knee: 0.6
+    l_ankle_pitch: -0.3
+    l_ankle_roll: 0.0
+    r_hip_yaw: 0.0
+    r_hip_roll: 0.0
+    r_hip_pitch: -0.3
+    r_knee: 0.6
+    r_ankle_pitch: -0.3
+    r_ankle_roll: 0.0
+
+# Counted in cycles. 5 missed replies = 10 ms, well inside the drives' 25 ms command timeout.
+thresholds:
+  joint_missed_reads_max: 5
+  imu_missed_reads_max: 5
+  ft_missed_reads_max: 10
+  deadline_misses_consecutive_max: 3
+
+realtime:
+  priority: 80
+  cpu: 1

@@ -1,0 +1,330 @@
+#include "stride/firmware/config.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+namespace stride::firmware {
+namespace {
+
+std::string num(double x) { return yaml_detail::format_number(x); }
+
+std::string hex_id(std::uint32_t id) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%03X", id);
+  return buf;
+}
+
+std::string names_of(const std::vector<BusConfig>& buses) {
+  std::string out;
+  for (const BusConfig& b : buses) out += (out.empty() ? "" : ", ") + b.name;
+  return out;
+}
+
+std::size_t resolve_bus(const YamlReader& r, std::string_view key,
+                        const std::vector<BusConfig>& buses) {
+  const std::string name = r.get<std::string>(key);
+  for (std::size_t b = 0; b < buses.size(); ++b) {
+    if (buses[b].name == name) return b;
+  }
+  throw r.error(key, "unknown bus '" + name + "' (buses: " + names_of(buses) + ")");
+}
+
+BusConfig parse_bus(const YamlReader& r) {
+  BusConfig b;
+  b.name = r.get<std::string>("name");
+  if (b.name.empty()) throw r.error("name", "must not be empty");
+  b.interface = r.get<std::string>("interface");
+  b.bitrate_bps = r.get<std::uint32_t>("bitrate_bps", in_range<std::uint32_t>(1, 1'000'000));
+  b.host_id = r.get<std::uint32_t>("host_id", at_most<std::uint32_t>(0x7FF));
+  return b;
+}
+
+hal::MitRanges parse_ranges(const YamlReader& r) {
+  // Every field required: the ranges are the drive firmware's, and a default that happens to
+  // match one drive model silently mis-scales every other one.
+  hal::MitRanges m;
+  m.p_min_rad = r.get<double>("p_min_rad");
+  m.p_max_rad = r.get<double>("p_max_rad");
+  m.v_min_radps = r.get<double>("v_min_radps");
+  m.v_max_radps = r.get<double>("v_max_radps");
+  m.kp_min = r.get<double>("kp_min");
+  m.kp_max = r.get<double>("kp_max");
+  m.kd_min = r.get<double>("kd_min");
+  m.kd_max = r.get<double>("kd_max");
+  m.tau_min_Nm = r.get<double>("tau_min_Nm");
+  m.tau_max_Nm = r.get<double>("tau_max_Nm");
+  // Checked here (hal::validate() checks it again) so that the gains below are never compared with
+  // a range that is itself wrong.
+  auto ordered = [&r](const char* lo_key, double lo, const char* hi_key, double hi) {
+    if (!(lo < hi)) {
+      throw r.error(hi_key, std::string("must be > ") + lo_key + " (got " + num(hi) + "; " +
+                                lo_key + " is " + num(lo) + ")");
+    }
+  };
+  ordered("p_min_rad", m.p_min_rad, "p_max_rad", m.p_max_rad);
+  ordered("v_min_radps", m.v_min_radps, "v_max_radps", m.v_max_radps);
+  ordered("kp_min", m.kp_min, "kp_max", m.kp_max);
+  ordered("kd_min", m.kd_min, "kd_max", m.kd_max);
+  ordered("tau_min_Nm", m.tau_min_Nm, "tau_max_Nm", m.tau_max_Nm);
+  return m;
+}
+
+JointConfig parse_joint(const YamlReader& r, const std::vector<BusConfig>& buses) {
+  JointConfig j;
+  j.name = r.get<std::string>("name");
+  if (j.name.empty()) throw r.error("name", "must not be empty");
+  j.bus = resolve_bus(r, "bus", buses);
+  j.drive_id = r.get<std::uint32_t>("drive_id", in_range<std::uint32_t>(1, 255));
+  j.direction = r.get<int>("direction");
+  if (j.direction != 1 && j.direction != -1) {
+    throw r.error("direction", "must be 1 or -1 (got " + std::to_string(j.direction) + ")");
+  }
+  j.zero_offset_rad = r.get<double>("zero_offset_rad");
+  j.reply_bytes = r.get_or<std::uint32_t>("reply_bytes", 8, in_range<std::uint32_t>(6, 8));
+  j.ranges = parse_ranges(r.map("ranges"));
+
+  const YamlReader lim = r.map("limits");
+  j.limits.position_min_rad = lim.get<double>("position_min_rad");
+  j.limits.position_max_rad = lim.get<double>("position_max_rad");
+  if (!(j.limits.position_min_rad < j.limits.position_max_rad)) {
+    throw lim.error("position_max_rad", "must be > position_min_rad (got " +
+                                            num(j.limits.position_max_rad) + "; position_min_rad is " +
+                                            num(j.limits.position_min_rad) + ")");
+  }
+  j.limits.velocity_max_radps = lim.get<double>("velocity_max_radps", greater_than(0.0));
+  j.limits.effort_max_Nm = lim.get<double>("effort_max_Nm", greater_than(0.0));
+  const double tau_span = std::max(std::abs(j.ranges.tau_min_Nm), std::abs(j.ranges.tau_max_Nm));
+  if (j.limits.effort_max_Nm > tau_span) {
+    throw lim.error("effort_max_Nm", "must be within the drive's torque range (got " +
+                                         num(j.limits.effort_max_Nm) + ", range [" +
+                                         num(j.ranges.tau_min_Nm) + ", " +
+                                         num(j.ranges.tau_max_Nm) + "])");
+  }
+
+  const YamlReader g = r.map("gains");
+  // The drive clamps gains into its range; a configured gain it cannot honour is a config error.
+  j.gains.kp_Nm_per_rad = g.get<double>("kp", in_range(j.ranges.kp_min, j.ranges.kp_max));
+  j.gains.kd_Nm_s_per_rad = g.get<double>("kd", in_range(j.ranges.kd_min, j.ranges.kd_max));
+  return j;
+}
+
+ImuConfig parse_imu(const YamlReader& r, const std::vector<BusConfig>& buses) {
+  ImuConfig imu;
+  imu.bus = resolve_bus(r, "bus", buses);
+  imu.base_id = r.get<std::uint32_t>("base_id", at_most<std::uint32_t>(0x7FF));
+  imu.rate_hz = r.get_or<double>("rate_hz", 0.0, at_least(0.0));
+  return imu;
+}
+
+FtSensorConfig parse_ft(const YamlReader& r, const std::vector<BusConfig>& buses) {
+  FtSensorConfig ft;
+  ft.name = r.get<std::string>("name");
+  if (ft.name.empty()) throw r.error("name", "must not be empty");
+  ft.bus = resolve_bus(r, "bus", buses);
+  ft.base_id = r.get<std::uint32_t>("base_id", at_most<std::uint32_t>(0x7FF));
+  ft.rate_hz = r.get_or<double>("rate_hz", 0.0, at_least(0.0));
+  return ft;
+}
+
+PostureHoldSettings parse_posture_hold(const YamlReader& r, const RobotConfig& c) {
+  PostureHoldSettings p;
+  p.ramp_time_s = r.get<double>("ramp_time_s", in_range(0.0, 60.0));
+  p.enter_motor_mode = r.get_or<bool>("enter_motor_mode", true);
+  const YamlReader posture = r.map("posture");
+  p.q_rad.assign(c.joints.size(), 0.0);
+  std::vector<bool> seen(c.joints.size(), false);
+  for (const std::string& name : posture.keys()) {
+    const std::optional<std::size_t> j = c.joint_index(name);
+    if (!j) throw posture.error(name, "unknown joint '" + name + "'");
+    const JointLimits& lim = c.joints[*j].limits;
+    p.q_rad[*j] = posture.get<double>(name, in_range(lim.position_min_rad, lim.position_max_rad));
+    seen[*j] = true;
+  }
+  // Every joint explicitly: a forgotten joint must not silently be held at zero.
+  for (std::size_t j = 0; j < c.joints.size(); ++j) {
+    if (!seen[j]) throw posture.error("missing joint '" + c.joints[j].name + "'");
+  }
+  return p;
+}
+
+Thresholds parse_thresholds(const YamlReader& r) {
+  Thresholds t;
+  const auto positive = at_least<std::uint32_t>(1);
+  t.joint_missed_reads_max = r.get<std::uint32_t>("joint_missed_reads_max", positive);
+  t.imu_missed_reads_max = r.get<std::uint32_t>("imu_missed_reads_max", positive);
+  t.ft_missed_reads_max = r.get<std::uint32_t>("ft_missed_reads_max", positive);
+  t.deadline_misses_consecutive_max =
+      r.get<std::uint32_t>("deadline_misses_consecutive_max", positive);
+  return t;
+}
+
+RealtimeConfig parse_realtime(const YamlReader& r) {
+  RealtimeConfig rt;
+  rt.priority = r.get<int>("priority", in_range(1, 99));
+  rt.cpu = r.get<int>("cpu", in_range(-1, 1023));
+  return rt;
+}
+
+RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
+  const YamlReader root = doc.root();
+  RobotConfig c;
+  c.robot = root.get<std::string>("robot");
+  if (c.robot.empty()) throw root.error("robot", "must not be empty");
+  c.urdf = root.get_path("urdf");
+  if (options.require_urdf_file && !std::filesystem::is_regular_file(c.urdf)) {
+    throw root.error("urdf", "file not found: " + c.urdf.string());
+  }
+  c.loop_rate_hz = root.get<double>("loop_rate_hz", Bounds<double>{0.0, 10'000.0, true, false});
+  c.bus_load_budget = root.get_or<double>("bus_load_budget", hal::kDefaultBusLoadBudget,
+                                          Bounds<double>{0.0, 1.0, true, false});
+
+  const YamlReader buses = root.seq("buses");
+  if (buses.size() == 0) throw root.error("buses", "at least one bus is required");
+  for (std::size_t i = 0; i < buses.size(); ++i) {
+    c.buses.push_back(parse_bus(buses.at(i)));
+    for (std::size_t k = 0; k < i; ++k) {
+      if (c.buses[k].name == c.buses[i].name) {
+        throw buses.at(i).error("name", "'" + c.buses[i].name + "' is already the name of buses[" +
+                                            std::to_string(k) + "]");
+      }
+    }
+  }
+
+  const YamlReader joints = root.seq("joints");
+  if (joints.size() == 0) throw root.error("joints", "at least one joint is required");
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    c.joints.push_back(parse_joint(joints.at(i), c.buses));
+    for (std::size_t k = 0; k < i; ++k) {
+      if (c.joints[k].name == c.joints[i].name) {
+        throw joints.at(i).error("name", "'" + c.joints[i].name +
+                                             "' is already the name of joints[" +
+                                             std::to_string(k) + "]");
+      }
+    }
+  }
+
+  if (auto imu = root.optional_map("imu")) c.imu = parse_imu(*imu, c.buses);
+  if (auto fts = root.optional_seq("ft_sensors")) {
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < fts->size(); ++i) {
+      c.ft_sensors.push_back(parse_ft(fts->at(i), c.buses));
+      if (!names.insert(c.ft_sensors.back().name).second) {
+        throw fts->at(i).error("name", "duplicate sensor name '" + c.ft_sensors.back().name + "'");
+      }
+    }
+  }
+  if (auto p = root.optional_map("plausibility")) {
+    c.plausibility.position_margin_rad =
+        p->get_or<double>("position_margin_rad", c.plausibility.position_margin_rad, at_least(0.0));
+    c.plausibility.jump_slack_rad =
+        p->get_or<double>("jump_slack_rad", c.plausibility.jump_slack_rad, at_least(0.0));
+  }
+  c.posture_hold = parse_posture_hold(root.map("posture_hold"), c);
+  c.thresholds = parse_thresholds(root.map("thresholds"));
+  c.realtime = parse_realtime(root.map("realtime"));
+
+  doc.check_unknown_keys();
+
+  // CAN-level consistency: ids, ranges, limits vs the drive's range, bus load.
+  const std::vector<hal::CanConfigIssue> issues = hal::validate(to_can_robot_config(c));
+  if (!issues.empty()) throw doc.error_at(issues.front().path, issues.front().message);
+  return c;
+}
+
+}  // namespace
+
+std::int64_t RobotConfig::period_ns() const {
+  return static_cast<std::int64_t>(std::llround(1e9 / loop_rate_hz));
+}
+
+std::optional<std::size_t> RobotConfig::joint_index(std::string_view name) const {
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    if (joints[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::size_t> RobotConfig::bus_index(std::string_view name) const {
+  for (std::size_t i = 0; i < buses.size(); ++i) {
+    if (buses[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
+RobotConfig load_robot_config(const std::filesystem::path& yaml_file, LoadOptions options) {
+  const YamlDocument doc = YamlDocument::from_file(yaml_file);
+  RobotConfig c = parse(doc, options);
+  c.source = yaml_file;
+  return c;
+}
+
+RobotConfig parse_robot_config(std::string_view yaml_text, std::string source_name,
+                               std::filesystem::path base_dir, LoadOptions options) {
+  const YamlDocument doc =
+      YamlDocument::from_string(yaml_text, std::move(source_name), std::move(base_dir));
+  return parse(doc, options);
+}
+
+hal::CanRobotConfig to_can_robot_config(const RobotConfig& c) {
+  hal::CanRobotConfig h;
+  for (const BusConfig& b : c.buses) h.buses.push_back({b.name, b.interface, b.bitrate_bps, b.host_id});
+  for (const JointConfig& j : c.joints) {
+    hal::CanJointConfig hj;
+    hj.name = j.name;
+    hj.bus = j.bus;
+    hj.drive_id = j.drive_id;
+    hj.direction = j.direction;
+    hj.zero_offset_rad = j.zero_offset_rad;
+    hj.reply_bytes = j.reply_bytes;
+    hj.ranges = j.ranges;
+    hj.position_min_rad = j.limits.position_min_rad;
+    hj.position_max_rad = j.limits.position_max_rad;
+    hj.velocity_max_radps = j.limits.velocity_max_radps;
+    h.joints.push_back(hj);
+  }
+  h.has_imu = c.imu.has_value();
+  if (c.imu) h.imu = {c.imu->bus, c.imu->base_id, c.imu->rate_hz};
+  for (const FtSensorConfig& ft : c.ft_sensors) {
+    h.ft_sensors.push_back({ft.name, ft.bus, ft.base_id, ft.rate_hz});
+  }
+  h.loop_rate_hz = c.loop_rate_hz;
+  h.bus_load_budget = c.bus_load_budget;
+  h.position_margin_rad = c.plausibility.position_margin_rad;
+  h.jump_slack_rad = c.plausibility.jump_slack_rad;
+  return h;
+}
+
+std::vector<hal::BusLoad> bus_loads(const RobotConfig& c) {
+  return hal::compute_bus_loads(to_can_robot_config(c));
+}
+
+std::string summary(const RobotConfig& c) {
+  std::string out = "robot " + c.robot + ": " + std::to_string(c.joints.size()) + " joints, " +
+                    num(c.loop_rate_hz) + " Hz, urdf " + c.urdf.string() + "\n";
+  const std::vector<hal::BusLoad> loads = bus_loads(c);
+  char pct[32];
+  for (std::size_t b = 0; b < c.buses.size(); ++b) {
+    const BusConfig& bus = c.buses[b];
+    std::snprintf(pct, sizeof pct, "%.1f %%", 100.0 * loads[b].load());
+    out += "bus " + bus.name + " (" + bus.interface + ", host id " + hex_id(bus.host_id) +
+           "): load " + pct + " of " + num(100.0 * c.bus_load_budget) + " % budget\n";
+    out += "  " + loads[b].describe() + "\n  joints:";
+    for (const JointConfig& j : c.joints) {
+      if (j.bus == b) out += " " + j.name + "@" + hex_id(j.drive_id);
+    }
+    out += "\n";
+    if (c.imu && c.imu->bus == b) {
+      out += "  imu @" + hex_id(c.imu->base_id) + "\n";
+    }
+    for (const FtSensorConfig& ft : c.ft_sensors) {
+      if (ft.bus == b) out += "  ft " + ft.name + " @" + hex_id(ft.base_id) + "\n";
+    }
+  }
+  out += "posture hold: ramp " + num(c.posture_hold.ramp_time_s) + " s\n";
+  out += "realtime: priority " + std::to_string(c.realtime.priority) + ", cpu " +
+         std::to_string(c.realtime.cpu) + "\n";
+  return out;
+}
+
+}  // namespace stride::firmware

@@ -1,0 +1,47 @@
+// A gantry harness: a spring-damper from an anchor pose to the pelvis, on position and
+// orientation, like a safety rope on a hoist. It holds the pelvis until `release_s`; after that,
+// if the pelvis drops below `catch_height_m`, it engages again with its anchor at the hanging
+// height above where the robot is, and lifts it there (force-limited like a real hoist), so that
+// a limp robot ends hanging rather than lying on the floor.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+
+#include "stride/sim/scenario.hpp"
+#include "stride/sim/sim_config.hpp"
+
+namespace stride::sim {
+
+class Gantry {
+ public:
+  Gantry(const GantryParams& params, const GantrySpec& spec, int pelvis_body, double hang_height_m);
+
+  // Holds the pelvis at this pose from t = 0 (until release).
+  void engage(const Eigen::Vector3d& anchor_pos, const Eigen::Quaterniond& anchor_q);
+  // Adds the harness force and torque to d->xfrc_applied (call once per physics step, after the
+  // position and velocity stages of the step).
+  void apply(double t_s, const mjModel* m, mjData* d);
+
+  bool engaged() const { return engaged_; }
+  std::uint64_t catches() const { return catches_; }
+  // Pelvis height at which a limp robot hangs in equilibrium under this harness, given the anchor
+  // height: the spring sags by m·g/k.
+  double sag_m(double mass_kg, double g) const { return mass_kg * g / p_.stiffness_N_per_m; }
+
+ private:
+  GantryParams p_;
+  GantrySpec spec_;
+  int pelvis_;
+  double hang_height_m_;
+  bool engaged_ = false;
+  bool released_ = false;
+  std::uint64_t catches_ = 0;
+  Eigen::Vector3d anchor_pos_{0.0, 0.0, 0.0};
+  Eigen::Quaterniond anchor_q_{1.0, 0.0, 0.0, 0.0};
+};
+
+}  // namespace stride::sim

@@ -1,0 +1,40 @@
+# Unit tests of the control library. KDL (orocos-kdl + kdl_parser) is a test-only reference.
+find_package(orocos_kdl REQUIRED)
+# Debian's kdl_parserConfig.cmake drags in ROS 2's ament (Python) through `urdf`: find the
+# library and header directly instead. The shared library carries its own dependencies.
+find_library(STRIDE_KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+find_path(STRIDE_KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+
+set(STRIDE_BIPED_URDF ${STRIDE_ROBOTS_DIR}/stride_biped/robot.urdf)
+
+add_library(stride_control_kdl_reference INTERFACE)
+target_include_directories(stride_control_kdl_reference SYSTEM INTERFACE
+  ${orocos_kdl_INCLUDE_DIRS} ${STRIDE_KDL_PARSER_INCLUDE_DIR})
+target_link_libraries(stride_control_kdl_reference INTERFACE
+  ${STRIDE_KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
+
+function(stride_control_test name)
+  add_executable(${name} ${ARGN})
+  stride_target(${name})
+  target_link_libraries(${name} PRIVATE stride_control GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE STRIDE_BIPED_URDF="${STRIDE_BIPED_URDF}")
+  gtest_discover_tests(${name} PROPERTIES LABELS unit)
+endfunction()
+
+stride_control_test(test_robot_model test_robot_model.cpp)
+target_link_libraries(test_robot_model PRIVATE stride_control_kdl_reference)
+
+stride_control_test(test_leg_ik test_leg_ik.cpp)
+
+# Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
+if(NOT STRIDE_SANITIZE)
+  stride_control_test(test_control_alloc test_control_alloc.cpp)
+endif()
+
+if(STRIDE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_model bench_model.cpp)
+  stride_target(bench_model)
+  target_link_libraries(bench_model PRIVATE stride_control stride_control_kdl_reference benchmark::benchmark)
+  target_compile_definitions(bench_model PRIVATE STRIDE_BIPED_URDF="${STRIDE_BIPED_URDF}")
+endif()
