@@ -183,6 +183,11 @@ bool LegIk::analytic(const Eigen::Isometry3d& pelvis_T_sole, LegJoints& q) const
 }
 
 IkStatus LegIk::solve(const Eigen::Isometry3d& pelvis_T_sole, LegJoints& q_leg_rad) const {
+  if (!pelvis_T_sole.matrix().allFinite()) {
+    // Garbage in must not become NaN joint targets: hold a valid posture and say why.
+    q_leg_rad = LegJoints::Zero().cwiseMax(lower_rad_).cwiseMin(upper_rad_);
+    return IkStatus::kInvalidTarget;
+  }
   const bool reach = analytic(pelvis_T_sole, q_leg_rad);
   bool limited = false;
   for (int i = 0; i < 6; ++i) {

@@ -208,6 +208,7 @@ int RobotModel::require_joint(std::string_view name) const {
 
 void RobotModel::update(const Eigen::Isometry3d& world_T_base,
                         const Eigen::Ref<const Eigen::VectorXd>& q_rad) {
+  eigen_assert(q_rad.size() == num_joints_);
   q_rad_ = q_rad;  // same size: no reallocation
   const int nf = num_frames();
   world_T_frame_[0] = world_T_base;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <random>
 
 #include "stride/control/leg_ik.hpp"
@@ -161,6 +162,12 @@ TEST(LegIk, DegenerateTargetsStayFinite) {
     EXPECT_TRUE(within_limits(ik, q));
     (void)status;
   }
+  // A non-finite target is refused, the output stays a valid posture.
+  target.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(ik.solve(target, q), IkStatus::kInvalidTarget);
+  EXPECT_TRUE(q.allFinite());
+  EXPECT_TRUE(within_limits(ik, q));
+  target.translation().x() = 0.0;
   // The straight leg itself is reachable exactly (knee at its lower limit 0).
   target.translation() = Eigen::Vector3d(0, 0.1, -0.08 - 0.46) - ik.sole_p_ankle();
   EXPECT_FALSE(joint_limit_clamped(ik.solve(target, q)));

@@ -35,11 +35,13 @@
 namespace stride::control {
 
 // Bit flags: kOk, or one or both reasons for not reaching the desired pose exactly.
+// kInvalidTarget (a non-finite pose) comes alone; the joints are then set to 0 clamped to limits.
 enum class IkStatus : std::uint8_t {
   kOk = 0,
   kClampedReach = 1,
   kClampedJointLimit = 2,
   kClampedReachAndJointLimit = 3,
+  kInvalidTarget = 4,
 };
 constexpr bool reach_clamped(IkStatus s) { return (static_cast<unsigned>(s) & 1u) != 0u; }
 constexpr bool joint_limit_clamped(IkStatus s) { return (static_cast<unsigned>(s) & 2u) != 0u; }

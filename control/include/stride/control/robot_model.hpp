@@ -12,6 +12,8 @@
 //
 // Conventions (all documented once here, used by every method):
 // - Frames are the URDF links (except a root link named `world`). Poses are `world_T_<frame>`.
+//   The base is the child of `world` (its `floating` joint's origin, the simulator's initial
+//   pose, is ignored: world_T_base is an input of update()) or else the URDF root link.
 // - Generalized velocity nu (size 6 + n): [v_base (3), omega_base (3), qdot (n)], where v_base is
 //   the linear velocity of the base-frame origin and omega_base the angular velocity of the base,
 //   both expressed in the world frame. Joints are in the model's joint order.

@@ -153,6 +153,9 @@ class Simulator {
   std::int64_t step_ = 0;
   double dt_s_ = 0.0;
   double g_ = 9.81;
+  double touchdown_N_ = 40.0;
+  double liftoff_N_ = 10.0;
+  double fall_height_m_ = 0.3;
 
   std::vector<DriveSlot> drives_;
   std::optional<ImuSlot> imu_;

@@ -1,0 +1,432 @@
+#include "stride/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "stride/firmware/yaml_reader.hpp"
+
+namespace stride::sim {
+namespace {
+
+std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+[[noreturn]] void scenario_error(const Scenario& s, const std::string& path,
+                                 const std::string& message) {
+  throw firmware::ConfigError(s.source_path, path, 0, message);
+}
+
+// Lowest point of the box geoms of `body` (world z), from the current kinematics.
+double lowest_box_point(const mjModel* m, const mjData* d, int body) {
+  double zmin = std::numeric_limits<double>::infinity();
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != body || m->geom_type[g] != mjGEOM_BOX) continue;
+    const mjtNum* c = d->geom_xpos + 3 * g;
+    const mjtNum* r = d->geom_xmat + 9 * g;
+    const mjtNum* h = m->geom_size + 3 * g;
+    for (int corner = 0; corner < 8; ++corner) {
+      const double sx = (corner & 1) ? 1.0 : -1.0;
+      const double sy = (corner & 2) ? 1.0 : -1.0;
+      const double sz = (corner & 4) ? 1.0 : -1.0;
+      const double z = c[2] + r[6] * sx * h[0] + r[7] * sy * h[1] + r[8] * sz * h[2];
+      zmin = std::min(zmin, z);
+    }
+  }
+  return zmin;
+}
+
+// The F/T sensor of config entry `name`: either a foot body with a child "*ft_sensor" frame, or
+// the sensor frame itself (then the foot is its parent).
+void resolve_ft_bodies(const SimModel& model, const std::string& name, int& foot, int& sensor) {
+  const mjModel* m = model.model();
+  const int b = mj_name2id(m, mjOBJ_BODY, name.c_str());
+  if (b < 0) throw std::runtime_error("F/T sensor '" + name + "': no body of that name");
+  auto ends_with = [](const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (ends_with(name, "ft_sensor")) {
+    sensor = b;
+    foot = m->body_parentid[b];
+    return;
+  }
+  for (int c = 0; c < m->nbody; ++c) {
+    const char* cn = mj_id2name(m, mjOBJ_BODY, c);
+    if (m->body_parentid[c] == b && cn && ends_with(cn, "ft_sensor")) {
+      foot = b;
+      sensor = c;
+      return;
+    }
+  }
+  throw std::runtime_error("F/T sensor '" + name + "': body has no '*ft_sensor' child frame");
+}
+
+}  // namespace
+
+Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
+                     std::vector<hal::CanBus*> buses)
+    : drift_(scenario.drift),
+      localization_(scenario.localization, Rng(scenario.seed, rng_stream::kLocalization)) {
+  const SimConfig& cfg = scenario.sim;
+  const hal::CanRobotConfig& robot = setup.robot;
+  model_ = std::make_unique<SimModel>(setup.urdf_path, cfg, scenario.mismatch, scenario.terrain);
+  mjModel* m = model_->model();
+
+  timestep_ns_ = to_ns(cfg.timestep_s);
+  dt_s_ = static_cast<double>(timestep_ns_) * 1e-9;
+  if (!(robot.loop_rate_hz > 0.0)) throw std::runtime_error("robot loop rate must be > 0");
+  period_ns_ = to_ns(1.0 / robot.loop_rate_hz);
+  if (period_ns_ % timestep_ns_ != 0) {
+    throw std::runtime_error("control period " + std::to_string(period_ns_) +
+                             " ns is not a whole number of physics steps of " +
+                             std::to_string(timestep_ns_) + " ns (" + cfg.source_path + ")");
+  }
+  steps_per_period_ = static_cast<int>(period_ns_ / timestep_ns_);
+  duration_ns_ = to_ns(scenario.duration_s);
+  g_ = -cfg.gravity_mps2[2];
+  decimation_ = scenario.ground_truth_decimation;
+
+  if (buses.size() != robot.buses.size()) {
+    throw std::runtime_error("simulator: " + std::to_string(buses.size()) + " buses given, config has " +
+                             std::to_string(robot.buses.size()));
+  }
+  std::size_t max_frames_per_bus = 8;
+  for (std::size_t b = 0; b < buses.size(); ++b) {
+    BusSlot slot;
+    slot.bus = buses[b];
+    slot.drive_of_id.assign(2048, -1);
+    buses_.push_back(std::move(slot));
+  }
+
+  // Drives, by joint name (never by index).
+  drives_.reserve(robot.joints.size());
+  for (std::size_t i = 0; i < robot.joints.size(); ++i) {
+    const hal::CanJointConfig& jc = robot.joints[i];
+    const SimJoint& sj = model_->joint(jc.name);
+    const auto over = scenario.drives.find(jc.name);
+    const DriveSimParams& dp = over != scenario.drives.end() ? over->second : cfg.drive;
+    const auto phys = cfg.joints.find(jc.name);
+    const ThermalParams thermal = phys != cfg.joints.end() ? phys->second.thermal : ThermalParams{};
+    const double mit_limit = std::min(std::abs(jc.ranges.tau_min_Nm), std::abs(jc.ranges.tau_max_Nm));
+    const double limit = std::min(mit_limit, sj.effort_Nm);
+    if (jc.bus >= buses_.size()) throw std::runtime_error("joint " + jc.name + ": bad bus index");
+    drives_.push_back(DriveSlot{
+        SimDrive(jc, robot.buses[jc.bus].host_id, limit, dp, thermal,
+                 Rng(scenario.seed, rng_stream::kDriveBase + i)),
+        static_cast<int>(jc.bus), sj.dof_adr, sj.qpos_adr});
+    if (jc.drive_id >= 2048) throw std::runtime_error("joint " + jc.name + ": drive id > 11 bits");
+    buses_[jc.bus].drive_of_id[jc.drive_id] = static_cast<std::int16_t>(i);
+  }
+  for (const auto& [joint, params] : scenario.drives) {
+    (void)params;
+    bool found = false;
+    for (const auto& j : robot.joints) found = found || j.name == joint;
+    if (!found) scenario_error(scenario, "drives." + joint, "no drive for joint '" + joint + "'");
+  }
+
+  if (robot.has_imu) {
+    ImuSlot s{SimImu(cfg.imu, Rng(scenario.seed, rng_stream::kImu), g_),
+              static_cast<int>(robot.imu.bus), model_->body_id("imu_link"), robot.imu.base_id,
+              sensor_every_steps(robot.imu.rate_hz), 0};
+    imu_.emplace(std::move(s));
+  }
+  for (std::size_t i = 0; i < robot.ft_sensors.size(); ++i) {
+    const hal::CanFtConfig& fc = robot.ft_sensors[i];
+    int foot = -1, sensor = -1;
+    resolve_ft_bodies(*model_, fc.name, foot, sensor);
+    fts_.push_back(FtSlot{SimFt(cfg.ft, Rng(scenario.seed, rng_stream::kFtBase + i), foot, sensor),
+                          static_cast<int>(fc.bus), fc.base_id,
+                          sensor_every_steps(fc.rate_hz), 0});
+  }
+  // Outbox: every drive may answer a queue-full of frames in one step, plus sensor frames.
+  max_frames_per_bus += drives_.size() * 32 + hal::kImuFrameCount + fts_.size() * hal::kFtFrameCount;
+  for (auto& b : buses_) b.outbox.reserve(max_frames_per_bus);
+  rx_.resize(64);
+
+  for (std::size_t i = 0; i < scenario.pushes.size(); ++i) {
+    const PushSpec& p = scenario.pushes[i];
+    const int body = mj_name2id(m, mjOBJ_BODY, p.body.c_str());
+    if (body <= 0) {
+      scenario_error(scenario, "pushes[" + std::to_string(i) + "].body",
+                     "no body '" + p.body + "' in the model");
+    }
+    pushes_.push_back(PushSlot{p, body, to_ns(p.t_s), to_ns(p.t_s + p.duration_s)});
+  }
+  for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
+    const FaultSpec& f = scenario.faults[i];
+    std::size_t joint = robot.joints.size();
+    for (std::size_t j = 0; j < robot.joints.size(); ++j) {
+      if (robot.joints[j].name == f.joint) joint = j;
+    }
+    if (joint == robot.joints.size()) {
+      scenario_error(scenario, "faults[" + std::to_string(i) + "].joint",
+                     "no drive for joint '" + f.joint + "'");
+    }
+    faults_.push_back(FaultSlot{f, joint, to_ns(f.t_s), false});
+  }
+  if (scenario.localization.enabled) {
+    localization_body_ = mj_name2id(m, mjOBJ_BODY, scenario.localization.frame.c_str());
+    if (localization_body_ <= 0) {
+      scenario_error(scenario, "localization.frame",
+                     "no body '" + scenario.localization.frame + "' in the model");
+    }
+  }
+
+  ids_.pelvis = model_->pelvis_body();
+  ids_.l_sole = model_->body_id("l_sole");
+  ids_.r_sole = model_->body_id("r_sole");
+  ids_.l_foot = model_->body_id("l_foot");
+  ids_.r_foot = model_->body_id("r_foot");
+  ids_.floor_geom = model_->floor_geom();
+
+  set_initial_state(scenario, setup);
+}
+
+Simulator::~Simulator() = default;
+
+int Simulator::sensor_every_steps(double rate_hz) const {
+  if (rate_hz <= 0.0) return steps_per_period_;  // once per control period
+  const double steps = 1e9 / rate_hz / static_cast<double>(timestep_ns_);
+  return std::max(1, static_cast<int>(std::lround(steps)));
+}
+
+void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup& setup) {
+  mjModel* m = model_->model();
+  mjData* d = model_->data();
+  mj_resetData(m, d);
+  const int fq = model_->free_joint_qpos_adr();
+  const bool standing = scenario.start == StartMode::kStanding;
+  d->qpos[fq + 0] = 0.0;
+  d->qpos[fq + 1] = 0.0;
+  d->qpos[fq + 2] = 1.0;
+  d->qpos[fq + 3] = 1.0;
+  d->qpos[fq + 4] = d->qpos[fq + 5] = d->qpos[fq + 6] = 0.0;
+  for (const auto& sj : model_->joints()) d->qpos[sj.qpos_adr] = 0.0;
+  if (standing) {
+    if (setup.standing_posture_rad.size() != drives_.size()) {
+      throw std::runtime_error("standing posture has " +
+                               std::to_string(setup.standing_posture_rad.size()) +
+                               " values for " + std::to_string(drives_.size()) + " joints");
+    }
+    for (std::size_t i = 0; i < drives_.size(); ++i) {
+      d->qpos[drives_[i].qpos_adr] = setup.standing_posture_rad[i];
+    }
+  }
+  // Put the soles on the ground (standing) or hang the robot with its feet just clear of it
+  // (gantry): from the kinematics of the posture, so any URDF or mismatch gives the right height.
+  mj_kinematics(m, d);
+  const double zmin = std::min(lowest_box_point(m, d, ids_.l_foot), lowest_box_point(m, d, ids_.r_foot));
+  const double pelvis_over_feet = d->qpos[fq + 2] - zmin;
+  double hang_height = pelvis_over_feet + scenario.sim.gantry.hang_clearance_m;
+  if (scenario.gantry.hang_height_m) hang_height = *scenario.gantry.hang_height_m;
+  d->qpos[fq + 2] = standing ? pelvis_over_feet : hang_height;
+  mj_forward(m, d);
+
+  gantry_ = std::make_unique<Gantry>(scenario.sim.gantry, scenario.gantry, model_->pelvis_body(),
+                                     hang_height);
+  if (scenario.gantry.enabled) {
+    const Eigen::Vector3d pos(d->qpos[fq], d->qpos[fq + 1], d->qpos[fq + 2]);
+    // Standing, the legs carry the weight: the harness is slack at the start pose. Hanging, it
+    // carries it: the anchor is one sag above the pelvis so the start is an equilibrium.
+    const double sag = standing ? 0.0 : gantry_->sag_m(model_->total_mass_kg(), g_);
+    gantry_->engage(pos + Eigen::Vector3d(0.0, 0.0, sag), Eigen::Quaterniond::Identity());
+  }
+
+  if (standing) {
+    for (std::size_t i = 0; i < drives_.size(); ++i) {
+      drives_[i].drive.preload_hold(0, setup.standing_posture_rad[i], scenario.sim.standing_hold_kp,
+                                    scenario.sim.standing_hold_kd);
+    }
+  }
+  if (imu_) {
+    const mjtNum* q = d->xquat + 4 * imu_->body;
+    imu_->imu.reset(Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
+  }
+  compute_ground_truth(m, d, ids_, g_, scenario.sim.contact_force_touchdown_N,
+                       scenario.sim.contact_force_liftoff_N, 0.0, GroundTruthSample{},
+                       initial_truth_);
+  truth_ = initial_truth_;
+  // Remember the thresholds for later samples.
+  touchdown_N_ = scenario.sim.contact_force_touchdown_N;
+  liftoff_N_ = scenario.sim.contact_force_liftoff_N;
+  fall_height_m_ = scenario.sim.fall_pelvis_height_m;
+}
+
+void Simulator::open_ground_truth_csv(const std::string& path) { csv_.open(path); }
+
+double Simulator::joint_position_rad(std::size_t robot_joint) const {
+  return model_->data()->qpos[drives_[robot_joint].qpos_adr];
+}
+
+hal::FtSample Simulator::true_ft(std::size_t i) const {
+  return fts_[i].ft.true_wrench(model_->model(), model_->data());
+}
+
+void Simulator::step_period() {
+  const std::int64_t t0 = now_ns();
+  for (auto& f : faults_) {
+    if (!f.applied && t0 >= f.at_ns) {
+      f.applied = true;
+      drives_[f.joint].drive.set_fault(f.spec.kind == FaultKind::kSilent ? DriveFault::kSilent
+                                                                          : DriveFault::kLimp);
+    }
+  }
+  for (int i = 0; i < steps_per_period_; ++i) physics_step(i == 0);
+  after_period();
+}
+
+void Simulator::physics_step(bool sample_truth) {
+  mjModel* m = model_->model();
+  mjData* d = model_->data();
+  const std::int64_t now = now_ns();
+  const double t_s = static_cast<double>(now) * 1e-9;
+
+  mj_step1(m, d);
+
+  // Bus → drives. A drive hears only frames with its id; anything else on the bus is some other
+  // node's business (or our own sensors' echo on a host that loops frames back).
+  for (auto& b : buses_) {
+    for (;;) {
+      const std::size_t n = b.bus->receive(rx_);
+      for (std::size_t i = 0; i < n; ++i) {
+        const hal::CanFrame& f = rx_[i];
+        const std::int16_t j = (!f.extended && f.id < 2048) ? b.drive_of_id[f.id] : -1;
+        if (j >= 0) {
+          drives_[static_cast<std::size_t>(j)].drive.receive(f, step_);
+        } else {
+          ++summary_.frames_not_for_us;
+        }
+      }
+      if (n < rx_.size()) break;
+    }
+  }
+  for (auto& ds : drives_) {
+    const double tau = ds.drive.update(step_, now, d->qpos[ds.qpos_adr], d->qvel[ds.dof_adr], dt_s_,
+                                       buses_[static_cast<std::size_t>(ds.bus)].outbox);
+    d->qfrc_applied[ds.dof_adr] = tau;
+  }
+
+  mju_zero(d->xfrc_applied, 6 * m->nbody);
+  gantry_->apply(t_s, m, d);
+  for (const auto& p : pushes_) {
+    if (now >= p.start_ns && now < p.end_ns) {
+      for (int k = 0; k < 3; ++k) d->xfrc_applied[6 * p.body + k] += p.spec.force_N[k];
+    }
+  }
+
+  mj_step2(m, d);
+  // cacc and cfrc_int of this step's instant (mj_step2 integrated qpos/qvel but left the
+  // kinematics, cvel and the constraint forces of the step's start in place).
+  mj_rnePostConstraint(m, d);
+
+  const std::int64_t next = step_ + 1;
+  if (imu_) {
+    imu_->imu.update(body_angular_velocity_local(m, d, imu_->body),
+                     body_specific_force_local(m, d, imu_->body), dt_s_);
+    if (next % imu_->every_steps == 0) {
+      auto& out = buses_[static_cast<std::size_t>(imu_->bus)].outbox;
+      std::array<hal::CanFrame, hal::kImuFrameCount> frames;
+      hal::imu_encode(imu_->base_id, imu_->seq++, imu_->imu.sample(), frames);
+      out.insert(out.end(), frames.begin(), frames.end());
+      summary_.sensor_frames_sent += frames.size();
+    }
+  }
+  for (auto& ft : fts_) {
+    if (next % ft.every_steps != 0) continue;
+    auto& out = buses_[static_cast<std::size_t>(ft.bus)].outbox;
+    std::array<hal::CanFrame, hal::kFtFrameCount> frames;
+    hal::ft_encode(ft.base_id, ft.seq++, ft.ft.measure(m, d), frames);
+    out.insert(out.end(), frames.begin(), frames.end());
+    summary_.sensor_frames_sent += frames.size();
+  }
+
+  if (sample_truth) {
+    prev_truth_ = truth_;
+    compute_ground_truth(m, d, ids_, g_, touchdown_N_, liftoff_N_, t_s, prev_truth_, truth_);
+    if (localization_body_ > 0) {
+      const firmware::Pose2d pose{d->xpos[3 * localization_body_],
+                                  d->xpos[3 * localization_body_ + 1],
+                                  yaw_of_xmat(d->xmat + 9 * localization_body_)};
+      localization_.observe(now, pose);
+    }
+  }
+
+  for (auto& b : buses_) {
+    if (!b.outbox.empty()) {
+      b.bus->send(b.outbox);
+      b.outbox.clear();
+    }
+  }
+  ++step_;
+  ++summary_.physics_steps;
+}
+
+void Simulator::after_period() {
+  const GroundTruthSample& s = truth_;
+  const double z = s.base_pos_m[2];
+  summary_.min_pelvis_height_m = std::min(summary_.min_pelvis_height_m, z);
+  summary_.max_pelvis_descent_speed_mps =
+      std::max(summary_.max_pelvis_descent_speed_mps, -s.pelvis_vel_mps[2]);
+  if (!summary_.fell && (z < fall_height_m_ || s.non_foot_contact)) {
+    summary_.fell = true;
+    summary_.fell_at_s = s.t_s;
+  }
+  summary_.gantry_catches = gantry_->catches();
+
+  if (have_truth_) {
+    const bool l_down = s.left.in_contact && !prev_truth_.left.in_contact;
+    const bool r_down = s.right.in_contact && !prev_truth_.right.in_contact;
+    summary_.touchdowns += (l_down ? 1 : 0) + (r_down ? 1 : 0);
+    const bool drifting = drift_.per_step_m[0] != 0.0 || drift_.per_step_m[1] != 0.0 ||
+                          drift_.per_step_rad != 0.0;
+    // A step needs a stance foot: the other one, loaded before and after the touchdown.
+    if (drifting && l_down && !r_down && prev_truth_.right.in_contact && s.right.in_contact) {
+      apply_drift(s.right);
+    } else if (drifting && r_down && !l_down && prev_truth_.left.in_contact &&
+               s.left.in_contact) {
+      apply_drift(s.left);
+    }
+  }
+  have_truth_ = true;
+
+  if (csv_.is_open() && periods_ % decimation_ == 0) csv_.write(s);
+  ++periods_;
+
+  std::uint64_t rx = 0, tx = 0;
+  for (const auto& ds : drives_) {
+    rx += ds.drive.frames_received();
+    tx += ds.drive.replies_sent();
+  }
+  summary_.drive_frames_received = rx;
+  summary_.drive_replies_sent = tx;
+}
+
+void Simulator::apply_drift(const FootTruth& stance) {
+  // As if the stance foot had slipped: rotate the whole robot about the stance sole's vertical
+  // axis, then shift it in its heading frame. Positions and the world-frame linear velocity of the
+  // free joint change; joint angles and body-frame rates (all the robot can sense) do not.
+  mjData* d = model_->data();
+  const int fq = model_->free_joint_qpos_adr();
+  const int fv = model_->free_joint_dof_adr();
+  const double a = drift_.per_step_rad;
+  const double ca = std::cos(a), sa = std::sin(a);
+  const double px = d->qpos[fq] - stance.sole_pos_m[0];
+  const double py = d->qpos[fq + 1] - stance.sole_pos_m[1];
+  const double heading = truth_.yaw_rad + a;
+  const double ch = std::cos(heading), sh = std::sin(heading);
+  const double dx = ch * drift_.per_step_m[0] - sh * drift_.per_step_m[1];
+  const double dy = sh * drift_.per_step_m[0] + ch * drift_.per_step_m[1];
+  d->qpos[fq] = stance.sole_pos_m[0] + ca * px - sa * py + dx;
+  d->qpos[fq + 1] = stance.sole_pos_m[1] + sa * px + ca * py + dy;
+  mjtNum qz[4] = {std::cos(a / 2), 0.0, 0.0, std::sin(a / 2)};
+  mjtNum q_new[4];
+  mju_mulQuat(q_new, qz, d->qpos + fq + 3);
+  mju_normalize4(q_new);
+  mju_copy4(d->qpos + fq + 3, q_new);
+  const double vx = d->qvel[fv], vy = d->qvel[fv + 1];
+  d->qvel[fv] = ca * vx - sa * vy;
+  d->qvel[fv + 1] = sa * vx + ca * vy;
+  ++summary_.drift_events;
+}
+
+}  // namespace stride::sim
