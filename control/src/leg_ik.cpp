@@ -158,7 +158,10 @@ bool LegIk::analytic(const Eigen::Isometry3d& pelvis_T_sole, LegJoints& q) const
   const double C2 = r.squaredNorm();
 
   double c_knee = (C2 - A * A - B * B) / (2.0 * A * B);
-  const bool reach_clamped = !(c_knee <= 1.0 && c_knee >= -1.0);
+  // A straight leg aimed exactly at full reach rounds to |c| = 1 + 1e-16: not a clamp (1e-12 in
+  // the cosine is ~1e-13 m of distance). The negated test also flags NaN.
+  constexpr double kCosSlack = 1e-12;
+  const bool reach_clamped = !(c_knee <= 1.0 + kCosSlack && c_knee >= -1.0 - kCosSlack);
   c_knee = std::clamp(c_knee, -1.0, 1.0);
   const double t_knee = std::acos(c_knee);
   const double b = -std::atan2(A * std::sin(t_knee), A * std::cos(t_knee) + B);

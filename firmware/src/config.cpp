@@ -1,5 +1,6 @@
 #include "stride/firmware/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -88,9 +89,9 @@ JointConfig parse_joint(const YamlReader& r, const std::vector<BusConfig>& buses
   j.limits.position_min_rad = lim.get<double>("position_min_rad");
   j.limits.position_max_rad = lim.get<double>("position_max_rad");
   if (!(j.limits.position_min_rad < j.limits.position_max_rad)) {
-    throw lim.error("position_max_rad", "must be > position_min_rad (got " +
-                                            num(j.limits.position_max_rad) + "; position_min_rad is " +
-                                            num(j.limits.position_min_rad) + ")");
+    throw lim.error("position_max_rad",
+                    "must be > position_min_rad (got " + num(j.limits.position_max_rad) +
+                        "; position_min_rad is " + num(j.limits.position_min_rad) + ")");
   }
   j.limits.velocity_max_radps = lim.get<double>("velocity_max_radps", greater_than(0.0));
   j.limits.effort_max_Nm = lim.get<double>("effort_max_Nm", greater_than(0.0));
@@ -197,9 +198,9 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
     c.joints.push_back(parse_joint(joints.at(i), c.buses));
     for (std::size_t k = 0; k < i; ++k) {
       if (c.joints[k].name == c.joints[i].name) {
-        throw joints.at(i).error("name", "'" + c.joints[i].name +
-                                             "' is already the name of joints[" +
-                                             std::to_string(k) + "]");
+        throw joints.at(i).error(
+            "name",
+            "'" + c.joints[i].name + "' is already the name of joints[" + std::to_string(k) + "]");
       }
     }
   }
@@ -268,7 +269,8 @@ RobotConfig parse_robot_config(std::string_view yaml_text, std::string source_na
 
 hal::CanRobotConfig to_can_robot_config(const RobotConfig& c) {
   hal::CanRobotConfig h;
-  for (const BusConfig& b : c.buses) h.buses.push_back({b.name, b.interface, b.bitrate_bps, b.host_id});
+  for (const BusConfig& b : c.buses)
+    h.buses.push_back({b.name, b.interface, b.bitrate_bps, b.host_id});
   for (const JointConfig& j : c.joints) {
     hal::CanJointConfig hj;
     hj.name = j.name;
@@ -300,30 +302,27 @@ std::vector<hal::BusLoad> bus_loads(const RobotConfig& c) {
 }
 
 std::string summary(const RobotConfig& c) {
-  std::string out = "robot " + c.robot + ": " + std::to_string(c.joints.size()) + " joints, " +
-                    num(c.loop_rate_hz) + " Hz, urdf " + c.urdf.string() + "\n";
+  std::string out = "robot " + c.robot + ": " + std::to_string(c.joints.size()) + " joints at " +
+                    num(c.loop_rate_hz) + " Hz, bus budget " + num(100.0 * c.bus_load_budget) +
+                    " %, urdf " + c.urdf.string() + "\n";
   const std::vector<hal::BusLoad> loads = bus_loads(c);
-  char pct[32];
   for (std::size_t b = 0; b < c.buses.size(); ++b) {
     const BusConfig& bus = c.buses[b];
-    std::snprintf(pct, sizeof pct, "%.1f %%", 100.0 * loads[b].load());
-    out += "bus " + bus.name + " (" + bus.interface + ", host id " + hex_id(bus.host_id) +
-           "): load " + pct + " of " + num(100.0 * c.bus_load_budget) + " % budget\n";
-    out += "  " + loads[b].describe() + "\n  joints:";
+    out += "bus " + loads[b].describe() + "\n";
+    out += "  interface " + bus.interface + ", host id " + hex_id(bus.host_id);
+    std::string joints;
     for (const JointConfig& j : c.joints) {
-      if (j.bus == b) out += " " + j.name + "@" + hex_id(j.drive_id);
+      if (j.bus == b) joints += " " + j.name + "@" + hex_id(j.drive_id);
+    }
+    if (!joints.empty()) out += "; joints" + joints;
+    if (c.imu && c.imu->bus == b) out += "; imu @" + hex_id(c.imu->base_id);
+    for (const FtSensorConfig& ft : c.ft_sensors) {
+      if (ft.bus == b) out += "; ft " + ft.name + " @" + hex_id(ft.base_id);
     }
     out += "\n";
-    if (c.imu && c.imu->bus == b) {
-      out += "  imu @" + hex_id(c.imu->base_id) + "\n";
-    }
-    for (const FtSensorConfig& ft : c.ft_sensors) {
-      if (ft.bus == b) out += "  ft " + ft.name + " @" + hex_id(ft.base_id) + "\n";
-    }
   }
-  out += "posture hold: ramp " + num(c.posture_hold.ramp_time_s) + " s\n";
-  out += "realtime: priority " + std::to_string(c.realtime.priority) + ", cpu " +
-         std::to_string(c.realtime.cpu) + "\n";
+  out += "posture hold: ramp " + num(c.posture_hold.ramp_time_s) + " s; realtime: priority " +
+         std::to_string(c.realtime.priority) + ", cpu " + std::to_string(c.realtime.cpu) + "\n";
   return out;
 }
 

@@ -80,9 +80,8 @@ void PostureHold::step(std::int64_t now_ns, const hal::RobotState& state,
 
   double s = 1.0, ds_dt = 0.0;  // profile position and its time derivative (1/s)
   if (phase_ == Phase::kRamping) {
-    const double x =
-        std::clamp(static_cast<double>(now_ns - ramp_start_ns_) / static_cast<double>(ramp_ns_),
-                   0.0, 1.0);
+    const double x = std::clamp(
+        static_cast<double>(now_ns - ramp_start_ns_) / static_cast<double>(ramp_ns_), 0.0, 1.0);
     s = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
     ds_dt = 30.0 * x * x * (1.0 - x) * (1.0 - x) / (1e-9 * static_cast<double>(ramp_ns_));
     progress_ = x;

@@ -193,9 +193,9 @@ YamlDocument YamlDocument::from_file(const std::filesystem::path& file) {
 YamlReader YamlDocument::root() const {
   YamlReader r(state_, state_->root, "");
   if (!state_->root.IsMap()) {
-    throw ConfigError(state_->source, "", 0,
-                      "the document must be a map of keys (got " +
-                          yaml_detail::describe(state_->root) + ")");
+    throw ConfigError(
+        state_->source, "", 0,
+        "the document must be a map of keys (got " + yaml_detail::describe(state_->root) + ")");
   }
   return r;
 }
@@ -268,8 +268,7 @@ ConfigError YamlReader::error(std::string_view key, std::string message) const {
 
 void YamlReader::expect_map() const {
   if (!node_.IsMap()) {
-    fail(path_, node_.Mark().line + 1,
-         "expected a map (got " + yaml_detail::describe(node_) + ")");
+    fail(path_, node_.Mark().line + 1, "expected a map (got " + yaml_detail::describe(node_) + ")");
   }
 }
 

@@ -46,12 +46,12 @@ std::string BusLoad::describe() const {
   for (const FrameStream& s : streams) {
     if (!first) out += ", ";
     first = false;
-    out += num(s.frames_per_s / cycle_rate_hz) + " " + s.label + " x " +
-           num(s.bits_per_frame()) + " bits";
+    out += num(s.frames_per_s / cycle_rate_hz) + " " + s.label + " x " + num(s.bits_per_frame()) +
+           " bits";
   }
   out += ") = " + num(bits_per_cycle()) + " bits/cycle x " + num(cycle_rate_hz) +
-         " Hz = " + num(bits_per_s()) + " bits/s on " + num(bitrate_bps) + " bit/s = " +
-         percent(load());
+         " Hz = " + num(bits_per_s()) + " bits/s on " + num(bitrate_bps) +
+         " bit/s = " + percent(load());
   return out;
 }
 

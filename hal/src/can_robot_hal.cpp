@@ -113,7 +113,8 @@ std::vector<CanConfigIssue> validate(const CanRobotConfig& c) {
                  "must be in [1, 1000000] (got " + std::to_string(bus.bitrate_bps) + ")");
     }
     if (bus.host_id > kMaxStandardId) {
-      issues.add(base + ".host_id", "must be an 11-bit id <= 0x7FF (got " + hex_id(bus.host_id) + ")");
+      issues.add(base + ".host_id",
+                 "must be an 11-bit id <= 0x7FF (got " + hex_id(bus.host_id) + ")");
     } else {
       ids[b].claim(bus.host_id, base + ".host_id");
     }
@@ -130,7 +131,8 @@ std::vector<CanConfigIssue> validate(const CanRobotConfig& c) {
     const std::string base = joint_path(i);
     if (j.name.empty()) issues.add(base + ".name", "must not be empty");
     if (auto [it, inserted] = joint_names.emplace(j.name, i); !inserted) {
-      issues.add(base + ".name", "'" + j.name + "' is already the name of " + joint_path(it->second));
+      issues.add(base + ".name",
+                 "'" + j.name + "' is already the name of " + joint_path(it->second));
     }
     const bool bus_ok = j.bus < c.buses.size();
     if (!bus_ok) {
@@ -139,7 +141,8 @@ std::vector<CanConfigIssue> validate(const CanRobotConfig& c) {
     }
     // Byte 0 of a reply carries the drive id: one byte. 0 is left to the host by convention.
     if (j.drive_id < 1 || j.drive_id > 255) {
-      issues.add(base + ".drive_id", "must be in [1, 255] (got " + std::to_string(j.drive_id) + ")");
+      issues.add(base + ".drive_id",
+                 "must be in [1, 255] (got " + std::to_string(j.drive_id) + ")");
     } else if (bus_ok) {
       if (auto prev = ids[j.bus].claim(j.drive_id, base + ".drive_id")) {
         issues.add(base + ".drive_id", "id " + hex_id(j.drive_id) + " on bus '" +
@@ -175,8 +178,8 @@ std::vector<CanConfigIssue> validate(const CanRobotConfig& c) {
                        ", " + num(j.ranges.p_max_rad) + "); check zero_offset_rad and ranges");
       }
     }
-    if (j.velocity_max_radps > std::max(std::abs(j.ranges.v_min_radps),
-                                        std::abs(j.ranges.v_max_radps))) {
+    if (j.velocity_max_radps >
+        std::max(std::abs(j.ranges.v_min_radps), std::abs(j.ranges.v_max_radps))) {
       issues.add(base + ".limits.velocity_max_radps",
                  "must be within the drive's velocity range (got " + num(j.velocity_max_radps) +
                      ", range [" + num(j.ranges.v_min_radps) + ", " + num(j.ranges.v_max_radps) +
@@ -239,8 +242,7 @@ CanRobotHal::CanRobotHal(CanRobotConfig config, std::vector<CanBus*> buses)
   }
   if (buses.size() != config_.buses.size()) {
     throw std::invalid_argument("CanRobotHal: " + std::to_string(config_.buses.size()) +
-                                " buses configured but " + std::to_string(buses.size()) +
-                                " given");
+                                " buses configured but " + std::to_string(buses.size()) + " given");
   }
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.loop_rate_hz));
 
@@ -250,6 +252,7 @@ CanRobotHal::CanRobotHal(CanRobotConfig config, std::vector<CanBus*> buses)
       throw std::invalid_argument("CanRobotHal: bus " + std::to_string(b) + " is null");
     }
     buses_[b].bus = buses[b];
+    buses_[b].host_id = config_.buses[b].host_id;
     buses_[b].joint_of_drive.fill(-1);
   }
   for (std::size_t i = 0; i < config_.joints.size(); ++i) {
@@ -290,8 +293,8 @@ bool CanRobotHal::plausible(std::size_t joint, double q_rad, std::int64_t now_ns
   if (!t.trusted) return true;
   // One extra period: the reply was sampled when the drive received the previous command, which
   // may be up to about a period away from this read()'s time stamp.
-  const double dt_s = 1e-9 * static_cast<double>(std::max<std::int64_t>(now_ns - t.stamp_ns, 0) +
-                                                 period_ns_);
+  const double dt_s =
+      1e-9 * static_cast<double>(std::max<std::int64_t>(now_ns - t.stamp_ns, 0) + period_ns_);
   return std::abs(q_rad - t.q_rad) <= j.velocity_max_radps * dt_s + config_.jump_slack_rad;
 }
 
@@ -331,9 +334,8 @@ void CanRobotHal::handle_reply(std::size_t joint, const CanFrame& frame, std::in
 }
 
 void CanRobotHal::handle_frame(BusRuntime& bus, const CanFrame& frame, std::int64_t now_ns) {
-  const std::size_t b = static_cast<std::size_t>(&bus - buses_.data());
   const bool classic_data = !frame.extended && !frame.remote && !frame.fd;
-  if (classic_data && frame.id == config_.buses[b].host_id) {
+  if (classic_data && frame.id == bus.host_id) {
     const std::optional<std::uint8_t> drive = mit_reply_drive_id(frame);
     const std::int16_t joint = drive ? bus.joint_of_drive[*drive] : std::int16_t{-1};
     if (joint < 0) {

@@ -58,9 +58,8 @@ CanFrame vector_frame(std::uint32_t id, std::uint8_t seq, const std::array<doubl
 }
 
 CanFrame quaternion_frame(std::uint32_t id, std::uint8_t seq, const std::array<double, 4>& q_wxyz) {
-  const double norm =
-      std::sqrt(q_wxyz[0] * q_wxyz[0] + q_wxyz[1] * q_wxyz[1] + q_wxyz[2] * q_wxyz[2] +
-                q_wxyz[3] * q_wxyz[3]);
+  const double norm = std::sqrt(q_wxyz[0] * q_wxyz[0] + q_wxyz[1] * q_wxyz[1] +
+                                q_wxyz[2] * q_wxyz[2] + q_wxyz[3] * q_wxyz[3]);
   if (!std::isfinite(norm) || norm < 1e-9) {
     return make_frame(id, seq, 0, {kSensorInvalidCode, kSensorInvalidCode, kSensorInvalidCode});
   }
@@ -75,7 +74,8 @@ CanFrame quaternion_frame(std::uint32_t id, std::uint8_t seq, const std::array<d
   for (std::size_t i = 0, k = 0; i < 4; ++i) {
     if (i == largest) continue;
     const double c = sign * q_wxyz[i] / norm;
-    codes[k++] = static_cast<std::int16_t>(std::clamp(std::round(c * kQuatScale), -kCodeMax, kCodeMax));
+    codes[k++] =
+        static_cast<std::int16_t>(std::clamp(std::round(c * kQuatScale), -kCodeMax, kCodeMax));
   }
   return make_frame(id, seq, static_cast<std::uint8_t>(largest), codes);
 }

@@ -16,8 +16,8 @@
 namespace stride::hal {
 
 static_assert(SocketCanOptions::kDefaultErrorMask ==
-                  (CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT | CAN_ERR_ACK |
-                   CAN_ERR_BUSOFF | CAN_ERR_RESTARTED),
+                  (CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_PROT | CAN_ERR_ACK | CAN_ERR_BUSOFF |
+                   CAN_ERR_RESTARTED),
               "kDefaultErrorMask must spell the CAN_ERR_* classes it documents");
 
 namespace {
@@ -82,7 +82,8 @@ OpenResult open_socket(const SocketCanOptions& o, const std::vector<can_filter>&
   if (ioctl(r.fd, SIOCGIFINDEX, &ifr) != 0) return fail("SIOCGIFINDEX (interface lookup)");
   r.ifindex = ifr.ifr_ifindex;
   if (o.fd) {
-    if (!fill_ifreq(o.interface, ifr) || ioctl(r.fd, SIOCGIFMTU, &ifr) != 0) return fail("SIOCGIFMTU");
+    if (!fill_ifreq(o.interface, ifr) || ioctl(r.fd, SIOCGIFMTU, &ifr) != 0)
+      return fail("SIOCGIFMTU");
     if (ifr.ifr_mtu != static_cast<int>(CANFD_MTU)) {
       errno = EPROTONOSUPPORT;
       return fail("CAN FD requested but the interface MTU is not CANFD_MTU");
@@ -188,8 +189,7 @@ SocketCanBus::SocketCanBus(SocketCanOptions options) : options_(std::move(option
   }
 }
 
-std::unique_ptr<SocketCanBus> SocketCanBus::try_open(SocketCanOptions options,
-                                                     std::string* error) {
+std::unique_ptr<SocketCanBus> SocketCanBus::try_open(SocketCanOptions options, std::string* error) {
   try {
     return std::make_unique<SocketCanBus>(std::move(options));
   } catch (const std::exception& e) {
@@ -295,9 +295,6 @@ std::size_t SocketCanBus::receive(std::span<CanFrame> out) {
   if (need_reopen_ || state_ == CanBusState::kDown) maybe_recover(false);
   Buffers& b = *buf_;
   std::size_t delivered = 0;
-  std::int64_t mono_now = 0;
-  std::int64_t real_to_mono = 0;
-  bool clocks_read = false;
   // Error frames take buffer slots without filling `out`, so a flood of them could keep us here;
   // the call count is bounded by what `out` could hold plus one.
   std::size_t calls_left = out.size() / options_.batch_frames + 2;
@@ -349,13 +346,18 @@ std::size_t SocketCanBus::receive(std::span<CanFrame> out) {
         handle_error_frame(k.can_id, k.data);
         continue;
       }
-      if (!clocks_read) {
-        // Kernel stamps are CLOCK_REALTIME; shift them onto CLOCK_MONOTONIC with the offset
-        // between the two clocks now (wrong only if the wall clock steps between the frame's
-        // arrival and this call, and then clamped to "now").
-        mono_now = monotonic_ns();
-        real_to_mono = mono_now - realtime_ns();
-        clocks_read = true;
+      if (stamp_real_ns != 0 && clock_offset_age_ >= kClockOffsetRefreshCalls) {
+        // Kernel stamps are CLOCK_REALTIME. The offset to CLOCK_MONOTONIC changes only when the
+        // wall clock is stepped (NTP slews both clocks alike), so it is read once every
+        // kClockOffsetRefreshCalls receive() calls rather than every call: inside user-mode Linux
+        // each clock_gettime is a system call of ~60 µs.
+        // Bracketing the monotonic reading by two wall-clock readings cancels the time the
+        // calls themselves take.
+        const std::int64_t real_before = realtime_ns();
+        const std::int64_t mono = monotonic_ns();
+        const std::int64_t real_after = realtime_ns();
+        real_to_mono_ns_ = mono - (real_before + (real_after - real_before) / 2);
+        clock_offset_age_ = 0;
       }
       CanFrame& f = out[delivered++];
       f.extended = (k.can_id & CAN_EFF_FLAG) != 0;
@@ -365,10 +367,10 @@ std::size_t SocketCanBus::receive(std::span<CanFrame> out) {
       f.len = std::min<std::uint8_t>(k.len, is_fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN);
       std::memcpy(f.data.data(), k.data, is_fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN);
       if (!is_fd) std::memset(f.data.data() + CAN_MAX_DLEN, 0, CanFrame::kMaxFdLen - CAN_MAX_DLEN);
-      f.stamp_ns =
-          stamp_real_ns != 0 ? std::min(stamp_real_ns + real_to_mono, mono_now) : mono_now;
+      f.stamp_ns = stamp_real_ns != 0 ? stamp_real_ns + real_to_mono_ns_ : 0;
       ++counters_.rx_frames;
     }
+    if (r > 0) ++clock_offset_age_;
     if (r > 0 && state_ == CanBusState::kDown) state_ = CanBusState::kActive;
     if (static_cast<std::size_t>(r) < n) break;  // queue drained
   }

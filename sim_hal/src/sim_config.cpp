@@ -154,6 +154,7 @@ SimConfig load_sim_config(const std::string& path) {
   if (auto s = root.optional_map("standing")) {
     c.standing_hold_kp = s->get_or("hold_kp_Nm_per_rad", c.standing_hold_kp, at_least(0.0));
     c.standing_hold_kd = s->get_or("hold_kd_Nm_s_per_rad", c.standing_hold_kd, at_least(0.0));
+    c.standing_settle_s = s->get_or("settle_s", c.standing_settle_s, in_range(0.0, 30.0));
   }
   doc.check_unknown_keys();
   return c;

@@ -45,9 +45,10 @@ void SimDrive::preload_hold(std::int64_t now_ns, double q_joint_rad, double kp, 
 void SimDrive::apply_frame(const hal::CanFrame& frame, std::int64_t now_ns, double p_drive) {
   switch (hal::mit_classify_special(frame)) {
     case hal::MitSpecial::kEnterMotorMode:
-      // Enter with a zero setpoint: the drive never resumes an old command.
+      // Entering from rest starts with a zero setpoint (an old command is never resumed); asking
+      // again while in motor mode changes nothing.
+      if (!motor_mode_) cmd_ = hal::MitCommand{};
       motor_mode_ = true;
-      cmd_ = hal::MitCommand{};
       return;
     case hal::MitSpecial::kExitMotorMode:
       motor_mode_ = false;

@@ -253,14 +253,14 @@ void SimModel::apply_terrain(const SimConfig& c, const TerrainParams& t) {
 void SimModel::apply_mismatch(const ModelMismatch& mm) {
   for (const auto& [name, scale] : mm.mass_scale) {
     const int b = mj_name2id(m_, mjOBJ_BODY, name.c_str());
-    if (b <= 0) throw std::runtime_error("mismatch.mass_scale." + name + ": no such body");
-    if (!(scale > 0.0)) throw std::runtime_error("mismatch.mass_scale." + name + ": must be > 0");
+    if (b <= 0) throw ModelKeyError("mismatch.mass_scale." + name, "no such body in the model");
+    if (!(scale > 0.0)) throw ModelKeyError("mismatch.mass_scale." + name, "must be > 0");
     m_->body_mass[b] *= scale;
     for (int k = 0; k < 3; ++k) m_->body_inertia[3 * b + k] *= scale;
   }
   for (const auto& [name, off] : mm.com_offset_m) {
     const int b = mj_name2id(m_, mjOBJ_BODY, name.c_str());
-    if (b <= 0) throw std::runtime_error("mismatch.com_offset_m." + name + ": no such body");
+    if (b <= 0) throw ModelKeyError("mismatch.com_offset_m." + name, "no such body in the model");
     for (int k = 0; k < 3; ++k) m_->body_ipos[3 * b + k] += off[k];
     // The compiler flagged frames that coincided with the old inertial frame so that kinematics
     // could copy instead of transform: after the shift they no longer coincide.
@@ -272,7 +272,9 @@ void SimModel::apply_mismatch(const ModelMismatch& mm) {
   }
   for (const auto& [name, offset] : mm.joint_zero_offset_rad) {
     const int ji = joint_index(name);
-    if (ji < 0) throw std::runtime_error("mismatch.joint_zero_offset_rad." + name + ": no such joint");
+    if (ji < 0) {
+      throw ModelKeyError("mismatch.joint_zero_offset_rad." + name, "no such joint in the model");
+    }
     const SimJoint& sj = joints_[static_cast<std::size_t>(ji)];
     // Rotate the child body's frame about the joint axis (through the joint anchor a, both in the
     // child frame): X' = X · T(a) · Rot(δ) · T(−a). The encoder keeps reading q while the link

@@ -69,7 +69,11 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
       localization_(scenario.localization, Rng(scenario.seed, rng_stream::kLocalization)) {
   const SimConfig& cfg = scenario.sim;
   const hal::CanRobotConfig& robot = setup.robot;
-  model_ = std::make_unique<SimModel>(setup.urdf_path, cfg, scenario.mismatch, scenario.terrain);
+  try {
+    model_ = std::make_unique<SimModel>(setup.urdf_path, cfg, scenario.mismatch, scenario.terrain);
+  } catch (const ModelKeyError& e) {
+    scenario_error(scenario, e.key(), e.message());
+  }
   mjModel* m = model_->model();
 
   timestep_ns_ = to_ns(cfg.timestep_s);
@@ -113,7 +117,7 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
     drives_.push_back(DriveSlot{
         SimDrive(jc, robot.buses[jc.bus].host_id, limit, dp, thermal,
                  Rng(scenario.seed, rng_stream::kDriveBase + i)),
-        static_cast<int>(jc.bus), sj.dof_adr, sj.qpos_adr});
+        static_cast<int>(jc.bus), sj.dof_adr, sj.qpos_adr, limit});
     if (jc.drive_id >= 2048) throw std::runtime_error("joint " + jc.name + ": drive id > 11 bits");
     buses_[jc.bus].drive_of_id[jc.drive_id] = static_cast<std::int16_t>(i);
   }
@@ -222,22 +226,35 @@ void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup
   d->qpos[fq + 2] = standing ? pelvis_over_feet : hang_height;
   mj_forward(m, d);
 
+  if (standing) {
+    std::vector<double> kp = setup.standing_kp_Nm_per_rad, kd = setup.standing_kd_Nm_s_per_rad;
+    if (kp.size() != drives_.size()) kp.assign(drives_.size(), scenario.sim.standing_hold_kp);
+    if (kd.size() != drives_.size()) kd.assign(drives_.size(), scenario.sim.standing_hold_kd);
+    if (scenario.sim.standing_settle_s > 0.0) {
+      settle_standing(scenario.sim.standing_settle_s, setup.standing_posture_rad, kp, kd);
+      // Settled, the pelvis may have leaned a few centimetres: the run still starts with the base
+      // pose at the world origin.
+      d->qpos[fq + 0] -= d->xpos[3 * ids_.pelvis + 0];
+      d->qpos[fq + 1] -= d->xpos[3 * ids_.pelvis + 1];
+      mj_forward(m, d);
+    }
+    for (std::size_t i = 0; i < drives_.size(); ++i) {
+      drives_[i].drive.preload_hold(0, setup.standing_posture_rad[i], kp[i], kd[i]);
+    }
+  }
+
   gantry_ = std::make_unique<Gantry>(scenario.sim.gantry, scenario.gantry, model_->pelvis_body(),
                                      hang_height);
   if (scenario.gantry.enabled) {
     const Eigen::Vector3d pos(d->qpos[fq], d->qpos[fq + 1], d->qpos[fq + 2]);
+    const mjtNum* pq = d->qpos + fq + 3;
     // Standing, the legs carry the weight: the harness is slack at the start pose. Hanging, it
     // carries it: the anchor is one sag above the pelvis so the start is an equilibrium.
     const double sag = standing ? 0.0 : gantry_->sag_m(model_->total_mass_kg(), g_);
-    gantry_->engage(pos + Eigen::Vector3d(0.0, 0.0, sag), Eigen::Quaterniond::Identity());
+    gantry_->engage(pos + Eigen::Vector3d(0.0, 0.0, sag),
+                    Eigen::Quaterniond(pq[0], pq[1], pq[2], pq[3]));
   }
 
-  if (standing) {
-    for (std::size_t i = 0; i < drives_.size(); ++i) {
-      drives_[i].drive.preload_hold(0, setup.standing_posture_rad[i], scenario.sim.standing_hold_kp,
-                                    scenario.sim.standing_hold_kd);
-    }
-  }
   if (imu_) {
     const mjtNum* q = d->xquat + 4 * imu_->body;
     imu_->imu.reset(Eigen::Quaterniond(q[0], q[1], q[2], q[3]));
@@ -250,6 +267,30 @@ void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup
   touchdown_N_ = scenario.sim.contact_force_touchdown_N;
   liftoff_N_ = scenario.sim.contact_force_liftoff_N;
   fall_height_m_ = scenario.sim.fall_pelvis_height_m;
+}
+
+void Simulator::settle_standing(double duration_s, const std::vector<double>& q_ref,
+                                const std::vector<double>& kp, const std::vector<double>& kd) {
+  // The drives' impedance law applied directly (no bus, no noise), then the state is kept and the
+  // clock restarts: the scenario begins with the robot at rest in its holding equilibrium.
+  mjModel* m = model_->model();
+  mjData* d = model_->data();
+  const int steps = static_cast<int>(std::lround(duration_s / dt_s_));
+  for (int k = 0; k < steps; ++k) {
+    mj_step1(m, d);
+    for (std::size_t i = 0; i < drives_.size(); ++i) {
+      const DriveSlot& ds = drives_[i];
+      const double q = d->qpos[ds.qpos_adr], dq = d->qvel[ds.dof_adr];
+      const double lim = ds.limit_Nm;
+      d->qfrc_applied[ds.dof_adr] = std::clamp(kp[i] * (q_ref[i] - q) - kd[i] * dq, -lim, lim);
+    }
+    mj_step2(m, d);
+  }
+  mju_zero(d->qvel, m->nv);
+  mju_zero(d->qacc_warmstart, m->nv);
+  mju_zero(d->qfrc_applied, m->nv);
+  d->time = 0.0;
+  mj_forward(m, d);
 }
 
 void Simulator::open_ground_truth_csv(const std::string& path) { csv_.open(path); }

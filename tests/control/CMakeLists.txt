@@ -18,7 +18,7 @@ function(stride_control_test name)
   stride_target(${name})
   target_link_libraries(${name} PRIVATE stride_control GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE STRIDE_BIPED_URDF="${STRIDE_BIPED_URDF}")
-  # Test names start with "control." so `ctest -R '^control\\.'` selects this directory.
+  # Test names start with "control.": `ctest -R '^control[.]'` selects this directory.
   gtest_discover_tests(${name} TEST_PREFIX "control." PROPERTIES LABELS unit)
 endfunction()
 

@@ -170,7 +170,7 @@ TEST(LegIk, DegenerateTargetsStayFinite) {
   target.translation().x() = 0.0;
   // The straight leg itself is reachable exactly (knee at its lower limit 0).
   target.translation() = Eigen::Vector3d(0, 0.1, -0.08 - 0.46) - ik.sole_p_ankle();
-  EXPECT_FALSE(joint_limit_clamped(ik.solve(target, q)));
+  EXPECT_EQ(ik.solve(target, q), IkStatus::kOk);
   EXPECT_LE(pose_error(ik.pelvis_T_sole(q), target), 1e-9);
 }
 

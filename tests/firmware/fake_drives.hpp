@@ -7,10 +7,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "stride/hal/can_bus.hpp"
+#include "stride/hal/can_robot_hal.hpp"
 #include "stride/hal/in_process_can.hpp"
 #include "stride/hal/mit_protocol.hpp"
 
@@ -60,7 +62,8 @@ class FakeDriveBus {
         FakeDrive& d = it->second;
         ++d.frames_received;
         d.last_special = hal::mit_classify_special(f);
-        if (d.last_special == hal::MitSpecial::kNone) d.last_command = hal::mit_decode_command(f, d.ranges);
+        if (d.last_special == hal::MitSpecial::kNone)
+          d.last_command = hal::mit_decode_command(f, d.ranges);
         if (!d.respond) continue;
         const hal::CanFrame reply = make_reply(d);
         endpoint_.send({&reply, 1});
@@ -121,6 +124,56 @@ class CountingBus final : public hal::CanBus {
 
  private:
   hal::CanBus& inner_;
+};
+
+// A whole robot's worth of wires and fake drives for a CanRobotConfig: one wire per bus with a
+// host endpoint (for the HAL) and a drive endpoint, every drive answering with the joint-side
+// position set by set_joint_position() (converted with the HAL's own helpers).
+class FakeRobot {
+ public:
+  explicit FakeRobot(const hal::CanRobotConfig& config) : config_(config) {
+    for (std::size_t b = 0; b < config.buses.size(); ++b) {
+      wires_.push_back(std::make_unique<hal::InProcessCanWire>(config.buses[b].name));
+      host_.push_back(&wires_.back()->open_endpoint("host"));
+      counting_.push_back(std::make_unique<CountingBus>(*host_.back()));
+      drive_side_.push_back(std::make_unique<FakeDriveBus>(wires_.back()->open_endpoint("drives"),
+                                                           config.buses[b].host_id));
+    }
+    for (const hal::CanJointConfig& j : config.joints) {
+      drive_side_[j.bus]->add(static_cast<std::uint8_t>(j.drive_id), j.ranges);
+    }
+  }
+
+  // The buses to hand to CanRobotHal (counting send() calls).
+  std::vector<hal::CanBus*> buses() {
+    std::vector<hal::CanBus*> out;
+    for (auto& c : counting_) out.push_back(c.get());
+    return out;
+  }
+  CountingBus& counting(std::size_t bus) { return *counting_[bus]; }
+  FakeDriveBus& drives(std::size_t bus) { return *drive_side_[bus]; }
+  FakeDrive& drive_of(std::size_t joint) {
+    const hal::CanJointConfig& j = config_.joints[joint];
+    return drive_side_[j.bus]->drive(static_cast<std::uint8_t>(j.drive_id));
+  }
+  void set_joint_position(std::size_t joint, double q_rad) {
+    drive_of(joint).p_rad = hal::drive_position_from_joint(config_.joints[joint], q_rad);
+  }
+  std::size_t serve() {
+    std::size_t n = 0;
+    for (auto& d : drive_side_) n += d->serve();
+    return n;
+  }
+  void set_logging(bool on) {
+    for (auto& d : drive_side_) d->set_logging(on);
+  }
+
+ private:
+  hal::CanRobotConfig config_;
+  std::vector<std::unique_ptr<hal::InProcessCanWire>> wires_;
+  std::vector<hal::InProcessCanBus*> host_;
+  std::vector<std::unique_ptr<CountingBus>> counting_;
+  std::vector<std::unique_ptr<FakeDriveBus>> drive_side_;
 };
 
 }  // namespace stride::test

@@ -25,3 +25,11 @@ if(NOT STRIDE_SANITIZE)
     COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 -- $<TARGET_FILE:test_socketcan_vcan>)
   set_tests_properties(hal_socketcan_vcan PROPERTIES LABELS vcan TIMEOUT 300)
 endif()
+
+# The demo (toolchain/demo's main job) on a bare vcan, playing the drives itself: exits 0 only when
+# every command was answered.
+if(NOT STRIDE_SANITIZE AND TARGET stride-can-demo)
+  add_test(NAME hal_can_demo_vcan
+    COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 1 -- $<TARGET_FILE:stride-can-demo> vcan0 --cycles 200)
+  set_tests_properties(hal_can_demo_vcan PROPERTIES LABELS vcan TIMEOUT 120)
+endif()

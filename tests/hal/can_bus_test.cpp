@@ -1,11 +1,12 @@
 // CanBus helpers and the SocketCanBus failure path, which runs anywhere: on a kernel without CAN
 // the socket cannot be created, on one with CAN the interface does not exist. Either way the
 // error names the interface and the step.
+#include "stride/hal/can_bus.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "stride/hal/can_bus.hpp"
 #include "stride/hal/socketcan_bus.hpp"
 
 namespace stride::hal {

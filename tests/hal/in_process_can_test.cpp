@@ -87,7 +87,8 @@ TEST(InProcessCan, RingWrapsOverManyCycles) {
   std::array<CanFrame, 5> in;
   std::uint32_t next = 0;
   for (int cycle = 0; cycle < 100; ++cycle) {
-    const CanFrame out[] = {frame(next % 0x7FF), frame((next + 1) % 0x7FF), frame((next + 2) % 0x7FF)};
+    const CanFrame out[] = {frame(next % 0x7FF), frame((next + 1) % 0x7FF),
+                            frame((next + 2) % 0x7FF)};
     a.send(out);
     ASSERT_EQ(b.receive(in), 3u);
     for (std::size_t i = 0; i < 3; ++i) ASSERT_EQ(in[i].id, (next + i) % 0x7FF);

@@ -177,8 +177,8 @@ TEST(MitSpecial, FramesAndClassification) {
     MitSpecial which;
     std::uint8_t last;
   };
-  for (const Case& c : {Case{MitSpecial::kEnterMotorMode, 0xFC}, Case{MitSpecial::kExitMotorMode, 0xFD},
-                        Case{MitSpecial::kSetZero, 0xFE}}) {
+  for (const Case& c : {Case{MitSpecial::kEnterMotorMode, 0xFC},
+                        Case{MitSpecial::kExitMotorMode, 0xFD}, Case{MitSpecial::kSetZero, 0xFE}}) {
     const CanFrame f = mit_special_frame(0x0C, c.which);
     EXPECT_EQ(f.id, 0x0Cu);
     EXPECT_EQ(f.len, 8);

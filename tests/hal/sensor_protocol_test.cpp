@@ -95,14 +95,17 @@ TEST(ImuCodec, RoundTripRandomOrientations) {
     for (double& c : s.world_q_imu_wxyz) c /= norm;
     for (double& g : s.gyro_radps) g = u(rng) * kImuGyroFullScale_radps;
     for (double& a : s.accel_mps2) a = u(rng) * kImuAccelFullScale_mps2;
-    for (const CanFrame& f : imu_frames(static_cast<std::uint8_t>(i), s)) ASSERT_TRUE(dec.accept(f));
+    for (const CanFrame& f : imu_frames(static_cast<std::uint8_t>(i), s))
+      ASSERT_TRUE(dec.accept(f));
     const auto out = dec.take();
     ASSERT_TRUE(out.has_value()) << i;
     // 2.2e-5 per component -> angle error below 1e-4 rad; 1 - |dot| ~ angle²/8.
     EXPECT_LT(quat_distance(out->world_q_imu_wxyz, s.world_q_imu_wxyz), 1e-8) << i;
     for (std::size_t k = 0; k < 3; ++k) {
-      EXPECT_NEAR(out->gyro_radps[k], s.gyro_radps[k], 0.5 * kImuGyroFullScale_radps / 32767 + 1e-12);
-      EXPECT_NEAR(out->accel_mps2[k], s.accel_mps2[k], 0.5 * kImuAccelFullScale_mps2 / 32767 + 1e-12);
+      EXPECT_NEAR(out->gyro_radps[k], s.gyro_radps[k],
+                  0.5 * kImuGyroFullScale_radps / 32767 + 1e-12);
+      EXPECT_NEAR(out->accel_mps2[k], s.accel_mps2[k],
+                  0.5 * kImuAccelFullScale_mps2 / 32767 + 1e-12);
     }
   }
   EXPECT_EQ(dec.malformed(), 0u);
@@ -225,7 +228,7 @@ TEST(SensorDecoders, MalformedCountedAndIgnored) {
   impossible_quat.data[5] = 0xB8;
   impossible_quat.data[6] = 0x00;
   impossible_quat.data[7] = 0x00;
-  const CanFrame bad[] = {short_frame,   empty,         remote,         fd,
+  const CanFrame bad[] = {short_frame,   empty,         remote,        fd,
                           reserved_flag, reserved_code, bad_quat_bits, impossible_quat};
   for (const CanFrame& f : bad) EXPECT_TRUE(dec.accept(f));
   EXPECT_EQ(dec.malformed(), 8u);

@@ -2,11 +2,12 @@
 // frames without spinning (user-mode Linux has one CPU: a spinning test starves its peers).
 #pragma once
 
+#include <sys/types.h>
+
 #include <cstdint>
 #include <functional>
 #include <span>
 #include <string>
-#include <sys/types.h>
 #include <vector>
 
 #include "stride/hal/can_frame.hpp"

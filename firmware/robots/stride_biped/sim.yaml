@@ -122,3 +122,7 @@ standing:
   # firmware's first command (which normally comes in the same period).
   hold_kp_Nm_per_rad: 300.0
   hold_kd_Nm_s_per_rad: 3.0
+  # Simulated time before t = 0 in which the robot settles into the equilibrium of its joint
+  # impedance under gravity (PostureHold has no gravity feed-forward yet: it sags ~0.08 rad in
+  # pelvis pitch within the first second). The run then starts at rest.
+  settle_s: 3.0

@@ -13,9 +13,10 @@
 //   initial DCM reference trajectory is generated via reverse-time integration of the DCM
 //   dynamics (3)" (Sec. IV-B), starting from the DCM at rest over the final CoP.
 // - CoP waypoints shifted 2 cm toward the inside of each support foot (Sec. V-A, Fig. 4).
-// The closed-form segments with a linearly moving CoP follow Englsberger, Ott, Albu-Schaeffer,
+// Closed form per segment, as in the analytical DCM planners of Englsberger, Ott, Albu-Schaeffer,
 // "Three-dimensional bipedal walking control based on divergent component of motion" (IEEE T-RO
-// 2015), Sec. IV: on a segment of duration T with CoP r(t) = r0 + rdot t,
+// 2015) but with the CoP moving on straight lines between waypoints: on a
+// segment of duration T with CoP r(t) = r0 + rdot t,
 //   xi(t) = r(t) + rdot/omega + exp(omega (t - T)) (xi_T - r(T) - rdot/omega)      (reverse time)
 //   x(t)  = r(t) + K/2 exp(omega (t - T)) + D exp(-omega t),  K = xi_T - r(T) - rdot/omega,
 //   D = x(0) - r0 - K/2 exp(-omega T)                                              (forward time)

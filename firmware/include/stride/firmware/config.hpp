@@ -82,7 +82,7 @@ struct PostureHoldSettings {
 };
 
 struct Thresholds {
-  std::uint32_t joint_missed_reads_max = 5;     // consecutive reads without a reply -> fault
+  std::uint32_t joint_missed_reads_max = 5;  // consecutive reads without a reply -> fault
   std::uint32_t imu_missed_reads_max = 5;
   std::uint32_t ft_missed_reads_max = 10;
   std::uint32_t deadline_misses_consecutive_max = 3;

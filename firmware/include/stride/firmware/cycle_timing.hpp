@@ -18,8 +18,8 @@ namespace stride::firmware {
 
 class LogHistogram {
  public:
-  static constexpr int kSubBits = 5;                     // 32 buckets per power of two
-  static constexpr std::int64_t kLinearLimit = 64;       // exact below this
+  static constexpr int kSubBits = 5;                // 32 buckets per power of two
+  static constexpr std::int64_t kLinearLimit = 64;  // exact below this
   static constexpr std::size_t kBuckets = 64 + (63 - 6) * 32;
 
   // Negative values are recorded as 0 (a wake-up can't be early; clocks can disagree by a tick).
@@ -46,8 +46,8 @@ class LogHistogram {
 
 // What one cycle measured. wake_latency_ns < 0 means "not measured" (simulated time).
 struct CycleSample {
-  std::int64_t compute_ns = 0;       // read() start to write() end, CLOCK_MONOTONIC
-  std::int64_t wake_latency_ns = -1; // read() start minus the scheduled wake time
+  std::int64_t compute_ns = 0;        // read() start to write() end, CLOCK_MONOTONIC
+  std::int64_t wake_latency_ns = -1;  // read() start minus the scheduled wake time
   bool deadline_missed = false;
 };
 

@@ -43,8 +43,7 @@ class PostureHold final : public Controller {
   // non-finite values, or the ramp time is negative.
   explicit PostureHold(const PostureHoldConfig& config);
 
-  void step(std::int64_t now_ns, const hal::RobotState& state,
-            hal::RobotCommand& command) override;
+  void step(std::int64_t now_ns, const hal::RobotState& state, hal::RobotCommand& command) override;
 
   void restart_ramp() noexcept;
   Phase phase() const { return phase_; }

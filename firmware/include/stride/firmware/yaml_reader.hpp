@@ -203,11 +203,12 @@ T YamlReader::convert(const YAML::Node& node, const std::string& path) const {
     Wide out = 0;
     if (auto err = yaml_detail::parse(node, out)) fail(path, line, *err);
     bool fits = out <= static_cast<Wide>(std::numeric_limits<T>::max());
-    if constexpr (std::is_signed_v<T>) fits = fits && out >= static_cast<Wide>(std::numeric_limits<T>::min());
+    if constexpr (std::is_signed_v<T>)
+      fits = fits && out >= static_cast<Wide>(std::numeric_limits<T>::min());
     if (!fits) {
       fail(path, line,
-           "must be in [" + yaml_detail::format_number(static_cast<Wide>(std::numeric_limits<T>::min())) +
-               ", " +
+           "must be in [" +
+               yaml_detail::format_number(static_cast<Wide>(std::numeric_limits<T>::min())) + ", " +
                yaml_detail::format_number(static_cast<Wide>(std::numeric_limits<T>::max())) +
                "] (got " + yaml_detail::format_number(out) + ")");
     }

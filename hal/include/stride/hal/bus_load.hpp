@@ -7,8 +7,8 @@
 // of a classic frame with s data bytes is
 //     C = (g + 8 s + 13 + floor((g + 8 s - 1) / 4)) bit times,
 // g = 34 for an 11-bit identifier, 54 for a 29-bit one. The 13 are the bits not exposed to stuffing
-// (CRC delimiter, ACK, end of frame, 3-bit interframe space); floor(...) is the worst-case number of
-// stuff bits. An 8-byte frame with an 11-bit id is 111 bits nominal, 135 worst case.
+// (CRC delimiter, ACK, end of frame, 3-bit interframe space); floor(...) is the worst-case number
+// of stuff bits. An 8-byte frame with an 11-bit id is 111 bits nominal, 135 worst case.
 //
 // Load = sum over every periodic frame stream on the bus of (frames/s x worst-case bits/frame),
 // divided by the bitrate. Every frame on the wire counts: commands, replies and sensor frames.
@@ -51,7 +51,9 @@ struct FrameStream {
   std::uint32_t data_bytes = 8;
   bool extended_id = false;
 
-  std::uint32_t bits_per_frame() const { return can_frame_worst_case_bits(data_bytes, extended_id); }
+  std::uint32_t bits_per_frame() const {
+    return can_frame_worst_case_bits(data_bytes, extended_id);
+  }
   double bits_per_s() const { return frames_per_s * bits_per_frame(); }
 };
 
@@ -74,9 +76,9 @@ struct BusLoad {
   std::string describe() const;
 };
 
-// The traffic of every bus of `config` (in config.buses order): per joint one 8-byte command and one
-// reply of the configured length per cycle; per IMU 3 and per F/T sensor 2 frames of 8 bytes per
-// sample, at the sensor's configured rate or, when none is configured, at the loop rate.
+// The traffic of every bus of `config` (in config.buses order): per joint one 8-byte command and
+// one reply of the configured length per cycle; per IMU 3 and per F/T sensor 2 frames of 8 bytes
+// per sample, at the sensor's configured rate or, when none is configured, at the loop rate.
 std::vector<BusLoad> compute_bus_loads(const CanRobotConfig& config);
 
 // nullopt when the bus is within `budget` (fraction), otherwise the message saying so with the

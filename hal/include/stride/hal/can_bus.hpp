@@ -16,9 +16,9 @@ enum class CanBusState : std::uint8_t { kActive, kErrorWarning, kErrorPassive, k
 
 const char* to_string(CanBusState s);
 
-// True when a frame can go on the wire: classic frames carry at most 8 bytes (FD: a valid FD length,
-// 0-8, 12, 16, 20, 24, 32, 48 or 64, and no remote request); standard ids fit 11 bits, extended ids
-// 29 bits. Every CanBus refuses other frames and counts them as tx_dropped_invalid.
+// True when a frame can go on the wire: classic frames carry at most 8 bytes (FD: a valid FD
+// length, 0-8, 12, 16, 20, 24, 32, 48 or 64, and no remote request); standard ids fit 11 bits,
+// extended ids 29 bits. Every CanBus refuses other frames and counts them as tx_dropped_invalid.
 bool can_frame_valid(const CanFrame& frame);
 
 struct CanBusCounters {
@@ -29,18 +29,18 @@ struct CanBusCounters {
   std::uint64_t tx_dropped_invalid = 0;  // refused before sending (bad length, non-finite value...)
   std::uint64_t tx_errors_other = 0;     // any other send error
   std::uint64_t rx_frames = 0;           // data frames delivered to the caller
-  std::uint64_t rx_dropped_overflow = 0; // socket receive queue overflow (SO_RXQ_OVFL)
-  std::uint64_t rx_error_frames = 0;     // error frames seen
-  std::uint64_t rx_errors_other = 0;     // receive errors other than EAGAIN
-  std::uint64_t bus_off = 0;             // bus-off events
-  std::uint64_t error_passive = 0;       // error-passive events
-  std::uint64_t ack_errors = 0;          // no ACK on transmission (nobody listening)
-  std::uint64_t controller_errors = 0;   // controller problems (overflow, warnings)
+  std::uint64_t rx_dropped_overflow = 0;  // socket receive queue overflow (SO_RXQ_OVFL)
+  std::uint64_t rx_error_frames = 0;      // error frames seen
+  std::uint64_t rx_errors_other = 0;      // receive errors other than EAGAIN
+  std::uint64_t bus_off = 0;              // bus-off events
+  std::uint64_t error_passive = 0;        // error-passive events
+  std::uint64_t ack_errors = 0;           // no ACK on transmission (nobody listening)
+  std::uint64_t controller_errors = 0;    // controller problems (overflow, warnings)
   // Added with the SocketCAN implementation (appended so existing aggregate uses stay valid).
-  std::uint64_t protocol_errors = 0;     // CAN_ERR_PROT: bit, form, stuff errors...
-  std::uint64_t tx_timeouts = 0;         // CAN_ERR_TX_TIMEOUT: the driver gave up on a frame
-  std::uint64_t restarts = 0;            // CAN_ERR_RESTARTED: controller restarted after bus-off
-  std::uint64_t reopens = 0;             // socket re-opened after its interface vanished
+  std::uint64_t protocol_errors = 0;  // CAN_ERR_PROT: bit, form, stuff errors...
+  std::uint64_t tx_timeouts = 0;      // CAN_ERR_TX_TIMEOUT: the driver gave up on a frame
+  std::uint64_t restarts = 0;         // CAN_ERR_RESTARTED: controller restarted after bus-off
+  std::uint64_t reopens = 0;          // socket re-opened after its interface vanished
 };
 
 class CanBus {

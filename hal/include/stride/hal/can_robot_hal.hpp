@@ -3,8 +3,8 @@
 // (SocketCanBus on vcan) and the lockstep simulator (InProcessCanBus): only the buses differ.
 //
 // Joint side vs drive side. A drive measures its own rotor-side angle p_drive (after its gear) with
-// its own sign and zero. With `direction` d = +1 or -1 and `zero_offset_rad` o (the drive's reading,
-// in drive units, when the joint is at its zero):
+// its own sign and zero. With `direction` d = +1 or -1 and `zero_offset_rad` o (the drive's
+// reading, in drive units, when the joint is at its zero):
 //     q   = d (p_drive - o)        p_drive = d q + o
 //     dq  = d v_drive              v_drive = d dq
 //     tau = d tau_drive            tau_drive = d tau      (kp, kd are sign-free)
@@ -18,6 +18,10 @@
 // noise) is counted in JointState::rejected_frames and not applied. A real jump that persists
 // is accepted once enough time has passed for the velocity limit to allow it, so a joint is never
 // locked out forever; until then it goes stale, which the supervisor sees.
+//
+// Freshness: ages and "fresh" are measured on read()'s clock (now_ns), not on the frames' receive
+// stamps, so that lockstep (simulated time, stamps 0) and real time behave the same. A sensor
+// slower than the loop rate (rate_hz) is not fresh in every cycle; judge it by age_ns.
 //
 // Real-time: read() and write() neither allocate, lock nor block; every buffer is sized in the
 // constructor.
@@ -47,10 +51,10 @@ struct CanBusConfig {
 
 struct CanJointConfig {
   std::string name;
-  std::size_t bus = 0;          // index into CanRobotConfig::buses
-  std::uint32_t drive_id = 1;   // 1..255: the reply carries it in one byte
-  int direction = 1;            // +1 or -1, see the header comment
-  double zero_offset_rad = 0.0; // drive-side reading at joint zero, see the header comment
+  std::size_t bus = 0;            // index into CanRobotConfig::buses
+  std::uint32_t drive_id = 1;     // 1..255: the reply carries it in one byte
+  int direction = 1;              // +1 or -1, see the header comment
+  double zero_offset_rad = 0.0;   // drive-side reading at joint zero, see the header comment
   std::uint32_t reply_bytes = 8;  // the drive's reply length (6..8); other lengths are rejected
   MitRanges ranges{};
   // Calibrated joint-side limits, used for plausibility only (commands are not clamped here).
@@ -94,9 +98,10 @@ struct CanConfigIssue {
   std::string message;
 };
 
-// Every problem in `config`: ranges, ids (1..255 for drives, 11-bit for everything, no id used twice
-// on one bus), bus indices, joint limits representable in the drive's position range, sizes within
-// kMaxJoints/kMaxFtSensors/kMaxBuses, and every bus within the load budget. Empty when valid.
+// Every problem in `config`: ranges, ids (1..255 for drives, 11-bit for everything, no id used
+// twice on one bus), bus indices, joint limits representable in the drive's position range, sizes
+// within kMaxJoints/kMaxFtSensors/kMaxBuses, and every bus within the load budget. Empty when
+// valid.
 std::vector<CanConfigIssue> validate(const CanRobotConfig& config);
 
 // Joint side <-> drive side (see the header comment).
@@ -111,8 +116,8 @@ inline double joint_signed_from_drive(const CanJointConfig& j, double x) { retur
 
 // Counters of write() that JointState does not carry.
 struct JointTxStats {
-  std::uint64_t sent = 0;           // frames handed to the bus for this joint
-  std::uint64_t clamped = 0;        // commands sent with at least one field clamped into range
+  std::uint64_t sent = 0;                // frames handed to the bus for this joint
+  std::uint64_t clamped = 0;             // commands sent with at least one field clamped into range
   std::uint64_t refused_non_finite = 0;  // commands with a NaN/inf field: not sent
 };
 
@@ -136,19 +141,20 @@ class CanRobotHal final : public RobotHal {
 
  private:
   struct JointTrack {
-    bool trusted = false;           // a plausible reply has been applied
-    double q_rad = 0.0;             // last trusted joint-side position
-    std::int64_t stamp_ns = 0;      // read() time of that reply
+    bool trusted = false;       // a plausible reply has been applied
+    double q_rad = 0.0;         // last trusted joint-side position
+    std::int64_t stamp_ns = 0;  // read() time of that reply
   };
   struct BusRuntime {
     CanBus* bus = nullptr;
+    std::uint32_t host_id = 0;
     std::array<std::int16_t, 256> joint_of_drive{};  // drive id -> joint index, -1 = none
     std::vector<std::size_t> ft_indices;             // F/T sensors on this bus
     bool has_imu = false;
-    std::vector<CanFrame> tx;                        // capacity = joints on this bus
+    std::vector<CanFrame> tx;  // capacity = joints on this bus
     std::size_t tx_count = 0;
     std::uint64_t unknown_id_frames = 0;
-    std::uint64_t refused_frames = 0;                // never handed to the bus (non-finite...)
+    std::uint64_t refused_frames = 0;  // never handed to the bus (non-finite...)
   };
 
   void handle_frame(BusRuntime& bus, const CanFrame& frame, std::int64_t now_ns);
@@ -163,9 +169,9 @@ class CanRobotHal final : public RobotHal {
   std::vector<JointTxStats> tx_stats_;
   std::vector<ImuDecoder> imu_;  // zero or one
   std::vector<FtDecoder> ft_;
-  std::int64_t imu_last_ns_ = 0;        // read() time of the newest IMU sample
+  std::int64_t imu_last_ns_ = 0;          // read() time of the newest IMU sample
   std::vector<std::int64_t> ft_last_ns_;  // same, per F/T sensor
-  RobotState state_{};  // authoritative copy; read() hands it out whole
+  RobotState state_{};                    // authoritative copy; read() hands it out whole
 };
 
 }  // namespace stride::hal

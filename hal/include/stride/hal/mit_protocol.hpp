@@ -16,8 +16,8 @@ namespace stride::hal {
 struct MitRanges {
   double p_min_rad = -12.5, p_max_rad = 12.5;
   double v_min_radps = -8.0, v_max_radps = 8.0;
-  double kp_min = 0.0, kp_max = 500.0;      // N·m/rad
-  double kd_min = 0.0, kd_max = 5.0;        // N·m·s/rad
+  double kp_min = 0.0, kp_max = 500.0;  // N·m/rad
+  double kd_min = 0.0, kd_max = 5.0;    // N·m·s/rad
   double tau_min_Nm = -144.0, tau_max_Nm = 144.0;
 };
 
@@ -38,7 +38,7 @@ struct MitReply {
   bool has_temperature = false;
   std::uint8_t temperature_raw = 0;  // byte 6 as sent by the drive (see PROTOCOLS.md for scaling)
   bool has_error = false;
-  std::uint8_t error_code = 0;       // byte 7; 0 = no error
+  std::uint8_t error_code = 0;  // byte 7; 0 = no error
 };
 
 enum class MitSpecial : std::uint8_t { kNone, kEnterMotorMode, kExitMotorMode, kSetZero };

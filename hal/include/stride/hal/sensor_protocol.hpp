@@ -15,8 +15,8 @@ namespace stride::hal {
 
 struct ImuSample {
   std::array<double, 4> world_q_imu_wxyz{1.0, 0.0, 0.0, 0.0};  // orientation estimate (AHRS)
-  std::array<double, 3> gyro_radps{};                           // angular rate, IMU frame
-  std::array<double, 3> accel_mps2{};                           // specific force, IMU frame
+  std::array<double, 3> gyro_radps{};                          // angular rate, IMU frame
+  std::array<double, 3> accel_mps2{};                          // specific force, IMU frame
   // Decoded samples only: a rate or acceleration hit its full scale at the sensor (value clipped).
   bool saturated = false;
 };
@@ -31,7 +31,7 @@ struct FtSample {
 // Full scales (PROTOCOLS.md, "Sensors"). Each value is an int16 with ±32767 spanning ± full scale;
 // -32768 is reserved for "no valid value" and makes the frame malformed.
 inline constexpr double kImuGyroFullScale_radps = 34.906585039886591;  // 2000 deg/s
-inline constexpr double kImuAccelFullScale_mps2 = 16.0 * 9.80665;     // 16 g
+inline constexpr double kImuAccelFullScale_mps2 = 16.0 * 9.80665;      // 16 g
 inline constexpr double kFtForceFullScale_N = 2000.0;
 inline constexpr double kFtTorqueFullScale_Nm = 200.0;
 inline constexpr std::int16_t kSensorInvalidCode = -32768;

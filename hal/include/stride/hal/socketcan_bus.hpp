@@ -7,9 +7,12 @@
 //    counted, together with the rest of that send() call: never a retry, never a wait;
 //  - error frames (CAN_RAW_ERR_FILTER) update counters() and state() and are not returned;
 //  - SO_RXQ_OVFL keeps counters().rx_dropped_overflow up to date;
-//  - stamp_ns is the kernel's receive time converted to CLOCK_MONOTONIC;
+//  - stamp_ns is the kernel's receive time (SO_TIMESTAMPNS, CLOCK_REALTIME) converted to
+//    CLOCK_MONOTONIC with an offset re-read every 256 receive() calls: after a wall-clock step,
+//    stamps are off by the step for at most that long;
 //  - if the interface disappears (USB adapter unplugged, vcan deleted) the socket is re-opened on
 //    the same name, at most once per reopen_interval_ns.
+// Not thread-safe: one thread (the real-time loop) owns a bus.
 #pragma once
 
 #include <cstddef>
@@ -28,7 +31,7 @@ namespace stride::hal {
 // frames never match.
 struct SocketCanFilter {
   std::uint32_t id = 0;
-  std::uint32_t mask = 0x7FF;
+  std::uint32_t mask = 0x7FF;  // bits that must match: 0x7FF (0x1FFFFFFF extended) = this id only
   bool extended = false;
   bool invert = false;
 };
@@ -37,12 +40,12 @@ struct SocketCanOptions {
   // CAN_ERR_* classes subscribed to by default: the ones that change what the firmware should do
   // (bus-off, error-passive and warnings, no ACK, protocol errors, driver tx timeouts, restarts).
   // CAN_ERR_BUSERROR is left out on purpose: it can flood at one frame per bit error.
-  static constexpr std::uint32_t kDefaultErrorMask = 0x0000'0001u    // CAN_ERR_TX_TIMEOUT
-                                                     | 0x0000'0004u  // CAN_ERR_CRTL
-                                                     | 0x0000'0008u  // CAN_ERR_PROT
-                                                     | 0x0000'0020u  // CAN_ERR_ACK
-                                                     | 0x0000'0040u  // CAN_ERR_BUSOFF
-                                                     | 0x0000'0100u; // CAN_ERR_RESTARTED
+  static constexpr std::uint32_t kDefaultErrorMask = 0x0000'0001u     // CAN_ERR_TX_TIMEOUT
+                                                     | 0x0000'0004u   // CAN_ERR_CRTL
+                                                     | 0x0000'0008u   // CAN_ERR_PROT
+                                                     | 0x0000'0020u   // CAN_ERR_ACK
+                                                     | 0x0000'0040u   // CAN_ERR_BUSOFF
+                                                     | 0x0000'0100u;  // CAN_ERR_RESTARTED
 
   std::string interface = "can0";
   std::vector<SocketCanFilter> filters;  // empty: every data frame
@@ -121,8 +124,12 @@ class SocketCanBus final : public CanBus {
   CanBusCounters counters_{};
   bool need_reopen_ = false;
   std::int64_t last_recovery_attempt_ns_ = 0;
-  std::uint64_t overflow_base_ = 0;  // drops counted by sockets closed by re-opens
+  std::uint64_t overflow_base_ = 0;    // drops counted by sockets closed by re-opens
   std::uint32_t overflow_socket_ = 0;  // SO_RXQ_OVFL of the current socket
+  // CLOCK_REALTIME -> CLOCK_MONOTONIC for kernel receive stamps, refreshed every so many calls.
+  static constexpr std::uint32_t kClockOffsetRefreshCalls = 256;
+  std::int64_t real_to_mono_ns_ = 0;
+  std::uint32_t clock_offset_age_ = kClockOffsetRefreshCalls;
   std::unique_ptr<Buffers> buf_;
 };
 

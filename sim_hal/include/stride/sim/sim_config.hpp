@@ -101,6 +101,11 @@ struct SimConfig {
   // The drives' hold gains at t = 0 in a `standing` start, until the firmware's first command.
   double standing_hold_kp = 300.0;
   double standing_hold_kd = 3.0;
+  // `standing` start: before t = 0 the robot is simulated this long with its drives holding the
+  // posture, then its velocities are zeroed and the clock starts. "Already holding the posture"
+  // means resting in the compliant equilibrium of the joint impedance under gravity, not in the
+  // kinematic posture, which a PD without gravity feed-forward sags away from within ~1 s.
+  double standing_settle_s = 3.0;
 };
 
 // Loads and validates sim.yaml; throws firmware::ConfigError naming the offending key (unknown

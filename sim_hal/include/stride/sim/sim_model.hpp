@@ -17,6 +17,7 @@
 #include <array>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,19 @@
 #include "stride/sim/sim_config.hpp"
 
 namespace stride::sim {
+
+// A model-mismatch entry naming something the model does not have; `key` is the scenario key
+// ("mismatch.mass_scale.l_thgh") so the runner can report it as a configuration error.
+class ModelKeyError : public std::runtime_error {
+ public:
+  ModelKeyError(std::string key, const std::string& message)
+      : std::runtime_error(key + ": " + message), key_(std::move(key)), message_(message) {}
+  const std::string& key() const { return key_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string key_, message_;
+};
 
 // Differences between the simulated robot and the URDF the controller reads.
 struct ModelMismatch {

@@ -37,6 +37,11 @@ struct SimulatorSetup {
   std::string urdf_path;
   hal::CanRobotConfig robot;               // buses, drives, sensors (the firmware's config)
   std::vector<double> standing_posture_rad;  // per robot joint; the `standing` start posture
+  // Impedance the drives hold that posture with in a `standing` start (per robot joint; the
+  // controller's gains, so that its first command changes nothing). Empty: sim.yaml's
+  // standing.hold_* gains for every joint.
+  std::vector<double> standing_kp_Nm_per_rad;
+  std::vector<double> standing_kd_Nm_s_per_rad;
 };
 
 // What the ground truth says about the run so far.
@@ -106,6 +111,7 @@ class Simulator {
     int bus = 0;
     int dof_adr = -1;
     int qpos_adr = -1;
+    double limit_Nm = 0.0;
   };
   struct ImuSlot {
     SimImu imu;
@@ -140,6 +146,8 @@ class Simulator {
   };
 
   void set_initial_state(const Scenario& scenario, const SimulatorSetup& setup);
+  void settle_standing(double duration_s, const std::vector<double>& q_ref,
+                       const std::vector<double>& kp, const std::vector<double>& kd);
   void physics_step(bool sample_truth);
   void after_period();
   void apply_drift(const FootTruth& stance);

@@ -1,0 +1,76 @@
+// The scenario report (OUT.json): ground truth judged by the simulator, what the controller says
+// about itself (ControllerReport: null until a controller fills it) and the run's timing.
+// Key by key: sim_hal/README.md, "Report".
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "stride/firmware/commands.hpp"
+#include "stride/firmware/controller.hpp"
+#include "stride/sim/simulator.hpp"
+
+namespace stride::sim {
+
+struct LatencyStatsUs {
+  double p50 = 0.0, p99 = 0.0, max = 0.0;
+};
+
+struct ScenarioReport {
+  std::string scenario;
+  std::string mode;  // lockstep | vcan
+  std::uint64_t seed = 0;
+
+  // Ground truth.
+  bool fell = false;
+  std::optional<double> fell_at_s;
+  double time_s = 0.0;
+  firmware::Pose2d final_base{};
+  double min_pelvis_height_m = 0.0;
+  double max_pelvis_descent_speed_mps = 0.0;
+  std::uint64_t touchdowns = 0;
+  std::uint64_t drift_events = 0;
+  std::uint64_t gantry_catches = 0;
+
+  // The controller's own account, and the simulator's judgement of its plan.
+  firmware::ControllerReport controller{};
+  std::optional<double> final_error_m;        // |ground truth − planned_final_base| (x, y)
+  std::optional<double> final_yaw_error_rad;  // wrapped to (−π, π]
+
+  // Commands the simulator offered the controller.
+  bool walk_command_delivered = false;
+  std::optional<std::string> walk_command_rejected;
+  std::uint64_t localization_produced = 0;
+  std::uint64_t localization_delivered = 0;
+  std::uint64_t localization_rejected = 0;
+  std::uint64_t localization_outliers = 0;
+
+  // Bus traffic as the simulated devices saw it.
+  std::uint64_t physics_steps = 0;
+  std::uint64_t drive_frames_received = 0;
+  std::uint64_t drive_replies_sent = 0;
+  std::uint64_t sensor_frames_sent = 0;
+
+  // Timing (not deterministic; left out of comparisons).
+  std::optional<LatencyStatsUs> cycle_time_us;  // CycleCore compute time per control cycle
+  std::optional<std::uint64_t> deadline_misses;
+  double wall_time_s = 0.0;
+  double real_time_factor = 0.0;  // simulated seconds per wall-clock second
+
+  std::string ground_truth_csv;  // path of the CSV time series, "" when none
+};
+
+// Fills the ground-truth part from the simulator, and the plan errors from `controller`.
+void fill_from_simulator(const Simulator& sim, ScenarioReport& r);
+void fill_plan_errors(ScenarioReport& r);
+
+// `with_timing` = false leaves out every wall-clock-dependent key (for determinism checks).
+std::string report_to_json(const ScenarioReport& r, bool with_timing = true);
+// Throws std::runtime_error when the file cannot be written.
+void write_report(const std::string& path, const ScenarioReport& r);
+
+// "OUT.json" → "OUT.ground_truth.csv".
+std::string ground_truth_csv_path(const std::string& report_path);
+
+}  // namespace stride::sim

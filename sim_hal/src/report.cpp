@@ -1,0 +1,135 @@
+#include "stride/sim/report.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include "stride/sim/json_writer.hpp"
+
+namespace stride::sim {
+
+void fill_from_simulator(const Simulator& sim, ScenarioReport& r) {
+  const SimSummary& s = sim.summary();
+  const GroundTruthSample& t = sim.truth();
+  r.fell = s.fell;
+  r.fell_at_s = s.fell ? std::optional<double>(s.fell_at_s) : std::nullopt;
+  r.time_s = static_cast<double>(sim.now_ns()) * 1e-9;
+  r.final_base = firmware::Pose2d{t.base_pos_m[0], t.base_pos_m[1], t.yaw_rad};
+  r.min_pelvis_height_m = s.min_pelvis_height_m;
+  r.max_pelvis_descent_speed_mps = s.max_pelvis_descent_speed_mps;
+  r.touchdowns = s.touchdowns;
+  r.drift_events = s.drift_events;
+  r.gantry_catches = s.gantry_catches;
+  r.physics_steps = s.physics_steps;
+  r.drive_frames_received = s.drive_frames_received;
+  r.drive_replies_sent = s.drive_replies_sent;
+  r.sensor_frames_sent = s.sensor_frames_sent;
+  r.localization_produced = sim.localization().produced();
+  r.localization_outliers = sim.localization().outliers();
+}
+
+void fill_plan_errors(ScenarioReport& r) {
+  if (!r.controller.planned_final_base) {
+    r.final_error_m.reset();
+    r.final_yaw_error_rad.reset();
+    return;
+  }
+  const firmware::Pose2d& p = *r.controller.planned_final_base;
+  r.final_error_m = std::hypot(r.final_base.x_m - p.x_m, r.final_base.y_m - p.y_m);
+  r.final_yaw_error_rad = std::remainder(r.final_base.yaw_rad - p.yaw_rad, 2.0 * M_PI);
+}
+
+namespace {
+
+void pose(JsonWriter& w, const firmware::Pose2d& p) {
+  w.begin_object().key("x").value(p.x_m).key("y").value(p.y_m).key("yaw").value(p.yaw_rad);
+  w.end_object();
+}
+
+}  // namespace
+
+std::string report_to_json(const ScenarioReport& r, bool with_timing) {
+  JsonWriter w;
+  const firmware::ControllerReport& c = r.controller;
+  w.begin_object();
+  w.key("scenario").value(r.scenario);
+  w.key("mode").value(r.mode);
+  w.key("seed").value(r.seed);
+  w.key("fell").value(r.fell);
+  w.key("fell_at_s").value(r.fell_at_s);
+  w.key("time_s").value(r.time_s);
+  w.key("final_base");
+  pose(w, r.final_base);
+  w.key("min_pelvis_height_m").value(r.min_pelvis_height_m);
+  w.key("max_pelvis_descent_speed_mps").value(r.max_pelvis_descent_speed_mps);
+  w.key("steps_taken").value(c.steps_taken);
+  w.key("planned_final_base");
+  if (c.planned_final_base) {
+    pose(w, *c.planned_final_base);
+  } else {
+    w.null();
+  }
+  w.key("final_error_m").value(r.final_error_m);
+  w.key("final_yaw_error_rad").value(r.final_yaw_error_rad);
+  w.key("dcm_error_rms_m").value(c.dcm_error_rms_m);
+  w.key("fsm_transitions").value(c.fsm_transitions);
+  w.key("step_adjustments").value(c.step_adjustments);
+  w.key("corrections").value(c.corrections);
+  w.key("faults").value(c.faults);
+  if (with_timing) {
+    w.key("cycle_time_us");
+    if (r.cycle_time_us) {
+      w.begin_object()
+          .key("p50")
+          .value(r.cycle_time_us->p50)
+          .key("p99")
+          .value(r.cycle_time_us->p99)
+          .key("max")
+          .value(r.cycle_time_us->max)
+          .end_object();
+    } else {
+      w.null();
+    }
+    w.key("deadline_misses").value(r.deadline_misses);
+    w.key("wall_time_s").value(r.wall_time_s);
+    w.key("real_time_factor").value(r.real_time_factor);
+  }
+  w.key("touchdowns").value(r.touchdowns);
+  w.key("drift_events").value(r.drift_events);
+  w.key("gantry_catches").value(r.gantry_catches);
+  w.key("walk_command_delivered").value(r.walk_command_delivered);
+  w.key("walk_command_rejected").value(r.walk_command_rejected);
+  w.key("localization").begin_object();
+  w.key("produced").value(r.localization_produced);
+  w.key("delivered").value(r.localization_delivered);
+  w.key("rejected").value(r.localization_rejected);
+  w.key("outliers").value(r.localization_outliers);
+  w.end_object();
+  w.key("bus").begin_object();
+  w.key("physics_steps").value(r.physics_steps);
+  w.key("drive_frames_received").value(r.drive_frames_received);
+  w.key("drive_replies_sent").value(r.drive_replies_sent);
+  w.key("sensor_frames_sent").value(r.sensor_frames_sent);
+  w.end_object();
+  w.key("ground_truth_csv").value(r.ground_truth_csv);
+  w.end_object();
+  return w.str();
+}
+
+void write_report(const std::string& path, const ScenarioReport& r) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot write report '" + path + "'");
+  out << report_to_json(r);
+  if (!out) throw std::runtime_error("error writing report '" + path + "'");
+}
+
+std::string ground_truth_csv_path(const std::string& report_path) {
+  std::string base = report_path;
+  const std::string ext = ".json";
+  if (base.size() > ext.size() && base.compare(base.size() - ext.size(), ext.size(), ext) == 0) {
+    base.resize(base.size() - ext.size());
+  }
+  return base + ".ground_truth.csv";
+}
+
+}  // namespace stride::sim

@@ -1,0 +1,88 @@
+#include "stride/sim/vcan_runner.hpp"
+
+#include <memory>
+#include <stdexcept>
+
+#include "stride/firmware/cycle_core.hpp"
+#include "stride/hal/socketcan_bus.hpp"
+#include "stride/sim/lockstep_runner.hpp"
+#include "stride/sim/simulator.hpp"
+
+namespace stride::sim {
+
+ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
+  const firmware::RobotConfig robot = firmware::load_robot_config(scenario.robot_config_path);
+  const SimulatorSetup setup = simulator_setup(robot);
+  const std::size_t nbus = setup.robot.buses.size();
+  const std::size_t nif = options.interfaces.size();
+  if (nif > nbus) {
+    throw std::runtime_error("--buses names " + std::to_string(nif) +
+                             " interfaces, the robot config has only " + std::to_string(nbus) +
+                             " buses");
+  }
+  // Interface of each bus: the config's own, one --buses entry per bus, or, with fewer entries
+  // than buses, consecutive buses sharing an interface (4 buses on vcan0,vcan1: the first two on
+  // vcan0, the last two on vcan1), which HIL rigs with fewer CAN interfaces than the robot need.
+  std::vector<std::string> iface(nbus);
+  for (std::size_t i = 0; i < nbus; ++i) {
+    iface[i] = nif == 0 ? setup.robot.buses[i].interface : options.interfaces[i * nif / nbus];
+  }
+  // Buses sharing an interface must not share CAN ids, or their devices would answer each
+  // other's frames.
+  for (std::size_t a = 0; a < nbus; ++a) {
+    for (std::size_t b = a + 1; b < nbus; ++b) {
+      if (iface[a] != iface[b]) continue;
+      for (const auto& ja : setup.robot.joints) {
+        for (const auto& jb : setup.robot.joints) {
+          if (ja.bus == a && jb.bus == b && ja.drive_id == jb.drive_id) {
+            throw std::runtime_error("buses " + setup.robot.buses[a].name + " and " +
+                                     setup.robot.buses[b].name + " share interface " + iface[a] +
+                                     " but both have drive id " + std::to_string(ja.drive_id));
+          }
+        }
+      }
+    }
+  }
+  std::vector<std::unique_ptr<hal::SocketCanBus>> sockets;
+  std::vector<hal::CanBus*> buses;
+  for (std::size_t i = 0; i < nbus; ++i) {
+    hal::SocketCanOptions o;
+    o.interface = iface[i];
+    sockets.push_back(std::make_unique<hal::SocketCanBus>(o));
+    buses.push_back(sockets.back().get());
+  }
+
+  Simulator sim(scenario, setup, buses);
+  if (!options.ground_truth_csv.empty()) sim.open_ground_truth_csv(options.ground_truth_csv);
+
+  // Absolute schedule: period k starts at t0 + k·T whatever the previous one cost, so lateness
+  // never accumulates into drift of simulated against wall time.
+  const std::int64_t period = sim.period_ns();
+  const std::int64_t t0 = firmware::monotonic_now_ns() + period;
+  std::uint64_t late = 0;
+  std::int64_t k = 0;
+  while (!sim.done() && !(options.stop && options.stop->load())) {
+    const std::int64_t wake = t0 + k * period;
+    firmware::sleep_until_ns(wake);
+    sim.step_period();
+    while (sim.poll_localization()) {
+    }
+    ++k;
+    if (firmware::monotonic_now_ns() > wake + period) ++late;  // this period overran the next
+  }
+  const double wall_s = static_cast<double>(firmware::monotonic_now_ns() - t0) * 1e-9;
+
+  ScenarioReport r;
+  r.scenario = scenario.name;
+  r.mode = "vcan";
+  r.seed = scenario.seed;
+  fill_from_simulator(sim, r);
+  fill_plan_errors(r);
+  r.deadline_misses = late;
+  r.wall_time_s = wall_s;
+  r.real_time_factor = wall_s > 0.0 ? r.time_s / wall_s : 0.0;
+  r.ground_truth_csv = options.ground_truth_csv;
+  return r;
+}
+
+}  // namespace stride::sim

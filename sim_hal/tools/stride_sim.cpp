@@ -1,0 +1,134 @@
+// stride-sim: runs a scenario against the simulated robot.
+//
+//   stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]
+//       lockstep: firmware cycle core + posture-hold controller in-process, as fast as possible.
+//   stride-sim vcan --scenario FILE.yaml --report OUT.json [--buses vcan0,vcan1] [--csv PATH]
+//       the simulated robot alone on SocketCAN interfaces, in real time; the firmware is another
+//       process. SIGINT/SIGTERM end the run early; the report is still written.
+//
+// The ground-truth CSV goes beside the report (OUT.ground_truth.csv) unless told otherwise.
+// Exit status: 0 done (the report says how the robot fared), 2 bad usage or a bad scenario/config
+// (the message names the key), 1 any other failure.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "stride/firmware/yaml_reader.hpp"
+#include "stride/sim/lockstep_runner.hpp"
+#include "stride/sim/report.hpp"
+#include "stride/sim/scenario.hpp"
+#include "stride/sim/vcan_runner.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void on_signal(int) { g_stop.store(true); }
+
+int usage(const char* why) {
+  if (why) std::fprintf(stderr, "stride-sim: %s\n", why);
+  std::fprintf(stderr,
+               "usage: stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]\n"
+               "       stride-sim vcan --scenario FILE.yaml --report OUT.json "
+               "[--buses vcan0,vcan1] [--csv PATH | --no-csv]\n");
+  return 2;
+}
+
+std::vector<std::string> split_commas(std::string_view s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t comma = s.find(',', start);
+    const std::size_t end = comma == std::string_view::npos ? s.size() : comma;
+    if (end > start) out.emplace_back(s.substr(start, end - start));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage(nullptr);
+  const std::string mode = argv[1];
+  if (mode == "-h" || mode == "--help") {
+    usage(nullptr);
+    return 0;
+  }
+  if (mode != "scenario" && mode != "vcan") return usage("the first argument must be scenario or vcan");
+
+  std::string scenario_path, report_path, csv_path, buses;
+  bool no_csv = false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&](const char* what) -> const char* {
+      if (i + 1 >= argc) return nullptr;
+      (void)what;
+      return argv[++i];
+    };
+    if (a == "--report") {
+      const char* v = next("--report");
+      if (!v) return usage("--report needs a path");
+      report_path = v;
+    } else if (a == "--scenario") {
+      const char* v = next("--scenario");
+      if (!v) return usage("--scenario needs a path");
+      scenario_path = v;
+    } else if (a == "--csv") {
+      const char* v = next("--csv");
+      if (!v) return usage("--csv needs a path");
+      csv_path = v;
+    } else if (a == "--no-csv") {
+      no_csv = true;
+    } else if (a == "--buses" && mode == "vcan") {
+      const char* v = next("--buses");
+      if (!v) return usage("--buses needs a comma-separated list");
+      buses = v;
+    } else if (mode == "scenario" && scenario_path.empty() && !a.empty() && a[0] != '-') {
+      scenario_path = a;
+    } else {
+      return usage(("unknown argument '" + a + "'").c_str());
+    }
+  }
+  if (scenario_path.empty()) return usage("no scenario file given");
+  if (report_path.empty()) return usage("--report OUT.json is required");
+  if (!no_csv && csv_path.empty()) csv_path = stride::sim::ground_truth_csv_path(report_path);
+  if (no_csv) csv_path.clear();
+
+  try {
+    const stride::sim::Scenario scenario = stride::sim::load_scenario(scenario_path);
+    stride::sim::ScenarioReport report;
+    if (mode == "scenario") {
+      stride::sim::LockstepOptions o;
+      o.ground_truth_csv = csv_path;
+      report = stride::sim::run_lockstep(scenario, stride::sim::make_posture_hold, o);
+    } else {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      stride::sim::VcanOptions o;
+      o.interfaces = split_commas(buses);
+      o.ground_truth_csv = csv_path;
+      o.stop = &g_stop;
+      std::fprintf(stderr, "stride-sim: vcan: running '%s' for %.3f s\n", scenario.name.c_str(),
+                   scenario.duration_s);
+      report = stride::sim::run_vcan(scenario, o);
+    }
+    stride::sim::write_report(report_path, report);
+    std::fprintf(stderr,
+                 "stride-sim: %s: %.3f s simulated in %.3f s (real-time factor %.1f), fell: %s\n",
+                 scenario.name.c_str(), report.time_s, report.wall_time_s, report.real_time_factor,
+                 report.fell ? "yes" : "no");
+    return 0;
+  } catch (const stride::firmware::ConfigError& e) {
+    std::fprintf(stderr, "stride-sim: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stride-sim: %s\n", e.what());
+    return 1;
+  }
+}

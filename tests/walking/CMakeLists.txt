@@ -1,0 +1,23 @@
+# Unit tests of the walking modules of the control library: footsteps and stepping limits, the
+# footstep queue, the DCM planner, swing trajectory, DCM stabilizer, CoP admittance, walking FSM.
+function(stride_walking_test name)
+  add_executable(${name} ${ARGN})
+  stride_target(${name})
+  target_link_libraries(${name} PRIVATE stride_control GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit)
+endfunction()
+
+stride_walking_test(test_walking
+  test_convex_polygon.cpp
+  test_stepping_limits.cpp
+  test_footstep_queue.cpp
+  test_dcm_planner.cpp
+  test_swing_trajectory.cpp
+  test_dcm_stabilizer.cpp
+  test_cop_admittance.cpp
+  test_walking_fsm.cpp)
+
+# Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
+if(NOT STRIDE_SANITIZE)
+  stride_walking_test(test_walking_alloc test_walking_alloc.cpp)
+endif()
