@@ -71,7 +71,8 @@ ConvexPolygon ConvexPolygon::hull(std::span<const Eigen::Vector2d> points) {
   for (std::size_t i = 0; i < n; ++i) {
     Eigen::Vector2d p = points[i];
     std::size_t j = i;
-    while (j > 0 && (pts[j - 1].x() > p.x() || (pts[j - 1].x() == p.x() && pts[j - 1].y() > p.y()))) {
+    while (j > 0 &&
+           (pts[j - 1].x() > p.x() || (pts[j - 1].x() == p.x() && pts[j - 1].y() > p.y()))) {
       pts[j] = pts[j - 1];
       --j;
     }

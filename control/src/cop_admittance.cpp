@@ -59,7 +59,8 @@ CopAdmittanceOutput CopAdmittance::update(const CopAdmittanceInput& in) {
     u = p.com_gain_per_s * (in.zmp_measured_m - in.zmp_desired_m);
   }
   Eigen::Vector2d offset;
-  for (int i = 0; i < 2; ++i) offset[i] = leaky_step(out_.com_offset_m[i], u[i], dt, p.com_leak_time_s);
+  for (int i = 0; i < 2; ++i)
+    offset[i] = leaky_step(out_.com_offset_m[i], u[i], dt, p.com_leak_time_s);
   const double leak = p.com_leak_time_s > 0.0 ? 1.0 / p.com_leak_time_s : 0.0;
   const double n = offset.norm();
   Eigen::Vector2d rate = u - offset * leak;

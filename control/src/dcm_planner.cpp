@@ -68,7 +68,9 @@ PlanStatus DcmPlanner::plan(const DcmPlanStart& start, std::span<const Footstep>
   for (const Footstep& s : steps) {
     if (!finite(s.world_T_sole)) return PlanStatus::kBadInput;
   }
-  auto timing = [&](std::size_t i) { return steps[i].timing ? *steps[i].timing : params_.default_timing; };
+  auto timing = [&](std::size_t i) {
+    return steps[i].timing ? *steps[i].timing : params_.default_timing;
+  };
   const double heel = params_.heel_to_toe ? params_.heel_offset_m : 0.0;
   const double toe = params_.heel_to_toe ? params_.toe_offset_m : 0.0;
 
@@ -81,17 +83,21 @@ PlanStatus DcmPlanner::plan(const DcmPlanStart& start, std::span<const Footstep>
   Eigen::Vector2d nominal_first_cop = feet_centre(feet);
   if (first_s < 0.0) {
     switch (start.phase) {
-      case PlanPhase::kStanding: first_s = params_.initial_transfer_s; break;
+      case PlanPhase::kStanding:
+        first_s = params_.initial_transfer_s;
+        break;
       case PlanPhase::kDoubleSupport:
         first_s = steps.empty() ? params_.final_transfer_s : timing(0).double_support_s;
         break;
-      case PlanPhase::kSingleSupport: first_s = timing(0).single_support_s; break;
+      case PlanPhase::kSingleSupport:
+        first_s = timing(0).single_support_s;
+        break;
     }
   }
   first_s = std::max(first_s, params_.min_first_segment_s);
 
   bool ok = true;
-  std::size_t next = 0;           // next step to lay out
+  std::size_t next = 0;                                    // next step to lay out
   Eigen::Vector2d previous_cop = Eigen::Vector2d::Zero();  // CoP at the end of the last segment
   if (start.phase == PlanPhase::kSingleSupport) {
     const Side support = opposite(steps[0].side);
@@ -99,7 +105,8 @@ PlanStatus DcmPlanner::plan(const DcmPlanStart& start, std::span<const Footstep>
     nominal_first_cop = cop_waypoint(support, sole, heel);
     previous_cop = cop_waypoint(support, sole, toe);
     windows[0] = {start.t_s, start.t_s + first_s};
-    ok = add_segment(SegmentKind::kSingleSupport, 0, support, first_s, nominal_first_cop, previous_cop);
+    ok = add_segment(SegmentKind::kSingleSupport, 0, support, first_s, nominal_first_cop,
+                     previous_cop);
     feet.of(steps[0].side) = steps[0].world_T_sole;
     next = 1;
   } else if (steps.empty()) {

@@ -58,7 +58,9 @@ WrenchSplit distribute(const Eigen::Vector2d& zmp, const Pose2& left_sole, const
     // alpha, so residual + eps |alpha - alpha0| is convex too; golden-section search finds it.
     constexpr double kPull_m = 1e-3;  // per unit of share: small next to any real residual
     constexpr double kGolden = 0.6180339887498949;
-    auto cost = [&](double a) { return best_pair(zmp, L, R, a).residual + kPull_m * std::abs(a - alpha0); };
+    auto cost = [&](double a) {
+      return best_pair(zmp, L, R, a).residual + kPull_m * std::abs(a - alpha0);
+    };
     double lo = 0.0, hi = 1.0;
     double m1 = hi - kGolden * (hi - lo), m2 = lo + kGolden * (hi - lo);
     double c1 = cost(m1), c2 = cost(m2);

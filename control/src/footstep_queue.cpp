@@ -17,7 +17,7 @@ std::size_t steps_for(double amount, double per_step) {
   if (per_step <= 0.0) return FootstepQueue::kCapacity + 1;  // cannot move: too many steps
   const double n = std::ceil(std::abs(amount) / per_step - 1e-9);
   return n > static_cast<double>(FootstepQueue::kCapacity) ? FootstepQueue::kCapacity + 1
-                                                          : static_cast<std::size_t>(n);
+                                                           : static_cast<std::size_t>(n);
 }
 
 bool finite(const Pose2& p) {
@@ -30,11 +30,16 @@ QueueResult status(QueueStatus s, std::size_t steps) { return {s, 0, {}, steps};
 
 const char* to_string(QueueStatus s) {
   switch (s) {
-    case QueueStatus::kOk: return "ok";
-    case QueueStatus::kInfeasibleStep: return "infeasible step";
-    case QueueStatus::kTooManySteps: return "too many steps for the queue";
-    case QueueStatus::kBadCommand: return "bad command";
-    case QueueStatus::kGoalNotReached: return "goal not reached by the closing steps";
+    case QueueStatus::kOk:
+      return "ok";
+    case QueueStatus::kInfeasibleStep:
+      return "infeasible step";
+    case QueueStatus::kTooManySteps:
+      return "too many steps for the queue";
+    case QueueStatus::kBadCommand:
+      return "bad command";
+    case QueueStatus::kGoalNotReached:
+      return "goal not reached by the closing steps";
   }
   return "unknown";
 }
@@ -54,7 +59,8 @@ FootstepQueue::FootstepQueue(const SteppingLimits& limits, const GaitParams& gai
 
 StanceFeet FootstepQueue::feet_before(std::size_t i) const {
   StanceFeet feet = start_;
-  for (std::size_t k = 0; k < std::min(i, size_); ++k) feet.of(steps_[k].side) = steps_[k].world_T_sole;
+  for (std::size_t k = 0; k < std::min(i, size_); ++k)
+    feet.of(steps_[k].side) = steps_[k].world_T_sole;
   return feet;
 }
 
@@ -128,7 +134,8 @@ QueueResult FootstepQueue::plan_velocity(const VelocityCommand& c, std::size_t k
   const SteppingLimitsParams& lim = limits_.params();
   const double f = gait_.planning_fraction;
   const double w = gait_.nominal_width_m;
-  const double period = gait_.default_timing.double_support_s + gait_.default_timing.single_support_s;
+  const double period =
+      gait_.default_timing.double_support_s + gait_.default_timing.single_support_s;
   if (!(period > 0.0)) return status(QueueStatus::kBadCommand, size_);
 
   // Per-step motion of the frame between the feet, clamped to what one step can do. In steady
@@ -139,9 +146,11 @@ QueueResult FootstepQueue::plan_velocity(const VelocityCommand& c, std::size_t k
   const Pose2 d{std::clamp(c.vx_mps * period, -f * lim.max_backward_m, f * lim.max_forward_m),
                 std::clamp(c.vy_mps * period, -max_lateral, max_lateral),
                 std::clamp(c.wz_radps * period, -max_turn, max_turn)};
-  const bool moves = std::abs(d.x_m) > 1e-12 || std::abs(d.y_m) > 1e-12 || std::abs(d.yaw_rad) > 1e-12;
+  const bool moves =
+      std::abs(d.x_m) > 1e-12 || std::abs(d.y_m) > 1e-12 || std::abs(d.yaw_rad) > 1e-12;
   const double n_real = std::ceil(c.duration_s / period - 1e-9);
-  if (moves && n_real > static_cast<double>(kCapacity)) return status(QueueStatus::kTooManySteps, size_);
+  if (moves && n_real > static_cast<double>(kCapacity))
+    return status(QueueStatus::kTooManySteps, size_);
   const std::size_t n = moves ? static_cast<std::size_t>(n_real) : 0;
 
   // Lead with the foot on the side the robot moves or turns to: its step opens, the other closes.
@@ -164,8 +173,8 @@ QueueResult FootstepQueue::plan_velocity(const VelocityCommand& c, std::size_t k
     side = opposite(side);
   }
   // Stop with the feet side by side, next to the foot that stepped last.
-  const Pose2 stop = n > 0 ? compose(feet.of(last), {0.0, -outward_sign(last) * 0.5 * w, 0.0})
-                           : midpoint(feet);
+  const Pose2 stop =
+      n > 0 ? compose(feet.of(last), {0.0, -outward_sign(last) * 0.5 * w, 0.0}) : midpoint(feet);
   const QueueResult closed = close_at(&feet, last, stop);
   if (!closed.ok()) return closed;
   return commit_scratch(keep);
@@ -211,14 +220,17 @@ QueueResult FootstepQueue::plan_goal(const Pose2& goal, GoalPath path, std::size
     side = turn1 >= 0.0 ? Side::kLeft : Side::kRight;
     last = opposite(side);
     for (std::size_t k = 1; k <= n1; ++k) {
-      step_at({start.x_m, start.y_m, start.yaw_rad + turn1 * static_cast<double>(k) / static_cast<double>(n1)});
+      step_at({start.x_m, start.y_m,
+               start.yaw_rad + turn1 * static_cast<double>(k) / static_cast<double>(n1)});
     }
     const Pose2 facing{start.x_m, start.y_m, heading};
     for (std::size_t k = 1; k <= n2; ++k) {
-      step_at(compose(facing, {distance * static_cast<double>(k) / static_cast<double>(n2), 0.0, 0.0}));
+      step_at(
+          compose(facing, {distance * static_cast<double>(k) / static_cast<double>(n2), 0.0, 0.0}));
     }
     for (std::size_t k = 1; k <= n3; ++k) {
-      step_at({goal.x_m, goal.y_m, heading + turn2 * static_cast<double>(k) / static_cast<double>(n3)});
+      step_at(
+          {goal.x_m, goal.y_m, heading + turn2 * static_cast<double>(k) / static_cast<double>(n3)});
     }
   } else {
     const std::size_t nx = steps_for(rel.x_m, rel.x_m >= 0.0 ? max_forward : max_backward);
@@ -247,7 +259,8 @@ QueueResult FootstepQueue::plan_goal(const Pose2& goal, GoalPath path, std::size
 bool FootstepQueue::pop(const Pose2* landed) {
   if (size_ == 0) return false;
   start_.of(steps_[0].side) = landed != nullptr ? *landed : steps_[0].world_T_sole;
-  std::copy(steps_.begin() + 1, steps_.begin() + static_cast<std::ptrdiff_t>(size_), steps_.begin());
+  std::copy(steps_.begin() + 1, steps_.begin() + static_cast<std::ptrdiff_t>(size_),
+            steps_.begin());
   --size_;
   return true;
 }

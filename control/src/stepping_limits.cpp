@@ -11,6 +11,10 @@ bool finite(const Pose2& p) {
   return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad);
 }
 
+// Limits are compared with this slack (1 nm, 1 nrad, 1 ns): a projected step lands on a limit up
+// to the rounding of compose/relative, and must then pass.
+constexpr double kSlack = 1e-9;
+
 Feasibility reject(StepRejection reason, double value, double limit) {
   return {false, reason, value, limit};
 }
@@ -23,9 +27,9 @@ std::size_t finish(int n, std::span<char> out) {
 }  // namespace
 
 const char* validate(const SteppingLimitsParams& p) {
-  const double values[] = {p.max_forward_m,       p.max_backward_m,       p.max_width_m,
-                           p.min_width_m,         p.max_turn_outward_rad, p.max_turn_inward_rad,
-                           p.foot_length_m,       p.foot_width_m,         p.collision_margin_m,
+  const double values[] = {p.max_forward_m,        p.max_backward_m,       p.max_width_m,
+                           p.min_width_m,          p.max_turn_outward_rad, p.max_turn_inward_rad,
+                           p.foot_length_m,        p.foot_width_m,         p.collision_margin_m,
                            p.min_double_support_s, p.min_single_support_s};
   for (double v : values) {
     if (!std::isfinite(v) || v < 0.0) return "stepping limits must be finite and non-negative";
@@ -42,17 +46,28 @@ const char* validate(const SteppingLimitsParams& p) {
 
 const char* to_string(StepRejection reason) {
   switch (reason) {
-    case StepRejection::kNone: return "feasible";
-    case StepRejection::kNotFinite: return "not finite";
-    case StepRejection::kSameSide: return "steps with the stance foot";
-    case StepRejection::kBadTiming: return "phase too short";
-    case StepRejection::kTooFarForward: return "too far forward";
-    case StepRejection::kTooFarBackward: return "too far backward";
-    case StepRejection::kTooWide: return "too wide";
-    case StepRejection::kTooNarrow: return "too narrow (feet cross)";
-    case StepRejection::kTurnOutward: return "turns too far outward";
-    case StepRejection::kTurnInward: return "turns too far inward";
-    case StepRejection::kFootCollision: return "feet collide";
+    case StepRejection::kNone:
+      return "feasible";
+    case StepRejection::kNotFinite:
+      return "not finite";
+    case StepRejection::kSameSide:
+      return "steps with the stance foot";
+    case StepRejection::kBadTiming:
+      return "phase too short";
+    case StepRejection::kTooFarForward:
+      return "too far forward";
+    case StepRejection::kTooFarBackward:
+      return "too far backward";
+    case StepRejection::kTooWide:
+      return "too wide";
+    case StepRejection::kTooNarrow:
+      return "too narrow (feet cross)";
+    case StepRejection::kTurnOutward:
+      return "turns too far outward";
+    case StepRejection::kTurnInward:
+      return "turns too far inward";
+    case StepRejection::kFootCollision:
+      return "feet collide";
   }
   return "unknown";
 }
@@ -63,11 +78,15 @@ const char* unit_of(StepRejection reason) {
     case StepRejection::kTooFarBackward:
     case StepRejection::kTooWide:
     case StepRejection::kTooNarrow:
-    case StepRejection::kFootCollision: return "m";
+    case StepRejection::kFootCollision:
+      return "m";
     case StepRejection::kTurnOutward:
-    case StepRejection::kTurnInward: return "rad";
-    case StepRejection::kBadTiming: return "s";
-    default: return "";
+    case StepRejection::kTurnInward:
+      return "rad";
+    case StepRejection::kBadTiming:
+      return "s";
+    default:
+      return "";
   }
 }
 
@@ -117,32 +136,33 @@ Feasibility SteppingLimits::check(const Footstep& stance, const Footstep& step) 
     if (!std::isfinite(t.double_support_s) || !std::isfinite(t.single_support_s)) {
       return reject(StepRejection::kNotFinite, 0.0, 0.0);
     }
-    if (t.double_support_s < p.min_double_support_s) {
+    if (t.double_support_s < p.min_double_support_s - kSlack) {
       return reject(StepRejection::kBadTiming, t.double_support_s, p.min_double_support_s);
     }
-    if (t.single_support_s < p.min_single_support_s) {
+    if (t.single_support_s < p.min_single_support_s - kSlack) {
       return reject(StepRejection::kBadTiming, t.single_support_s, p.min_single_support_s);
     }
   }
   const StepGeometry g = geometry(stance, step);
-  if (g.forward_m > p.max_forward_m) {
+  if (g.forward_m > p.max_forward_m + kSlack) {
     return reject(StepRejection::kTooFarForward, g.forward_m, p.max_forward_m);
   }
-  if (-g.forward_m > p.max_backward_m) {
+  if (-g.forward_m > p.max_backward_m + kSlack) {
     return reject(StepRejection::kTooFarBackward, -g.forward_m, p.max_backward_m);
   }
-  if (g.width_m > p.max_width_m) return reject(StepRejection::kTooWide, g.width_m, p.max_width_m);
-  if (g.width_m < p.min_width_m) {
+  if (g.width_m > p.max_width_m + kSlack)
+    return reject(StepRejection::kTooWide, g.width_m, p.max_width_m);
+  if (g.width_m < p.min_width_m - kSlack) {
     return reject(StepRejection::kTooNarrow, g.width_m, p.min_width_m);
   }
-  if (g.turn_outward_rad > p.max_turn_outward_rad) {
+  if (g.turn_outward_rad > p.max_turn_outward_rad + kSlack) {
     return reject(StepRejection::kTurnOutward, g.turn_outward_rad, p.max_turn_outward_rad);
   }
-  if (-g.turn_outward_rad > p.max_turn_inward_rad) {
+  if (-g.turn_outward_rad > p.max_turn_inward_rad + kSlack) {
     return reject(StepRejection::kTurnInward, -g.turn_outward_rad, p.max_turn_inward_rad);
   }
   const double gap = foot_gap_m(stance.world_T_sole, step.world_T_sole);
-  if (gap < p.collision_margin_m) {
+  if (gap < p.collision_margin_m - kSlack) {
     return reject(StepRejection::kFootCollision, gap, p.collision_margin_m);
   }
   return {};

@@ -10,13 +10,20 @@ constexpr double kOpenEnded = std::numeric_limits<double>::infinity();
 
 const char* to_string(WalkingState s) {
   switch (s) {
-    case WalkingState::kStanding: return "standing";
-    case WalkingState::kDoubleSupport: return "double support";
-    case WalkingState::kToeOff: return "toe-off";
-    case WalkingState::kSingleSupport: return "single support";
-    case WalkingState::kHeelStrike: return "heel-strike";
-    case WalkingState::kStopping: return "stopping";
-    case WalkingState::kFault: return "fault";
+    case WalkingState::kStanding:
+      return "standing";
+    case WalkingState::kDoubleSupport:
+      return "double support";
+    case WalkingState::kToeOff:
+      return "toe-off";
+    case WalkingState::kSingleSupport:
+      return "single support";
+    case WalkingState::kHeelStrike:
+      return "heel-strike";
+    case WalkingState::kStopping:
+      return "stopping";
+    case WalkingState::kFault:
+      return "fault";
   }
   return "unknown";
 }

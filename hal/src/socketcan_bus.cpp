@@ -223,7 +223,12 @@ std::size_t SocketCanBus::send(std::span<const CanFrame> frames) {
       k.flags = 0;
       k.__res0 = 0;
       k.__res1 = 0;
-      std::memcpy(k.data, f.data.data(), f.fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN);
+      // Bytes past len go to local receivers too (vcan copies the whole struct): zero them.
+      // A remote frame's len is the requested length; it carries no data.
+      const std::size_t room = f.fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN;
+      const std::size_t used = f.remote ? 0 : f.len;
+      std::memcpy(k.data, f.data.data(), used);
+      std::memset(k.data + used, 0, room - used);
       b.tx_iov[n].iov_len = f.fd ? CANFD_MTU : CAN_MTU;
       ++n;
     }
@@ -365,8 +370,9 @@ std::size_t SocketCanBus::receive(std::span<CanFrame> out) {
       f.remote = (k.can_id & CAN_RTR_FLAG) != 0;
       f.fd = is_fd;
       f.len = std::min<std::uint8_t>(k.len, is_fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN);
-      std::memcpy(f.data.data(), k.data, is_fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN);
-      if (!is_fd) std::memset(f.data.data() + CAN_MAX_DLEN, 0, CanFrame::kMaxFdLen - CAN_MAX_DLEN);
+      const std::size_t used = f.remote ? 0 : f.len;
+      std::memcpy(f.data.data(), k.data, used);
+      std::memset(f.data.data() + used, 0, CanFrame::kMaxFdLen - used);
       f.stamp_ns = stamp_real_ns != 0 ? stamp_real_ns + real_to_mono_ns_ : 0;
       ++counters_.rx_frames;
     }

@@ -1,4 +1,4 @@
-# Posture hold for 10 s from a standing start: the pelvis must stay put.
+# Posture hold from a standing start: the pelvis must stay put for 10 s.
 duration_s: 10.0
 seed: 1
 start: standing

@@ -88,7 +88,6 @@ hal::CanFrame SimDrive::make_reply(double p_drive, double v_drive) {
 
 double SimDrive::update(std::int64_t step, std::int64_t now_ns, double q_rad, double dq_radps,
                         double dt_s, std::vector<hal::CanFrame>& replies) {
-  const double p_drive = drive_position(q_rad);
   const double v_drive = hal::drive_signed_from_joint(joint_, dq_radps);
 
   // Frames due now, in arrival order. Each is answered after it took effect, with the torque the
@@ -96,7 +95,7 @@ double SimDrive::update(std::int64_t step, std::int64_t now_ns, double q_rad, do
   std::size_t to_answer = 0;
   while (q_count_ > 0 && queue_[q_head_].due_step <= step) {
     ++frames_received_;
-    apply_frame(queue_[q_head_].frame, now_ns, p_drive);
+    apply_frame(queue_[q_head_].frame, now_ns, drive_position(q_rad));
     q_head_ = (q_head_ + 1) % kQueue;
     --q_count_;
     ++to_answer;
@@ -110,6 +109,7 @@ double SimDrive::update(std::int64_t step, std::int64_t now_ns, double q_rad, do
     cmd_.tau_ff_Nm = 0.0;
   }
 
+  const double p_drive = drive_position(q_rad);  // after any set-zero among those frames
   double tau = 0.0;
   if (motor_mode_ && fault_ == DriveFault::kNone) {
     tau = cmd_.kp * (cmd_.p_rad - p_drive) + cmd_.kd * (cmd_.v_radps - v_drive) + cmd_.tau_ff_Nm;

@@ -142,8 +142,10 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
                           static_cast<int>(fc.bus), fc.base_id,
                           sensor_every_steps(fc.rate_hz), 0});
   }
-  // Outbox: every drive may answer a queue-full of frames in one step, plus sensor frames.
-  max_frames_per_bus += drives_.size() * 32 + hal::kImuFrameCount + fts_.size() * hal::kFtFrameCount;
+  // Outbox of one period: every drive may answer a queue-full of frames, and every sensor may
+  // send at physics rate.
+  max_frames_per_bus += drives_.size() * 32 + static_cast<std::size_t>(steps_per_period_) *
+                                                  (hal::kImuFrameCount + fts_.size() * hal::kFtFrameCount);
   for (auto& b : buses_) b.outbox.reserve(max_frames_per_bus);
   rx_.resize(64);
 
@@ -206,6 +208,14 @@ void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup
   d->qpos[fq + 3] = 1.0;
   d->qpos[fq + 4] = d->qpos[fq + 5] = d->qpos[fq + 6] = 0.0;
   for (const auto& sj : model_->joints()) d->qpos[sj.qpos_adr] = 0.0;
+  // A limp robot hangs with straight legs (knees at their stop): the hanging height puts those
+  // feet just clear of the floor, whatever posture the run starts in.
+  mj_kinematics(m, d);
+  const double straight_over_feet =
+      d->qpos[fq + 2] -
+      std::min(lowest_box_point(m, d, ids_.l_foot), lowest_box_point(m, d, ids_.r_foot));
+  double hang_height = straight_over_feet + scenario.sim.gantry.hang_clearance_m;
+  if (scenario.gantry.hang_height_m) hang_height = *scenario.gantry.hang_height_m;
   if (standing) {
     if (setup.standing_posture_rad.size() != drives_.size()) {
       throw std::runtime_error("standing posture has " +
@@ -221,8 +231,6 @@ void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup
   mj_kinematics(m, d);
   const double zmin = std::min(lowest_box_point(m, d, ids_.l_foot), lowest_box_point(m, d, ids_.r_foot));
   const double pelvis_over_feet = d->qpos[fq + 2] - zmin;
-  double hang_height = pelvis_over_feet + scenario.sim.gantry.hang_clearance_m;
-  if (scenario.gantry.hang_height_m) hang_height = *scenario.gantry.hang_height_m;
   d->qpos[fq + 2] = standing ? pelvis_over_feet : hang_height;
   mj_forward(m, d);
 
@@ -312,11 +320,11 @@ void Simulator::step_period() {
                                                                           : DriveFault::kLimp);
     }
   }
-  for (int i = 0; i < steps_per_period_; ++i) physics_step(i == 0);
+  for (int i = 0; i < steps_per_period_; ++i) physics_step(i == 0, i == steps_per_period_ - 1);
   after_period();
 }
 
-void Simulator::physics_step(bool sample_truth) {
+void Simulator::physics_step(bool first_of_period, bool last_of_period) {
   mjModel* m = model_->model();
   mjData* d = model_->data();
   const std::int64_t now = now_ns();
@@ -324,9 +332,13 @@ void Simulator::physics_step(bool sample_truth) {
 
   mj_step1(m, d);
 
-  // Bus → drives. A drive hears only frames with its id; anything else on the bus is some other
-  // node's business (or our own sensors' echo on a host that loops frames back).
+  // Bus → drives, once per period. A drive hears only frames with its id; anything else on the
+  // bus is some other node's business. Once per period is no loss: in lockstep the firmware only
+  // sends between periods, and in vcan mode a period's physics steps run as one burst right after
+  // the wake-up, so nothing can arrive in between; it saves socket calls, which cost 35–75 µs each
+  // inside user-mode Linux.
   for (auto& b : buses_) {
+    if (!first_of_period) break;
     for (;;) {
       const std::size_t n = b.bus->receive(rx_);
       for (std::size_t i = 0; i < n; ++i) {
@@ -381,7 +393,7 @@ void Simulator::physics_step(bool sample_truth) {
     summary_.sensor_frames_sent += frames.size();
   }
 
-  if (sample_truth) {
+  if (first_of_period) {
     prev_truth_ = truth_;
     compute_ground_truth(m, d, ids_, g_, touchdown_N_, liftoff_N_, t_s, prev_truth_, truth_);
     if (localization_body_ > 0) {
@@ -392,8 +404,10 @@ void Simulator::physics_step(bool sample_truth) {
     }
   }
 
+  // Replies and sensor frames leave in one batch per bus at the end of the period's burst (in
+  // lockstep nobody reads them before that anyway).
   for (auto& b : buses_) {
-    if (!b.outbox.empty()) {
+    if (last_of_period && !b.outbox.empty()) {
       b.bus->send(b.outbox);
       b.outbox.clear();
     }

@@ -30,7 +30,7 @@ void BM_Stride_FkAllJacobiansCom(benchmark::State& st) {
   Fixture& fx = fixture();
   RobotModel model = fx.model;
   Eigen::MatrixXd J(6, model.num_dofs()), J_com(3, model.num_dofs());
-  for (auto _ : st) {
+  for (auto _ : st) {  // NOLINT(clang-analyzer-deadcode.DeadStores): benchmark idiom
     model.update(fx.state.world_T_base, fx.state.q_rad);
     for (int f = 0; f < model.num_frames(); ++f) {
       model.frame_jacobian(f, J);
@@ -46,7 +46,7 @@ BENCHMARK(BM_Stride_FkAllJacobiansCom);
 void BM_Stride_UpdateOnly(benchmark::State& st) {
   Fixture& fx = fixture();
   RobotModel model = fx.model;
-  for (auto _ : st) {
+  for (auto _ : st) {  // NOLINT(clang-analyzer-deadcode.DeadStores): benchmark idiom
     model.update(fx.state.world_T_base, fx.state.q_rad);
     benchmark::DoNotOptimize(model.com_world().data());
   }
@@ -59,7 +59,7 @@ void BM_Stride_OneSoleJacobian(benchmark::State& st) {
   model.update(fx.state.world_T_base, fx.state.q_rad);
   const int sole = model.require_frame("l_sole");
   Eigen::MatrixXd J(6, model.num_dofs());
-  for (auto _ : st) {
+  for (auto _ : st) {  // NOLINT(clang-analyzer-deadcode.DeadStores): benchmark idiom
     model.frame_jacobian(sole, J);
     benchmark::DoNotOptimize(J.data());
   }
@@ -70,7 +70,7 @@ void BM_Stride_FkAllJacobiansComAndComJacobian(benchmark::State& st) {
   Fixture& fx = fixture();
   RobotModel model = fx.model;
   Eigen::MatrixXd J(6, model.num_dofs()), J_com(3, model.num_dofs());
-  for (auto _ : st) {
+  for (auto _ : st) {  // NOLINT(clang-analyzer-deadcode.DeadStores): benchmark idiom
     model.update(fx.state.world_T_base, fx.state.q_rad);
     for (int f = 0; f < model.num_frames(); ++f) {
       model.frame_jacobian(f, J);
@@ -107,7 +107,7 @@ void BM_Kdl_Tree_FkAllJacobiansCom(benchmark::State& st) {
   }
   KDL::Jacobian J(tree.getNrOfJoints());
   KDL::Frame F;
-  for (auto _ : st) {
+  for (auto _ : st) {  // NOLINT(clang-analyzer-deadcode.DeadStores): benchmark idiom
     KDL::Vector mc = KDL::Vector::Zero();
     double m = 0.0;
     for (std::size_t i = 0; i < names.size(); ++i) {
@@ -165,7 +165,7 @@ void BM_Kdl_Chains_FkAllJacobiansCom(benchmark::State& st) {
     w.jac = std::make_unique<KDL::ChainJntToJacSolver>(w.chain);
     chains.push_back(std::move(owned));
   }
-  for (auto _ : st) {
+  for (auto _ : st) {  // NOLINT(clang-analyzer-deadcode.DeadStores): benchmark idiom
     KDL::Vector mc = KDL::Vector::Zero();
     double m = 0.0;
     for (auto& owned : chains) {

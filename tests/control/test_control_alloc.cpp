@@ -11,6 +11,8 @@
 #include "stride/control/leg_ik.hpp"
 #include "stride/control/robot_model.hpp"
 
+// The hooks must use glibc's reserved names: that is the point of the interposition.
+// NOLINTBEGIN(bugprone-reserved-identifier)
 extern "C" {
 void* __libc_malloc(size_t size);
 void* __libc_calloc(size_t n, size_t size);
@@ -51,6 +53,7 @@ int posix_memalign(void** out, size_t alignment, size_t size) {
   return *out != nullptr ? 0 : 12;  // ENOMEM
 }
 }
+// NOLINTEND(bugprone-reserved-identifier)
 
 namespace stride::control {
 namespace {

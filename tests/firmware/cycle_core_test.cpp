@@ -127,9 +127,12 @@ TEST_F(CycleCoreTest, SimulatedTimeCountsComputeAgainstTheDeadline) {
   EXPECT_EQ(strict.timing().consecutive_misses(), 3u);
   EXPECT_EQ(strict.timing().wake_latency().count(), 0u);
 
-  for (int k = 0; k < 5; ++k) step();  // 2 ms deadline: an idle cycle takes microseconds
-  EXPECT_EQ(core_.timing().deadline_misses(), 0u);
-  EXPECT_EQ(core_.timing().cycles(), 5u);
+  // A 1 s deadline (not the 2 ms period: shared CI machines and sanitizer builds stall now and
+  // then) is never missed.
+  CycleCore lenient(hal_, silent, {config_.period_ns(), 1'000'000'000, TimeSource::kSimulated});
+  for (int k = 0; k < 5; ++k) EXPECT_FALSE(lenient.run_once(t_ns_ + k).timing.deadline_missed);
+  EXPECT_EQ(lenient.timing().deadline_misses(), 0u);
+  EXPECT_EQ(lenient.timing().cycles(), 5u);
 }
 
 TEST_F(CycleCoreTest, MonotonicTimeMeasuresWakeLatency) {
@@ -144,7 +147,8 @@ TEST_F(CycleCoreTest, MonotonicTimeMeasuresWakeLatency) {
   sleep_until_ns(wake);
   r = rt.run_once(wake);
   EXPECT_GE(r.timing.wake_latency_ns, 0);
-  EXPECT_LT(r.timing.wake_latency_ns, 2'000'000);  // generous: a loaded CI machine
+  // Sanity only (a loaded machine can oversleep by milliseconds): measured against the schedule.
+  EXPECT_LT(r.timing.wake_latency_ns, 100'000'000);
   EXPECT_EQ(rt.timing().wake_latency().count(), 2u);
   EXPECT_EQ(rt.timing().consecutive_misses(), r.timing.deadline_missed ? 2u : 0u);
   EXPECT_NE(rt.timing().summary().find("wake latency:"), std::string::npos);

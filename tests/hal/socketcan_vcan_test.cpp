@@ -175,14 +175,12 @@ struct ReplyDemux {
   int decoded = 0, unknown = 0, malformed = 0;
   void feed(const CanFrame& f) {
     const auto id = mit_reply_drive_id(f);
-    if (!id) {
-      ++malformed;
-    } else if (!known.contains(*id)) {
+    if (id && !known.contains(*id)) {
       ++unknown;
-    } else if (mit_decode_reply(f, MitRanges{})) {
+    } else if (id && mit_decode_reply(f, MitRanges{})) {
       ++decoded;
     } else {
-      ++malformed;
+      ++malformed;  // no data byte, or a known drive's frame that does not decode
     }
   }
 };
@@ -485,6 +483,38 @@ TEST_F(Vcan, FiltersAndInvalidFrames) {
   EXPECT_EQ(in[2].id, 0u);
   EXPECT_TRUE(in[2].extended);
   EXPECT_TRUE(in[3].remote);
+}
+
+TEST_F(Vcan, CanFdFramesWhenEnabled) {
+  // vcan's MTU is CANFD_MTU, so FD sockets open on it; classic and FD frames mix in one batch.
+  SocketCanOptions o = options("vcan0");
+  o.fd = true;
+  SocketCanBus tx(o);
+  SocketCanBus rx(o);
+  SocketCanBus classic_only(options("vcan0"));
+  CanFrame fd_frame;
+  fd_frame.id = 0x321;
+  fd_frame.fd = true;
+  fd_frame.len = 12;
+  for (std::uint8_t i = 0; i < 12; ++i) fd_frame.data[i] = static_cast<std::uint8_t>(0xA0 + i);
+  CanFrame classic;
+  classic.id = 0x322;
+  classic.len = 2;
+  CanFrame bad_fd = fd_frame;
+  bad_fd.len = 13;  // no DLC for 13 bytes
+  const CanFrame out[] = {fd_frame, classic, bad_fd};
+  EXPECT_EQ(tx.send(out), 2u);
+  EXPECT_EQ(tx.counters().tx_dropped_invalid, 1u);
+  std::array<CanFrame, 4> in;
+  ASSERT_EQ(receive_for(rx, in, 2, 2000), 2u);
+  EXPECT_TRUE(in[0].fd);
+  EXPECT_EQ(in[0].len, 12);
+  EXPECT_EQ(in[0].data[11], 0xAB);
+  EXPECT_FALSE(in[1].fd);
+  EXPECT_EQ(in[1].id, 0x322u);
+  // A classic-only socket is never handed FD frames by the kernel.
+  ASSERT_EQ(receive_for(classic_only, in, 2, 300), 1u);
+  EXPECT_EQ(in[0].id, 0x322u);
 }
 
 TEST_F(Vcan, BatchesLargerThanTheBufferAreSplit) {

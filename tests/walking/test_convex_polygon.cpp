@@ -1,9 +1,9 @@
-#include "stride/control/convex_polygon.hpp"
-
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
+
+#include "stride/control/convex_polygon.hpp"
 
 namespace stride::control {
 namespace {
@@ -16,9 +16,10 @@ TEST(ConvexPolygon, RectangleIsCounterClockwiseWithItsArea) {
 }
 
 TEST(ConvexPolygon, HullDropsInteriorAndCollinearPoints) {
-  const std::array<Eigen::Vector2d, 7> pts = {
-      Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 1),
-      Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.5, 0.0), Eigen::Vector2d(1, 1)};
+  const std::array<Eigen::Vector2d, 7> pts = {Eigen::Vector2d(0, 0),     Eigen::Vector2d(1, 0),
+                                              Eigen::Vector2d(1, 1),     Eigen::Vector2d(0, 1),
+                                              Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.5, 0.0),
+                                              Eigen::Vector2d(1, 1)};
   const ConvexPolygon h = ConvexPolygon::hull(pts);
   EXPECT_EQ(h.size(), 4u);
   EXPECT_NEAR(h.area(), 1.0, 1e-12);
@@ -49,7 +50,8 @@ TEST(ConvexPolygon, ProjectionIsTheNearestPoint) {
     double best = 1e9;
     for (std::size_t i = 0; i < q.size(); ++i) {
       const Eigen::Vector2d a0 = q.vertex(i), a1 = q.vertex((i + 1) % q.size());
-      for (int k = 0; k <= 2000; ++k) best = std::min(best, (a0 + (a1 - a0) * (k / 2000.0) - p).norm());
+      for (int k = 0; k <= 2000; ++k)
+        best = std::min(best, (a0 + (a1 - a0) * (k / 2000.0) - p).norm());
     }
     EXPECT_NEAR((proj - p).norm(), best, 1e-4);
     EXPECT_TRUE(q.contains(proj, 1e-12));

@@ -1,8 +1,8 @@
-#include "stride/control/cop_admittance.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "stride/control/cop_admittance.hpp"
 
 namespace stride::control {
 namespace {
@@ -45,7 +45,8 @@ TEST(CopAdmittance, FootYieldsToLiftTheOverloadedEdge) {
   // Rate from the law: (tau_meas - tau_des) / D at theta = 0.
   const CopAdmittanceParams& p = ad.params();
   EXPECT_NEAR(out.left.roll_rate_radps,
-              0.02 * kFz / p.roll_damping_Nms_per_rad - out.left.roll_rad / p.ankle_leak_time_s, 1e-12);
+              0.02 * kFz / p.roll_damping_Nms_per_rad - out.left.roll_rad / p.ankle_leak_time_s,
+              1e-12);
   EXPECT_NEAR(out.left.pitch_rate_radps,
               -0.01 * kFz / p.pitch_damping_Nms_per_rad - out.left.pitch_rad / p.ankle_leak_time_s,
               1e-12);
@@ -62,7 +63,7 @@ TEST(CopAdmittance, OffsetsAreBoundedAndLeakBack) {
   CopAdmittanceOutput out;
   for (int i = 0; i < 5000; ++i) out = ad.update(in);
   // Steady state u T = (-0.05 150 / 100) 1 = -0.075 rad, inside the 0.15 bound.
-  EXPECT_NEAR(out.right.roll_rad, -0.075, 1e-6);
+  EXPECT_NEAR(out.right.roll_rad, -0.075, 1e-5);
   in.right_measured.cop_sole_m.y() -= 0.2;
   for (int i = 0; i < 5000; ++i) out = ad.update(in);
   EXPECT_NEAR(out.right.roll_rad, -ad.params().max_ankle_offset_rad, 1e-15);

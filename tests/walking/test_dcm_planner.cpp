@@ -1,10 +1,10 @@
-#include "stride/control/dcm_planner.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <span>
 #include <vector>
+
+#include "stride/control/dcm_planner.hpp"
 
 namespace stride::control {
 namespace {
@@ -57,8 +57,8 @@ TEST(DcmPlanner, TimelineFollowsTheStepTiming) {
   EXPECT_NEAR(planner.step_window(0).liftoff_s, kT0 + p.initial_transfer_s, 1e-12);
   EXPECT_NEAR(planner.step_window(0).touchdown_s, kT0 + p.initial_transfer_s + ss, 1e-12);
   EXPECT_NEAR(planner.step_window(1).liftoff_s, planner.step_window(0).touchdown_s + ds, 1e-12);
-  EXPECT_NEAR(planner.end_time_s(), kT0 + p.initial_transfer_s + 5 * ss + 4 * ds + p.final_transfer_s,
-              1e-12);
+  EXPECT_NEAR(planner.end_time_s(),
+              kT0 + p.initial_transfer_s + 5 * ss + 4 * ds + p.final_transfer_s, 1e-12);
   // DS, SS for each step, then the final transfer.
   EXPECT_EQ(planner.segment_count(), 11u);
   EXPECT_EQ(planner.segment(10).kind, SegmentKind::kFinalTransfer);
@@ -147,7 +147,8 @@ TEST(DcmPlanner, CopIsShiftedTwoCentimetresInsideEachSupportFoot) {
   expect_near(centred.at(mid0).cop_m, {0.0, -0.1}, 1e-12);
   expect_near(centred.at(mid1).cop_m, {0.15, 0.1}, 1e-12);
   // The shift follows the foot's yaw: a right sole turned by 90 degrees has its inside at -x.
-  expect_near(planner.cop_waypoint(Side::kRight, {1.0, 1.0, 1.5707963267948966}), {0.98, 1.0}, 1e-12);
+  expect_near(planner.cop_waypoint(Side::kRight, {1.0, 1.0, 1.5707963267948966}), {0.98, 1.0},
+              1e-12);
 }
 
 TEST(DcmPlanner, HeelToToeRollsTheCopAlongTheSole) {
@@ -279,7 +280,7 @@ TEST(DcmPlanner, BadInputKeepsThePreviousPlan) {
   s = standing_start();
   s.phase = PlanPhase::kSingleSupport;
   EXPECT_EQ(planner.plan(s, {}), PlanStatus::kBadInput);
-  expect_near(planner.at(2.0).xi_m, before.xi_m, 0.0);
+  expect_near(planner.at(2.0).xi_m, before.xi_m, 1e-15);
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
-#include "stride/control/dcm_stabilizer.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "stride/control/dcm_stabilizer.hpp"
 
 namespace stride::control {
 namespace {
@@ -164,8 +164,10 @@ TEST(DcmStabilizer, WrenchSplitSumsToTheTotalAndKeepsEachCopInItsFoot) {
     const ConvexPolygon hull = ConvexPolygon::hull(L, R);
     for (int i = 0; i < 400; ++i) {
       // Random point of the hull: a random convex combination of two random sole points.
-      const Eigen::Vector2d a = transform_point(c[0], {0.2 * (u(rng) - 0.5), 0.09 * (u(rng) - 0.5)});
-      const Eigen::Vector2d b = transform_point(c[1], {0.2 * (u(rng) - 0.5), 0.09 * (u(rng) - 0.5)});
+      const Eigen::Vector2d a =
+          transform_point(c[0], {0.2 * (u(rng) - 0.5), 0.09 * (u(rng) - 0.5)});
+      const Eigen::Vector2d b =
+          transform_point(c[1], {0.2 * (u(rng) - 0.5), 0.09 * (u(rng) - 0.5)});
       const double t = u(rng);
       const Eigen::Vector2d zmp = (1.0 - t) * a + t * b;
       ASSERT_TRUE(hull.contains(zmp, 1e-12));
@@ -183,8 +185,8 @@ TEST(DcmStabilizer, WrenchSplitSumsToTheTotalAndKeepsEachCopInItsFoot) {
   EXPECT_NEAR(middle.left.share, 0.5, 1e-12);
   EXPECT_NEAR(middle.left.fz_N, 0.5 * fz, 1e-9);
   // A quarter of the way from the inner edge of the left sole: 1/4 on the right foot.
-  const WrenchSplit quarter = distribute({0.0, 0.055 - 0.25 * 0.11}, {0.0, 0.1, 0.0}, L,
-                                         {0.0, -0.1, 0.0}, R, fz);
+  const WrenchSplit quarter =
+      distribute({0.0, 0.055 - 0.25 * 0.11}, {0.0, 0.1, 0.0}, L, {0.0, -0.1, 0.0}, R, fz);
   EXPECT_NEAR(quarter.right.share, 0.25, 1e-12);
   EXPECT_LT(quarter.residual_m, 1e-9);
 }

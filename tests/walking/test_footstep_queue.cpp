@@ -1,5 +1,3 @@
-#include "stride/control/footstep_queue.hpp"
-
 #include <gtest/gtest.h>
 
 #include <array>
@@ -8,6 +6,8 @@
 #include <random>
 #include <string>
 #include <vector>
+
+#include "stride/control/footstep_queue.hpp"
 
 namespace stride::control {
 namespace {
@@ -100,12 +100,13 @@ TEST(FootstepQueue, ReplaceKeepsTheStepInProgress) {
 }
 
 TEST(FootstepQueue, VelocityCommandWalksWithinTheLimitsAndStopsSideBySide) {
-  const std::array<VelocityCommand, 6> commands = {{{0.3, 0.0, 0.0, 4.0},
-                                                    {-0.2, 0.0, 0.0, 2.0},
-                                                    {0.0, 0.15, 0.0, 3.0},
-                                                    {0.0, -0.15, 0.0, 3.0},
-                                                    {0.2, 0.05, 0.4, 5.0},
-                                                    {5.0, 5.0, 5.0, 3.0}}};  // far beyond the limits
+  const std::array<VelocityCommand, 6> commands = {
+      {{0.3, 0.0, 0.0, 4.0},
+       {-0.2, 0.0, 0.0, 2.0},
+       {0.0, 0.15, 0.0, 3.0},
+       {0.0, -0.15, 0.0, 3.0},
+       {0.2, 0.05, 0.4, 5.0},
+       {5.0, 5.0, 5.0, 3.0}}};  // far beyond the limits
   for (const VelocityCommand& c : commands) {
     SCOPED_TRACE(testing::Message() << c.vx_mps << " " << c.vy_mps << " " << c.wz_radps);
     FootstepQueue q = make_queue();
@@ -149,15 +150,15 @@ TEST(FootstepQueue, GoalTurnWalkTurnReachesTheGoal) {
 }
 
 TEST(FootstepQueue, GoalDirectReachesTheGoal) {
-  const std::array<Pose2, 4> goals = {{{0.2, -0.15, -0.4},
-                                       {0.0, 0.0, 1.2},
-                                       {-0.3, 0.2, 0.3},
-                                       {0.5, 0.4, 0.0}}};
+  const std::array<Pose2, 4> goals = {
+      {{0.2, -0.15, -0.4}, {0.0, 0.0, 1.2}, {-0.3, 0.2, 0.3}, {0.5, 0.4, 0.0}}};
   for (const Pose2& g : goals) {
     SCOPED_TRACE(testing::Message() << g.x_m << " " << g.y_m << " " << g.yaw_rad);
     FootstepQueue q = make_queue();
     const QueueResult r = q.plan_goal(g, GoalPath::kDirect);
-    ASSERT_TRUE(r.ok()) << to_string(r.status);
+    std::array<char, 128> buf{};
+    r.format(buf);
+    ASSERT_TRUE(r.ok()) << buf.data();
     expect_reaches(q, g);
   }
 }
@@ -174,8 +175,9 @@ TEST(FootstepQueue, RandomGoalsFromRandomStancesAreReachedFeasibly) {
     const GoalPath path = i % 2 == 0 ? GoalPath::kTurnWalkTurn : GoalPath::kDirect;
     FootstepQueue q = make_queue(start);
     const QueueResult r = q.plan_goal(goal, path);
-    if (path == GoalPath::kDirect && r.status == QueueStatus::kTooManySteps) continue;
-    ASSERT_TRUE(r.ok()) << "sample " << i << ": " << to_string(r.status);
+    std::array<char, 128> buf{};
+    r.format(buf);
+    ASSERT_TRUE(r.ok()) << "sample " << i << ": " << buf.data();
     expect_reaches(q, goal);
   }
 }

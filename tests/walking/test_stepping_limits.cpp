@@ -1,11 +1,11 @@
-#include "stride/control/stepping_limits.hpp"
-
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
 #include <random>
 #include <string>
+
+#include "stride/control/stepping_limits.hpp"
 
 namespace stride::control {
 namespace {
@@ -62,11 +62,14 @@ TEST(SteppingLimits, EachReasonTriggersWithTheViolatedQuantity) {
   same.side = Side::kRight;
   const std::array<Case, 9> cases = {{
       {"forward", left_step(0.30, 0.2, 0.0), StepRejection::kTooFarForward, 0.30, p.max_forward_m},
-      {"backward", left_step(-0.20, 0.2, 0.0), StepRejection::kTooFarBackward, 0.20, p.max_backward_m},
+      {"backward", left_step(-0.20, 0.2, 0.0), StepRejection::kTooFarBackward, 0.20,
+       p.max_backward_m},
       {"wide", left_step(0.0, 0.40, 0.0), StepRejection::kTooWide, 0.40, p.max_width_m},
       {"narrow", left_step(0.0, 0.12, 0.0), StepRejection::kTooNarrow, 0.12, p.min_width_m},
-      {"outward", left_step(0.0, 0.25, 0.6), StepRejection::kTurnOutward, 0.6, p.max_turn_outward_rad},
-      {"inward", left_step(0.0, 0.25, -0.3), StepRejection::kTurnInward, 0.3, p.max_turn_inward_rad},
+      {"outward", left_step(0.0, 0.25, 0.6), StepRejection::kTurnOutward, 0.6,
+       p.max_turn_outward_rad},
+      {"inward", left_step(0.0, 0.25, -0.3), StepRejection::kTurnInward, 0.3,
+       p.max_turn_inward_rad},
       {"timing", fast, StepRejection::kBadTiming, 0.2, p.min_single_support_s},
       {"nan", nan_step, StepRejection::kNotFinite, 0.0, 0.0},
       {"same side", same, StepRejection::kSameSide, 0.0, 0.0},
@@ -115,8 +118,9 @@ TEST(SteppingLimits, MessagesAreReadable) {
   std::array<char, 128> buf{};
   lim.check(kStance, left_step(0.312, 0.2, 0.0)).format(buf);
   EXPECT_EQ(std::string(buf.data()), "too far forward: 0.312 m, limit 0.250 m");
-  const std::array<Footstep, 2> plan = {left_step(0.1, 0.2, 0.0),
-                                        Footstep{Side::kRight, compose(left_step(0.1, 0.2, 0.0).world_T_sole, {0.0, -0.1, 0.0}), {}}};
+  const std::array<Footstep, 2> plan = {
+      left_step(0.1, 0.2, 0.0),
+      Footstep{Side::kRight, compose(left_step(0.1, 0.2, 0.0).world_T_sole, {0.0, -0.1, 0.0}), {}}};
   const StanceFeet start{compose(kStance.world_T_sole, {0.0, 0.2, 0.0}), kStance.world_T_sole};
   const PlanFeasibility pf = lim.check_plan(start, plan);
   ASSERT_FALSE(pf.ok);
@@ -131,10 +135,9 @@ TEST(SteppingLimits, MessagesAreReadable) {
 TEST(SteppingLimits, PlanCheckNamesTheFirstBadStepAndUsesTheLatestStance) {
   const SteppingLimits lim;
   const StanceFeet start{{0.0, 0.1, 0.0}, {0.0, -0.1, 0.0}};
-  std::array<Footstep, 4> plan = {Footstep{Side::kLeft, {0.2, 0.1, 0.0}, {}},
-                                  Footstep{Side::kRight, {0.4, -0.1, 0.0}, {}},
-                                  Footstep{Side::kLeft, {0.6, 0.1, 0.0}, {}},
-                                  Footstep{Side::kRight, {0.8, -0.1, 0.0}, {}}};
+  std::array<Footstep, 4> plan = {
+      Footstep{Side::kLeft, {0.2, 0.1, 0.0}, {}}, Footstep{Side::kRight, {0.4, -0.1, 0.0}, {}},
+      Footstep{Side::kLeft, {0.6, 0.1, 0.0}, {}}, Footstep{Side::kRight, {0.8, -0.1, 0.0}, {}}};
   EXPECT_TRUE(lim.check_plan(start, plan).ok);
   plan[2].world_T_sole.x_m = 0.7;  // 0.3 ahead of the right foot at 0.4
   PlanFeasibility pf = lim.check_plan(start, plan);
@@ -181,7 +184,11 @@ TEST(SteppingLimits, ProjectionReturnsFeasibleStepsAndLeavesFeasibleOnesAlone) {
                     StepTiming{0.0, 0.5 * std::abs(u(rng))}};
     const Footstep p = lim.project_to_feasible(stance, target);
     const Feasibility f = lim.check(stance, p);
-    EXPECT_TRUE(f.ok) << "sample " << i << ": " << f.text();
+    std::array<char, 128> buf{};
+    f.format(buf);
+    const StepGeometry g = lim.geometry(stance, target);
+    EXPECT_TRUE(f.ok) << "sample " << i << ": " << buf.data() << " from " << g.forward_m << " "
+                      << g.width_m << " " << g.turn_outward_rad;
   }
 }
 

@@ -1,10 +1,9 @@
-#include "stride/control/swing_trajectory.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "stride/control/minimum_jerk.hpp"
+#include "stride/control/swing_trajectory.hpp"
 
 namespace stride::control {
 namespace {
@@ -25,7 +24,8 @@ TEST(Quintic, MeetsGeneralBoundaryConditions) {
   constexpr double h = 1e-6;
   for (double t = 0.05; t < 0.8; t += 0.05) {
     EXPECT_NEAR((q.at(t + h).position - q.at(t - h).position) / (2 * h), q.at(t).velocity, 1e-6);
-    EXPECT_NEAR((q.at(t + h).velocity - q.at(t - h).velocity) / (2 * h), q.at(t).acceleration, 1e-5);
+    EXPECT_NEAR((q.at(t + h).velocity - q.at(t - h).velocity) / (2 * h), q.at(t).acceleration,
+                1e-5);
   }
 }
 

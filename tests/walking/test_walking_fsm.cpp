@@ -1,10 +1,10 @@
-#include "stride/control/walking_fsm.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 #include <vector>
+
+#include "stride/control/walking_fsm.hpp"
 
 namespace stride::control {
 namespace {
@@ -32,7 +32,8 @@ struct Walk {
     in.steps_queued = queued;
     in.front_timing = {0.2, 0.6};
     in.next_timing = {0.2, 0.6};
-    if (fsm.state() == S::kHeelStrike && load_delay_s >= 0.0 && t - heel_strike_at >= load_delay_s) {
+    if (fsm.state() == S::kHeelStrike && load_delay_s >= 0.0 &&
+        t - heel_strike_at >= load_delay_s) {
       in.swing_foot_fz_N = 150.0;
     }
     if (tweak) tweak(in);
@@ -58,10 +59,10 @@ TEST(WalkingFsm, FourStepWalkGoesThroughEveryPhaseAndStops) {
   w.queued = 4;
   w.run_for(6.0);
   const std::vector<S> expected = {
-      S::kStanding,      S::kDoubleSupport, S::kSingleSupport, S::kHeelStrike, S::kDoubleSupport,
-      S::kSingleSupport, S::kHeelStrike,    S::kDoubleSupport, S::kSingleSupport, S::kHeelStrike,
-      S::kDoubleSupport, S::kSingleSupport, S::kHeelStrike,    S::kDoubleSupport, S::kStopping,
-      S::kStanding};
+      S::kStanding,      S::kDoubleSupport, S::kSingleSupport, S::kHeelStrike,
+      S::kDoubleSupport, S::kSingleSupport, S::kHeelStrike,    S::kDoubleSupport,
+      S::kSingleSupport, S::kHeelStrike,    S::kDoubleSupport, S::kSingleSupport,
+      S::kHeelStrike,    S::kDoubleSupport, S::kStopping,      S::kStanding};
   EXPECT_EQ(w.sequence, expected);
   EXPECT_EQ(w.fsm.transition_count(), expected.size() - 1);
   EXPECT_EQ(w.fsm.entries(S::kSingleSupport), 4u);
@@ -72,7 +73,9 @@ TEST(WalkingFsm, FourStepWalkGoesThroughEveryPhaseAndStops) {
   bool first = true;
   int touchdowns = 0;
   for (const WalkingFsmOutput& o : w.outputs) {
-    if (o.events.started) EXPECT_TRUE(o.first_step);
+    if (o.events.started) {
+      EXPECT_TRUE(o.first_step);
+    }
     if (o.events.liftoff && first) {
       EXPECT_NEAR(o.phase_start_s, 0.1 + 0.6, kDt * 1.01);
       EXPECT_NEAR(o.phase_end_s - o.phase_start_s, 0.6, 1e-12);
@@ -95,7 +98,8 @@ TEST(WalkingFsm, HeelStrikeTimesOutWithoutLoad) {
   w.load_delay_s = -1.0;  // the ground is lower than planned: no load
   w.run_for(3.0);
   const std::vector<S> expected = {S::kStanding,   S::kDoubleSupport, S::kSingleSupport,
-                                   S::kHeelStrike, S::kDoubleSupport, S::kStopping, S::kStanding};
+                                   S::kHeelStrike, S::kDoubleSupport, S::kStopping,
+                                   S::kStanding};
   EXPECT_EQ(w.sequence, expected);
   double heel_strike = -1.0;
   int touchdowns = 0;
@@ -134,8 +138,8 @@ TEST(WalkingFsm, EarlyContactEndsTheSwing) {
     if (w.fsm.state() == S::kSingleSupport && in.t_s >= 0.6 + 0.5) in.swing_foot_fz_N = 200.0;
   };
   w.run_for(3.0);
-  const std::vector<S> expected = {S::kStanding, S::kDoubleSupport, S::kSingleSupport,
-                                   S::kDoubleSupport, S::kStopping, S::kStanding};
+  const std::vector<S> expected = {S::kStanding,      S::kDoubleSupport, S::kSingleSupport,
+                                   S::kDoubleSupport, S::kStopping,      S::kStanding};
   EXPECT_EQ(w.sequence, expected);
   bool seen = false;
   for (const WalkingFsmOutput& o : w.outputs) {
@@ -164,10 +168,10 @@ TEST(WalkingFsm, ToeOffIsPartOfTheDoubleSupport) {
                           (w.fsm.state() == S::kDoubleSupport || w.fsm.state() == S::kToeOff);
   };
   w.run_for(4.0);
-  const std::vector<S> expected = {
-      S::kStanding,      S::kDoubleSupport, S::kSingleSupport, S::kHeelStrike,
-      S::kDoubleSupport, S::kToeOff,        S::kSingleSupport, S::kHeelStrike,
-      S::kDoubleSupport, S::kStopping,      S::kStanding};
+  const std::vector<S> expected = {S::kStanding,      S::kDoubleSupport, S::kSingleSupport,
+                                   S::kHeelStrike,    S::kDoubleSupport, S::kToeOff,
+                                   S::kSingleSupport, S::kHeelStrike,    S::kDoubleSupport,
+                                   S::kStopping,      S::kStanding};
   EXPECT_EQ(w.sequence, expected);
   // Liftoff from toe-off happens when the double support would have ended.
   double ds_start = -1.0;
@@ -176,7 +180,9 @@ TEST(WalkingFsm, ToeOffIsPartOfTheDoubleSupport) {
     if (o.events.liftoff && o.previous == S::kToeOff) {
       EXPECT_NEAR(o.phase_start_s - ds_start, 0.2, kDt * 1.01);
     }
-    if (o.state == S::kToeOff) EXPECT_NEAR(o.phase_end_s - ds_start, 0.2, 1e-9);
+    if (o.state == S::kToeOff) {
+      EXPECT_NEAR(o.phase_end_s - ds_start, 0.2, 1e-9);
+    }
   }
 }
 
@@ -186,9 +192,10 @@ TEST(WalkingFsm, StopRequestFinishesTheStepThenStops) {
   w.tweak = [&](WalkingFsmInput& in) { in.stop_requested = in.t_s >= 1.0; };  // mid first swing
   w.run_for(3.0);
   const std::vector<S> expected = {S::kStanding,   S::kDoubleSupport, S::kSingleSupport,
-                                   S::kHeelStrike, S::kDoubleSupport, S::kStopping, S::kStanding};
+                                   S::kHeelStrike, S::kDoubleSupport, S::kStopping,
+                                   S::kStanding};
   EXPECT_EQ(w.sequence, expected);
-  EXPECT_EQ(w.queued, 5u);  // the caller clears the rest of the queue
+  EXPECT_EQ(w.queued, 5u);                 // the caller clears the rest of the queue
   EXPECT_EQ(w.fsm.state(), S::kStanding);  // and it does not start again while stopping is asked
 }
 

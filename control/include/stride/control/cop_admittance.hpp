@@ -35,7 +35,7 @@
 namespace stride::control {
 
 struct CopAdmittanceParams {
-  double roll_damping_Nms_per_rad = 100.0;   // D: larger is stiffer (slower yielding)
+  double roll_damping_Nms_per_rad = 100.0;  // D: larger is stiffer (slower yielding)
   double pitch_damping_Nms_per_rad = 100.0;
   double ankle_leak_time_s = 1.0;
   double max_ankle_offset_rad = 0.15;

@@ -5,9 +5,9 @@
 // ESCHER (Hopkins et al., "Design of a Compliant Bipedal Walking Controller for the DARPA Robotics
 // Challenge", Humanoids 2015):
 // - DCM xi = x + xdot / omega (Eq. 2), dynamics xi_dot = (omega - omega_dot / omega)(xi - r_vrp)
-//   (Eq. 3), VRP above the eCMP by dz_vrp = g / (omega^2 - omega_dot); omega = sqrt(g / dz_vrp) when
-//   omega_dot = 0 (Sec. III-B). Here the CoM height z_c is constant, so omega = sqrt(g / z_c) is
-//   constant, the eCMP is the CoP (no moment about the CoM, k_d = 0 in Sec. IV-C) and the
+//   (Eq. 3), VRP above the eCMP by dz_vrp = g / (omega^2 - omega_dot); omega = sqrt(g / dz_vrp)
+//   when omega_dot = 0 (Sec. III-B). Here the CoM height z_c is constant, so omega = sqrt(g / z_c)
+//   is constant, the eCMP is the CoP (no moment about the CoM, k_d = 0 in Sec. IV-C) and the
 //   horizontal dynamics are xi_dot = omega (xi - r_cop), x_dot = omega (xi - x).
 // - "A nominal CoP and eCMP trajectory is computed from the desired foothold poses", then "an
 //   initial DCM reference trajectory is generated via reverse-time integration of the DCM
@@ -81,7 +81,7 @@ enum class SegmentKind : std::uint8_t { kDoubleSupport, kSingleSupport, kFinalTr
 
 struct DcmSegment {
   SegmentKind kind = SegmentKind::kDoubleSupport;
-  std::int32_t step = -1;  // the step this segment precedes (DS) or swings (SS); -1: final
+  std::int32_t step = -1;      // the step this segment precedes (DS) or swings (SS); -1: final
   Side support = Side::kLeft;  // single support: the stance foot
   double t0_s = 0.0;
   double t1_s = 0.0;

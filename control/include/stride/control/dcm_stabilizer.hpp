@@ -58,10 +58,10 @@ enum class SupportPhase : std::uint8_t {
 
 struct StabilizerInput {
   double dt_s = 0.002;
-  double omega_radps = 4.2;                               // the planner's omega
-  Eigen::Vector2d xi_ref_m = Eigen::Vector2d::Zero();     // planner reference
-  Eigen::Vector2d cop_ref_m = Eigen::Vector2d::Zero();    // planner reference
-  Eigen::Vector2d xi_m = Eigen::Vector2d::Zero();         // estimate
+  double omega_radps = 4.2;                             // the planner's omega
+  Eigen::Vector2d xi_ref_m = Eigen::Vector2d::Zero();   // planner reference
+  Eigen::Vector2d cop_ref_m = Eigen::Vector2d::Zero();  // planner reference
+  Eigen::Vector2d xi_m = Eigen::Vector2d::Zero();       // estimate
   SupportPhase phase = SupportPhase::kDoubleSupport;
   Pose2 left_sole{};
   Pose2 right_sole{};
@@ -72,10 +72,10 @@ struct StabilizerInput {
 
 struct FootWrenchTarget {
   bool support = false;
-  double share = 0.0;                                   // of the vertical force, in [0, 1]
+  double share = 0.0;  // of the vertical force, in [0, 1]
   double fz_N = 0.0;
-  Eigen::Vector2d cop_m = Eigen::Vector2d::Zero();      // world
-  Eigen::Vector2d cop_sole_m = Eigen::Vector2d::Zero(); // in the sole frame
+  Eigen::Vector2d cop_m = Eigen::Vector2d::Zero();       // world
+  Eigen::Vector2d cop_sole_m = Eigen::Vector2d::Zero();  // in the sole frame
 };
 
 struct WrenchSplit {

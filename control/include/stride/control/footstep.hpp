@@ -57,7 +57,8 @@ inline Pose2 compose(const Pose2& a_T_b, const Pose2& b_T_c) {
 inline Pose2 inverse(const Pose2& a_T_b) {
   const double c = std::cos(a_T_b.yaw_rad);
   const double s = std::sin(a_T_b.yaw_rad);
-  return {-c * a_T_b.x_m - s * a_T_b.y_m, s * a_T_b.x_m - c * a_T_b.y_m, wrap_angle(-a_T_b.yaw_rad)};
+  return {-c * a_T_b.x_m - s * a_T_b.y_m, s * a_T_b.x_m - c * a_T_b.y_m,
+          wrap_angle(-a_T_b.yaw_rad)};
 }
 
 // a_T_b from world_T_a and world_T_b: where b is, seen from a.
@@ -85,7 +86,8 @@ inline Eigen::Vector2d position(const Pose2& p) { return {p.x_m, p.y_m}; }
 
 // Largest of the position distance (m) and the yaw difference (rad): "are these the same pose".
 inline double pose_distance(const Pose2& a, const Pose2& b) {
-  return std::max(std::hypot(a.x_m - b.x_m, a.y_m - b.y_m), std::abs(wrap_angle(a.yaw_rad - b.yaw_rad)));
+  return std::max(std::hypot(a.x_m - b.x_m, a.y_m - b.y_m),
+                  std::abs(wrap_angle(a.yaw_rad - b.yaw_rad)));
 }
 
 // Duration of one step: the double support that shifts the weight onto the stance foot, then the
@@ -96,8 +98,8 @@ struct StepTiming {
 };
 
 struct Footstep {
-  Side side = Side::kLeft;  // the foot that moves
-  Pose2 world_T_sole{};     // where its sole centre lands
+  Side side = Side::kLeft;             // the foot that moves
+  Pose2 world_T_sole{};                // where its sole centre lands
   std::optional<StepTiming> timing{};  // empty: the gait's default timing
 };
 

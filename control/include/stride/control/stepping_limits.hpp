@@ -51,16 +51,16 @@ const char* validate(const SteppingLimitsParams& params);
 
 enum class StepRejection : std::uint8_t {
   kNone = 0,
-  kNotFinite,       // NaN or infinite pose or timing
-  kSameSide,        // the step moves the stance foot
-  kBadTiming,       // double or single support shorter than the minimum
+  kNotFinite,  // NaN or infinite pose or timing
+  kSameSide,   // the step moves the stance foot
+  kBadTiming,  // double or single support shorter than the minimum
   kTooFarForward,
   kTooFarBackward,
   kTooWide,
-  kTooNarrow,       // includes crossing the feet (width below zero)
+  kTooNarrow,  // includes crossing the feet (width below zero)
   kTurnOutward,
   kTurnInward,
-  kFootCollision,   // the sole rectangles are closer than the margin
+  kFootCollision,  // the sole rectangles are closer than the margin
 };
 
 const char* to_string(StepRejection reason);

@@ -57,8 +57,8 @@ class SwingTrajectory {
   // New swing. `duration_s` is the single support (liftoff to nominal touchdown), time is
   // counted from liftoff. Returns false (and holds the liftoff pose) if the duration cannot hold
   // the lowering or is not positive.
-  bool reset(const Pose2& liftoff, double liftoff_z_m, const Pose2& touchdown,
-             double touchdown_z_m, double duration_s);
+  bool reset(const Pose2& liftoff, double liftoff_z_m, const Pose2& touchdown, double touchdown_z_m,
+             double duration_s);
 
   // Moves the horizontal target and yaw at time t (since liftoff), keeping the state at t; the
   // end time does not change. False (nothing changed) within min_retarget_s of the motion's end.

@@ -73,19 +73,19 @@ struct WalkingFsmInput {
   double swing_foot_fz_N = 0.0;   // vertical load on the swinging foot (F/T)
   bool toe_off_required = false;  // the swing leg's ankle/knee would hit a limit
   bool fall_detected = false;
-  bool stop_requested = false;    // finish the step in progress, then stop
+  bool stop_requested = false;  // finish the step in progress, then stop
   bool fault_reset = false;
 };
 
 struct WalkingFsmEvents {
-  bool started = false;      // Standing -> DoubleSupport
-  bool liftoff = false;      // -> SingleSupport
-  bool heel_strike = false;  // -> HeelStrike
-  bool touchdown = false;    // -> DoubleSupport after a swing: pop the step, replan
+  bool started = false;            // Standing -> DoubleSupport
+  bool liftoff = false;            // -> SingleSupport
+  bool heel_strike = false;        // -> HeelStrike
+  bool touchdown = false;          // -> DoubleSupport after a swing: pop the step, replan
   bool touchdown_timeout = false;  // touchdown declared by the heel-strike timeout, not the load
   bool early_touchdown = false;    // loaded before the swing motion ended
-  bool stopped = false;      // -> Standing
-  bool fault = false;        // -> Fault
+  bool stopped = false;            // -> Standing
+  bool fault = false;              // -> Fault
 };
 
 struct WalkingFsmOutput {
@@ -112,9 +112,7 @@ class WalkingFsm {
 
   WalkingState state() const { return state_; }
   std::uint64_t transition_count() const { return transitions_; }
-  std::uint32_t entries(WalkingState s) const {
-    return entries_[static_cast<std::size_t>(s)];
-  }
+  std::uint32_t entries(WalkingState s) const { return entries_[static_cast<std::size_t>(s)]; }
   std::uint32_t transitions(WalkingState from, WalkingState to) const {
     return matrix_[static_cast<std::size_t>(from)][static_cast<std::size_t>(to)];
   }

@@ -5,11 +5,13 @@
 //
 // One physics step (MuJoCo's split step, so the drives see the state of the step's instant):
 //   mj_step1 (kinematics, velocities, collisions)
-//   → drain the buses, hand each frame to its drive, run every drive's inner loop (impedance law
-//     at physics rate from its latest setpoint) into qfrc_applied, send the replies
+//   → (first step of a period) drain the buses and hand each frame to its drive
+//   → every drive's inner loop (impedance law at physics rate from its latest setpoint) into
+//     qfrc_applied; replies are queued
 //   → gantry and pushes into xfrc_applied
 //   → mj_step2 (forces, constraint solve, integration)
-//   → mj_rnePostConstraint (cacc, cfrc_int) → IMU sample; F/T and IMU frames when due.
+//   → mj_rnePostConstraint (cacc, cfrc_int) → IMU sample; F/T and IMU frames when due
+//   → (last step of a period) every queued frame goes out, one batch per bus.
 // One control period is loop_rate steps of that; ground truth is sampled at the first step of each
 // period (kinematics and contact forces of that instant). Per-step work allocates nothing.
 #pragma once
@@ -148,7 +150,7 @@ class Simulator {
   void set_initial_state(const Scenario& scenario, const SimulatorSetup& setup);
   void settle_standing(double duration_s, const std::vector<double>& q_ref,
                        const std::vector<double>& kp, const std::vector<double>& kd);
-  void physics_step(bool sample_truth);
+  void physics_step(bool first_of_period, bool last_of_period);
   void after_period();
   void apply_drift(const FootTruth& stance);
   int sensor_every_steps(double rate_hz) const;

@@ -1,0 +1,384 @@
+// Closed-loop simulation (label `scenario`): the physics with and without the firmware's cycle
+// core and the posture-hold controller in lockstep, the sensors against ground truth, the gantry,
+// the perturbations and determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include "sim_test_util.hpp"
+#include "stride/firmware/controller.hpp"
+#include "stride/hal/in_process_can.hpp"
+#include "stride/sim/lockstep_runner.hpp"
+#include "stride/sim/report.hpp"
+#include "stride/sim/simulator.hpp"
+
+namespace stride::sim {
+namespace {
+
+constexpr double kG = 9.81;
+
+// The simulated robot alone on in-process buses: nobody commands the drives.
+struct SimOnly {
+  explicit SimOnly(const Scenario& s) : robot(test::robot_config()) {
+    const SimulatorSetup setup = simulator_setup(robot);
+    std::vector<hal::CanBus*> sim_side;
+    for (const auto& b : setup.robot.buses) {
+      wires.push_back(std::make_unique<hal::InProcessCanWire>(b.name));
+      wires.back()->open_endpoint("firmware");
+      sim_side.push_back(&wires.back()->open_endpoint("sim"));
+    }
+    sim = std::make_unique<Simulator>(s, setup, sim_side);
+  }
+  void run() {
+    while (!sim->done()) sim->step_period();
+  }
+  firmware::RobotConfig robot;
+  std::vector<std::unique_ptr<hal::InProcessCanWire>> wires;
+  std::unique_ptr<Simulator> sim;
+};
+
+// The firmware's posture hold in lockstep.
+struct Lockstep {
+  explicit Lockstep(const Scenario& s, firmware::CommandSink* sink = nullptr,
+                    const LockstepOptions& o = {})
+      : robot(test::robot_config()), bundle(make_posture_hold(robot, s)) {
+    runner = std::make_unique<LockstepRunner>(s, robot, *bundle.controller, sink, o);
+  }
+  firmware::RobotConfig robot;
+  ControllerBundle bundle;
+  std::unique_ptr<LockstepRunner> runner;
+};
+
+double dist3(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+TEST(Physics, WithoutDriveTorqueTheRobotCollapses) {
+  // Standing start, no gantry, no firmware: the drives hold for 25 ms, then go limp.
+  SimOnly s(test::scenario("duration_s: 3.0\nstart: standing\n"));
+  const double z0 = s.sim->truth().base_pos_m[2];
+  s.run();
+  for (std::size_t i = 0; i < s.sim->num_drives(); ++i) EXPECT_TRUE(s.sim->drive(i).timed_out());
+  EXPECT_LT(s.sim->truth().base_pos_m[2], 0.5 * z0);
+  EXPECT_TRUE(s.sim->summary().fell);
+}
+
+TEST(Physics, PostureHoldStandsTenSecondsWithinOneCentimetre) {
+  Lockstep l(test::scenario("duration_s: 10.0\nstart: standing\n"));
+  Simulator& sim = l.runner->simulator();
+  const auto start = sim.truth().base_pos_m;
+  double worst = 0.0;
+  while (l.runner->step()) worst = std::max(worst, dist3(sim.truth().base_pos_m, start));
+  const ScenarioReport r = l.runner->report();
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_NEAR(r.time_s, 10.0, 1e-9);
+  // Every command got its reply, every cycle.
+  EXPECT_EQ(r.drive_replies_sent, r.drive_frames_received);
+  EXPECT_GE(r.drive_frames_received, 12u * 5000u - 12u);
+  RecordProperty("real_time_factor", std::to_string(r.real_time_factor));
+  std::printf("posture hold 10 s: worst pelvis excursion %.4f m, real-time factor %.1f, cycle p99 "
+              "%.1f us\n",
+              worst, r.real_time_factor, r.cycle_time_us ? r.cycle_time_us->p99 : -1.0);
+  EXPECT_GT(r.real_time_factor, 2.0);  // much faster than real time (20+ on an idle core)
+}
+
+TEST(Sensors, AnkleForceSensorsCarryTheWeightAboveTheFeet) {
+  Lockstep l(test::scenario("duration_s: 3.0\nstart: standing\n"));
+  Simulator& sim = l.runner->simulator();
+  const mjModel* m = sim.model().model();
+  const double m_feet =
+      m->body_mass[sim.model().body_id("l_foot")] + m->body_mass[sim.model().body_id("r_foot")];
+  const double expected = (sim.model().total_mass_kg() - m_feet) * kG;
+  double sum_meas = 0.0, sum_true = 0.0;
+  int n = 0;
+  while (l.runner->step()) {
+    if (sim.now_ns() < 2'000'000'000) continue;
+    const hal::RobotState& st = l.runner->core().state();
+    ASSERT_EQ(st.num_ft, 2u);
+    ASSERT_TRUE(st.ft[0].valid && st.ft[1].valid);
+    sum_meas += st.ft[0].force_N[2] + st.ft[1].force_N[2];  // as the firmware decoded them
+    sum_true += sim.true_ft(0).force_N[2] + sim.true_ft(1).force_N[2];
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  EXPECT_NEAR(sum_meas / n, expected, 0.02 * expected);
+  EXPECT_NEAR(sum_true / n, expected, 0.005 * expected);
+  std::printf("F/T vertical sum %.2f N (noise-free %.2f N), (m - m_feet) g = %.2f N\n",
+              sum_meas / n, sum_true / n, expected);
+}
+
+TEST(Sensors, ImuReadsGravityWithinItsNoise) {
+  Lockstep l(test::scenario("duration_s: 2.0\nstart: standing\n"));
+  Simulator& sim = l.runner->simulator();
+  const ImuSimParams& p = l.runner->scenario().sim.imu;
+  const int imu_body = sim.model().body_id("imu_link");
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  int n = 0;
+  while (l.runner->step()) {
+    if (sim.now_ns() < 1'000'000'000) continue;
+    const hal::ImuState& imu = l.runner->core().state().imu;
+    ASSERT_TRUE(imu.valid);
+    const mjtNum* xq = sim.model().data()->xquat + 4 * imu_body;
+    const Eigen::Quaterniond truth(xq[0], xq[1], xq[2], xq[3]);
+    const Eigen::Vector3d expected =
+        truth.conjugate() * Eigen::Vector3d(0, 0, kG) +
+        Eigen::Vector3d(p.accel_bias_mps2[0], p.accel_bias_mps2[1], p.accel_bias_mps2[2]);
+    const Eigen::Vector3d a(imu.accel_mps2[0], imu.accel_mps2[1], imu.accel_mps2[2]);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], expected[k], 5.0 * p.accel_noise_mps2 + 0.01);
+    mean += a - expected;
+    // AHRS roll and pitch follow the truth; its yaw only drifts slowly.
+    const Eigen::Quaterniond est(imu.world_q_imu_wxyz[0], imu.world_q_imu_wxyz[1],
+                                 imu.world_q_imu_wxyz[2], imu.world_q_imu_wxyz[3]);
+    EXPECT_LT(est.angularDistance(truth), 0.02);
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  mean /= n;
+  EXPECT_LT(mean.norm(), 0.01);  // white noise averages out
+}
+
+TEST(Gantry, HoldsTheHangingRobotUntilRelease) {
+  SimOnly s(test::scenario("duration_s: 1.5\nstart: gantry\ngantry: {release_s: 1.0}\n"));
+  const double hang_z = s.sim->truth().base_pos_m[2];
+  while (s.sim->now_ns() < 900'000'000) s.sim->step_period();
+  EXPECT_NEAR(s.sim->truth().base_pos_m[2], hang_z, 0.005);
+  EXPECT_FALSE(s.sim->truth().left.in_contact);  // feet clear of the floor
+  EXPECT_FALSE(s.sim->truth().right.in_contact);
+  EXPECT_LT(s.sim->truth().left.sole_pos_m[2], 0.05);
+  EXPECT_GT(s.sim->truth().left.sole_pos_m[2], 0.0);
+  s.run();  // released: it drops onto its (limp, straight) legs
+  EXPECT_TRUE(s.sim->truth().left.in_contact || s.sim->truth().right.in_contact);
+  EXPECT_EQ(s.sim->summary().gantry_catches, 0u);  // no catch height: no catching
+}
+
+TEST(Gantry, CatchesALimpRobotWhichEndsHanging) {
+  // Standing with bent knees, nobody commanding the drives: they go limp after 25 ms, the robot
+  // folds up, and the harness catches it when the pelvis passes 0.45 m.
+  SimOnly s(test::scenario(
+      "duration_s: 6.0\nstart: standing\ngantry: {release_s: 0.0, catch_height_m: 0.45}\n"));
+  s.run();
+  const auto& t = s.sim->truth();
+  EXPECT_GE(s.sim->summary().gantry_catches, 1u);
+  EXPECT_LT(s.sim->summary().min_pelvis_height_m, 0.45);
+  EXPECT_GT(s.sim->summary().min_pelvis_height_m, 0.25);
+  // Hanging again, not lying on the floor: pelvis near the hanging height (straight legs plus
+  // clearance, 0.625 m), nothing but possibly a toe touching the ground, at rest.
+  EXPECT_NEAR(t.base_pos_m[2], 0.625, 0.05);
+  EXPECT_FALSE(t.non_foot_contact);
+  EXPECT_LT(std::abs(t.pelvis_vel_mps[2]), 0.05);
+  std::printf("gantry catch: lowest pelvis %.3f m, final %.3f m\n",
+              s.sim->summary().min_pelvis_height_m, t.base_pos_m[2]);
+}
+
+ScenarioReport run_to_report(const std::string& yaml, const std::string& csv) {
+  LockstepOptions o;
+  o.ground_truth_csv = csv;
+  return run_lockstep(test::scenario(yaml, "determinism"), make_posture_hold, o);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const char* kBusyScenario = R"(
+duration_s: 3.0
+seed: 11
+pushes: [{t_s: 1.0, body: torso, force_N: [40, 20, 0], duration_s: 0.2}]
+localization: {rate_hz: 20, noise_m: 0.01, noise_rad: 0.01, outlier_rate: 0.1, latency_s: 0.05}
+terrain: {friction: 0.8, softness: 0.2}
+mismatch: {mass_scale: {torso: 1.05}, joint_zero_offset_rad: {r_knee: 0.01}}
+faults: [{t_s: 2.5, kind: silent, joint: l_hip_yaw}]
+drives: {default: {latency_steps: 1}}
+)";
+
+TEST(Determinism, SameScenarioAndSeedGiveTheSameReport) {
+  const std::string dir = ::testing::TempDir();
+  ScenarioReport a = run_to_report(kBusyScenario, dir + "det_a.csv");
+  ScenarioReport b = run_to_report(kBusyScenario, dir + "det_b.csv");
+  a.ground_truth_csv = b.ground_truth_csv = "";
+  EXPECT_EQ(report_to_json(a, false), report_to_json(b, false));
+  const std::string csv_a = slurp(dir + "det_a.csv");
+  EXPECT_GT(csv_a.size(), 1000u);
+  EXPECT_TRUE(csv_a == slurp(dir + "det_b.csv")) << "ground-truth CSVs differ";
+  EXPECT_GT(a.localization_produced, 50u);
+  EXPECT_GT(a.localization_outliers, 0u);
+}
+
+TEST(Determinism, WhatTheFirmwareSeesIsReproducibleAndDependsOnTheSeed) {
+  auto run = [](const std::string& yaml) {
+    Lockstep l(test::scenario(yaml));
+    std::vector<double> seen;
+    while (l.runner->step()) {
+      const hal::RobotState& st = l.runner->core().state();
+      seen.push_back(st.imu.accel_mps2[0]);
+      seen.push_back(st.joints[3].q_rad);
+      seen.push_back(st.ft[0].force_N[2]);
+    }
+    return seen;
+  };
+  std::string yaml = kBusyScenario;
+  yaml.replace(yaml.find("duration_s: 3.0"), 15, "duration_s: 1.0");
+  const auto a = run(yaml);
+  EXPECT_TRUE(a == run(yaml));
+  yaml.replace(yaml.find("seed: 11"), 8, "seed: 12");
+  EXPECT_FALSE(a == run(yaml));  // other noise draws
+}
+
+// Holds the posture-hold target, lifting the left foot (hip, knee, ankle folded so the sole stays
+// level) between two times; the gantry keeps the robot up meanwhile.
+class FootLift final : public firmware::Controller {
+ public:
+  FootLift(const firmware::RobotConfig& rc, double up_s, double down_s)
+      : rc_(rc), up_ns_(static_cast<std::int64_t>(up_s * 1e9)),
+        down_ns_(static_cast<std::int64_t>(down_s * 1e9)) {}
+  void step(std::int64_t now_ns, const hal::RobotState&, hal::RobotCommand& cmd) override {
+    cmd.num_joints = rc_.joints.size();
+    const bool lifted = now_ns >= up_ns_ && now_ns < down_ns_;
+    for (std::size_t i = 0; i < rc_.joints.size(); ++i) {
+      hal::JointCommand& j = cmd.joints[i];
+      if (first_) {
+        j.request = hal::DriveRequest::kEnterMotorMode;
+        continue;
+      }
+      j.request = hal::DriveRequest::kCommand;
+      j.q_rad = rc_.posture_hold.q_rad[i];
+      const std::string& name = rc_.joints[i].name;
+      if (lifted && name == "l_hip_pitch") j.q_rad -= 0.3;
+      if (lifted && name == "l_knee") j.q_rad += 0.6;
+      if (lifted && name == "l_ankle_pitch") j.q_rad -= 0.3;
+      j.kp_Nm_per_rad = rc_.joints[i].gains.kp_Nm_per_rad;
+      j.kd_Nm_s_per_rad = rc_.joints[i].gains.kd_Nm_s_per_rad;
+    }
+    first_ = false;
+  }
+
+ private:
+  const firmware::RobotConfig& rc_;
+  std::int64_t up_ns_, down_ns_;
+  bool first_ = true;
+};
+
+double quat_yaw(const std::array<double, 4>& q) {
+  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
+TEST(Drift, TouchdownMovesTheRobotAboutTheStanceFootUnseenByTheImu) {
+  const firmware::RobotConfig robot = test::robot_config();
+  const Scenario sc = test::scenario(R"(
+duration_s: 2.5
+start: standing
+gantry: {release_s: 100}
+drift: {per_step_m: [0.02, 0.01], per_step_rad: 0.05}
+sensors: {imu: {gyro_bias_radps: [0, 0, 0], gyro_noise_radps: 0.0}}
+)");
+  FootLift ctl(robot, 0.5, 1.2);
+  LockstepRunner runner(sc, robot, ctl, nullptr);
+  Simulator& sim = runner.simulator();
+  bool seen = false;
+  while (!seen && runner.step()) {
+    if (sim.summary().drift_events == 0) continue;
+    // The drift was applied at the end of this period, from the ground truth sampled at its
+    // start (2 ms earlier: the robot barely moves in between).
+    seen = true;
+    EXPECT_EQ(sim.summary().drift_events, 1u);
+    const GroundTruthSample before = sim.truth();
+    const double ahrs_yaw_before = quat_yaw(runner.core().state().imu.world_q_imu_wxyz);
+    // The stance foot is the right one; after the event the base sits where rotating about it
+    // and shifting in the heading frame puts it.
+    const double a = 0.05;
+    const double cx = before.right.sole_pos_m[0], cy = before.right.sole_pos_m[1];
+    const double px = before.base_pos_m[0] - cx, py = before.base_pos_m[1] - cy;
+    const double h = before.yaw_rad + a;
+    const double ex =
+        cx + std::cos(a) * px - std::sin(a) * py + std::cos(h) * 0.02 - std::sin(h) * 0.01;
+    const double ey =
+        cy + std::sin(a) * px + std::cos(a) * py + std::sin(h) * 0.02 + std::cos(h) * 0.01;
+    runner.step();  // ground truth of the next period: after the drift
+    const GroundTruthSample after = sim.truth();
+    EXPECT_NEAR(after.base_pos_m[0], ex, 0.005);
+    EXPECT_NEAR(after.base_pos_m[1], ey, 0.005);
+    EXPECT_NEAR(after.yaw_rad - before.yaw_rad, a, 0.005);
+    runner.step();  // the firmware now holds IMU samples taken after the drift
+    // The IMU's AHRS yaw does not see the world moving.
+    const double ahrs_yaw_after = quat_yaw(runner.core().state().imu.world_q_imu_wxyz);
+    EXPECT_NEAR(ahrs_yaw_after, ahrs_yaw_before, 0.005);
+  }
+  EXPECT_TRUE(seen) << "no touchdown with drift; touchdowns: " << sim.summary().touchdowns;
+}
+
+struct RecordingSink final : firmware::CommandSink {
+  bool submit(std::int64_t now_ns, const firmware::Command& c, const char**) override {
+    got.push_back({now_ns, c});
+    return true;
+  }
+  std::vector<std::pair<std::int64_t, firmware::Command>> got;
+};
+
+TEST(Commands, LocalizationAndWalkPlanReachTheCommandSink) {
+  RecordingSink sink;
+  Lockstep l(test::scenario(R"(
+duration_s: 2.0
+walk:
+  footsteps: [{side: left, x: 0.1, y: 0.1}, {side: right, x: 0.2, y: -0.1}]
+  step_duration_s: 0.8
+  start_s: 0.1
+localization: {rate_hz: 10, latency_s: 0.2, dropouts: [[1.0, 1.5]]}
+)"),
+             &sink);
+  const ScenarioReport r = l.runner->run();
+  int plans = 0, poses = 0;
+  for (const auto& [now, c] : sink.got) {
+    if (const auto* p = std::get_if<firmware::FootstepPlanCommand>(&c)) {
+      ++plans;
+      EXPECT_EQ(p->num_steps, 2u);
+      EXPECT_GE(now, 100'000'000);
+    } else if (const auto* loc = std::get_if<firmware::LocalizationPoseCommand>(&c)) {
+      ++poses;
+      EXPECT_GE(now - loc->stamp_ns, 200'000'000);  // delivered after its latency ...
+      EXPECT_LT(now - loc->stamp_ns, 202'000'000);  // ... within one control period
+      const double t = static_cast<double>(loc->stamp_ns) * 1e-9;
+      EXPECT_FALSE(t >= 1.0 && t < 1.5);
+      EXPECT_NEAR(loc->world_frame_pose.x_m, 0.0, 0.01);  // standing at the origin, no noise
+      EXPECT_NEAR(loc->world_frame_pose.yaw_rad, 0.0, 0.01);
+    }
+  }
+  EXPECT_EQ(plans, 1);
+  EXPECT_EQ(poses, 13);  // taken at 0.0 .. 1.8 s minus [1.0, 1.5): 0.0–0.9, 1.5–1.7 delivered
+  EXPECT_TRUE(r.walk_command_delivered);
+  EXPECT_EQ(r.localization_delivered, 13u);
+}
+
+TEST(Faults, SilentDriveStopsAnsweringAndGoesLimp) {
+  Lockstep l(test::scenario(
+      "duration_s: 1.5\ngantry: {release_s: 100}\nfaults: [{t_s: 1.0, kind: silent, joint: r_knee}]\n"));
+  const std::size_t knee = *l.robot.joint_index("r_knee");
+  while (l.runner->simulator().now_ns() < 990'000'000) l.runner->step();
+  EXPECT_TRUE(l.runner->core().state().joints[knee].fresh);
+  l.runner->run();
+  EXPECT_FALSE(l.runner->core().state().joints[knee].fresh);
+  EXPECT_GT(l.runner->core().state().joints[knee].missed_reads, 100u);
+  EXPECT_TRUE(l.runner->simulator().drive(knee).timed_out());
+  EXPECT_TRUE(l.runner->core().state().joints[knee ^ 1].fresh);  // the others still answer
+}
+
+TEST(Perturbations, PushMovesTheRobot) {
+  Lockstep l(test::scenario(
+      "duration_s: 2.0\npushes: [{t_s: 0.5, body: torso, force_N: [60, 0, 0], duration_s: 0.2}]\n"));
+  Simulator& sim = l.runner->simulator();
+  const double x0 = sim.truth().com_m[0];
+  double max_dx = 0.0;
+  while (l.runner->step()) max_dx = std::max(max_dx, sim.truth().com_m[0] - x0);
+  EXPECT_GT(max_dx, 0.005);
+}
+
+}  // namespace
+}  // namespace stride::sim
