@@ -135,7 +135,10 @@ StabilizerOutput DcmStabilizer::update(const StabilizerInput& in) {
 
   out.dcm_error_m = e;
   out.integral_m_s = integral_;
-  out.zmp_unclamped_m = in.cop_ref_m + gain_p * e + gain_i * integral_;
+  const bool apply_integral = out.integrating || in.phase == SupportPhase::kDoubleSupport ||
+                              p.apply_frozen_integral;
+  out.zmp_unclamped_m = in.cop_ref_m + gain_p * e;
+  if (apply_integral) out.zmp_unclamped_m += gain_i * integral_;
   out.zmp_m = polygon.empty() ? out.zmp_unclamped_m : polygon.project(out.zmp_unclamped_m);
   out.saturated = (out.zmp_m - out.zmp_unclamped_m).norm() > 0.0;
 

@@ -94,12 +94,20 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
     throw std::runtime_error("simulator: " + std::to_string(buses.size()) + " buses given, config has " +
                              std::to_string(robot.buses.size()));
   }
-  std::size_t max_frames_per_bus = 8;
+  // One port per distinct bus object: robot buses that share a physical interface (vcan mode on
+  // fewer interfaces than the robot has buses) share one socket, one receive call and one send
+  // call per period.
+  std::vector<std::size_t> port_of_bus(buses.size());
   for (std::size_t b = 0; b < buses.size(); ++b) {
-    BusSlot slot;
-    slot.bus = buses[b];
-    slot.drive_of_id.assign(2048, -1);
-    buses_.push_back(std::move(slot));
+    std::size_t p = 0;
+    while (p < ports_.size() && ports_[p].bus != buses[b]) ++p;
+    if (p == ports_.size()) {
+      Port port;
+      port.bus = buses[b];
+      port.drive_of_id.assign(2048, -1);
+      ports_.push_back(std::move(port));
+    }
+    port_of_bus[b] = p;
   }
 
   // Drives, by joint name (never by index).
@@ -113,13 +121,19 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
     const ThermalParams thermal = phys != cfg.joints.end() ? phys->second.thermal : ThermalParams{};
     const double mit_limit = std::min(std::abs(jc.ranges.tau_min_Nm), std::abs(jc.ranges.tau_max_Nm));
     const double limit = std::min(mit_limit, sj.effort_Nm);
-    if (jc.bus >= buses_.size()) throw std::runtime_error("joint " + jc.name + ": bad bus index");
+    if (jc.bus >= buses.size()) throw std::runtime_error("joint " + jc.name + ": bad bus index");
+    if (jc.drive_id >= 2048) throw std::runtime_error("joint " + jc.name + ": drive id > 11 bits");
+    const std::size_t port = port_of_bus[jc.bus];
     drives_.push_back(DriveSlot{
         SimDrive(jc, robot.buses[jc.bus].host_id, limit, dp, thermal,
                  Rng(scenario.seed, rng_stream::kDriveBase + i)),
-        static_cast<int>(jc.bus), sj.dof_adr, sj.qpos_adr, limit});
-    if (jc.drive_id >= 2048) throw std::runtime_error("joint " + jc.name + ": drive id > 11 bits");
-    buses_[jc.bus].drive_of_id[jc.drive_id] = static_cast<std::int16_t>(i);
+        static_cast<int>(port), sj.dof_adr, sj.qpos_adr, limit});
+    std::int16_t& slot = ports_[port].drive_of_id[jc.drive_id];
+    if (slot >= 0) {
+      throw std::runtime_error("drives of joints " + robot.joints[static_cast<std::size_t>(slot)].name +
+                               " and " + jc.name + " have the same id on one bus/interface");
+    }
+    slot = static_cast<std::int16_t>(i);
   }
   for (const auto& [joint, params] : scenario.drives) {
     (void)params;
@@ -130,7 +144,8 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
 
   if (robot.has_imu) {
     ImuSlot s{SimImu(cfg.imu, Rng(scenario.seed, rng_stream::kImu), g_),
-              static_cast<int>(robot.imu.bus), model_->body_id("imu_link"), robot.imu.base_id,
+              static_cast<int>(port_of_bus.at(robot.imu.bus)), model_->body_id("imu_link"),
+              robot.imu.base_id,
               sensor_every_steps(robot.imu.rate_hz), 0};
     imu_.emplace(std::move(s));
   }
@@ -139,14 +154,14 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
     int foot = -1, sensor = -1;
     resolve_ft_bodies(*model_, fc.name, foot, sensor);
     fts_.push_back(FtSlot{SimFt(cfg.ft, Rng(scenario.seed, rng_stream::kFtBase + i), foot, sensor),
-                          static_cast<int>(fc.bus), fc.base_id,
+                          static_cast<int>(port_of_bus.at(fc.bus)), fc.base_id,
                           sensor_every_steps(fc.rate_hz), 0});
   }
   // Outbox of one period: every drive may answer a queue-full of frames, and every sensor may
   // send at physics rate.
-  max_frames_per_bus += drives_.size() * 32 + static_cast<std::size_t>(steps_per_period_) *
+  const std::size_t max_frames_per_port = 8 + drives_.size() * 32 + static_cast<std::size_t>(steps_per_period_) *
                                                   (hal::kImuFrameCount + fts_.size() * hal::kFtFrameCount);
-  for (auto& b : buses_) b.outbox.reserve(max_frames_per_bus);
+  for (auto& p : ports_) p.outbox.reserve(max_frames_per_port);
   rx_.resize(64);
 
   for (std::size_t i = 0; i < scenario.pushes.size(); ++i) {
@@ -337,7 +352,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
   // sends between periods, and in vcan mode a period's physics steps run as one burst right after
   // the wake-up, so nothing can arrive in between; it saves socket calls, which cost 35–75 µs each
   // inside user-mode Linux.
-  for (auto& b : buses_) {
+  for (auto& b : ports_) {
     if (!first_of_period) break;
     for (;;) {
       const std::size_t n = b.bus->receive(rx_);
@@ -355,7 +370,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
   }
   for (auto& ds : drives_) {
     const double tau = ds.drive.update(step_, now, d->qpos[ds.qpos_adr], d->qvel[ds.dof_adr], dt_s_,
-                                       buses_[static_cast<std::size_t>(ds.bus)].outbox);
+                                       ports_[static_cast<std::size_t>(ds.port)].outbox);
     d->qfrc_applied[ds.dof_adr] = tau;
   }
 
@@ -377,7 +392,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
     imu_->imu.update(body_angular_velocity_local(m, d, imu_->body),
                      body_specific_force_local(m, d, imu_->body), dt_s_);
     if (next % imu_->every_steps == 0) {
-      auto& out = buses_[static_cast<std::size_t>(imu_->bus)].outbox;
+      auto& out = ports_[static_cast<std::size_t>(imu_->port)].outbox;
       std::array<hal::CanFrame, hal::kImuFrameCount> frames;
       hal::imu_encode(imu_->base_id, imu_->seq++, imu_->imu.sample(), frames);
       out.insert(out.end(), frames.begin(), frames.end());
@@ -386,7 +401,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
   }
   for (auto& ft : fts_) {
     if (next % ft.every_steps != 0) continue;
-    auto& out = buses_[static_cast<std::size_t>(ft.bus)].outbox;
+    auto& out = ports_[static_cast<std::size_t>(ft.port)].outbox;
     std::array<hal::CanFrame, hal::kFtFrameCount> frames;
     hal::ft_encode(ft.base_id, ft.seq++, ft.ft.measure(m, d), frames);
     out.insert(out.end(), frames.begin(), frames.end());
@@ -406,7 +421,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
 
   // Replies and sensor frames leave in one batch per bus at the end of the period's burst (in
   // lockstep nobody reads them before that anyway).
-  for (auto& b : buses_) {
+  for (auto& b : ports_) {
     if (last_of_period && !b.outbox.empty()) {
       b.bus->send(b.outbox);
       b.outbox.clear();

@@ -27,36 +27,35 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
   for (std::size_t i = 0; i < nbus; ++i) {
     iface[i] = nif == 0 ? setup.robot.buses[i].interface : options.interfaces[i * nif / nbus];
   }
-  // Buses sharing an interface must not share CAN ids, or their devices would answer each
-  // other's frames.
-  for (std::size_t a = 0; a < nbus; ++a) {
-    for (std::size_t b = a + 1; b < nbus; ++b) {
-      if (iface[a] != iface[b]) continue;
-      for (const auto& ja : setup.robot.joints) {
-        for (const auto& jb : setup.robot.joints) {
-          if (ja.bus == a && jb.bus == b && ja.drive_id == jb.drive_id) {
-            throw std::runtime_error("buses " + setup.robot.buses[a].name + " and " +
-                                     setup.robot.buses[b].name + " share interface " + iface[a] +
-                                     " but both have drive id " + std::to_string(ja.drive_id));
-          }
-        }
-      }
-    }
-  }
+  // One socket per interface, shared by the buses on it (the Simulator checks that their drive
+  // ids differ). It only takes the drives' ids: the simulator must not spend its socket calls on
+  // its own sensor traffic or the other devices' replies, which the kernel would otherwise loop
+  // back to it from sibling sockets and candump.
   std::vector<std::unique_ptr<hal::SocketCanBus>> sockets;
-  std::vector<hal::CanBus*> buses;
+  std::vector<std::string> socket_iface;
+  std::vector<hal::CanBus*> buses(nbus, nullptr);
   for (std::size_t i = 0; i < nbus; ++i) {
-    hal::SocketCanOptions o;
-    o.interface = iface[i];
-    sockets.push_back(std::make_unique<hal::SocketCanBus>(o));
-    buses.push_back(sockets.back().get());
+    std::size_t k = 0;
+    while (k < socket_iface.size() && socket_iface[k] != iface[i]) ++k;
+    if (k == socket_iface.size()) {
+      hal::SocketCanOptions o;
+      o.interface = iface[i];
+      for (const auto& j : setup.robot.joints) {
+        if (iface[j.bus] == iface[i]) o.filters.push_back(hal::SocketCanFilter{j.drive_id, 0x7FF});
+      }
+      if (o.filters.empty()) o.filters.push_back(hal::SocketCanFilter{0, 0x7FF, false, true});
+      sockets.push_back(std::make_unique<hal::SocketCanBus>(o));
+      socket_iface.push_back(iface[i]);
+    }
+    buses[i] = sockets[k].get();
   }
 
   Simulator sim(scenario, setup, buses);
   if (!options.ground_truth_csv.empty()) sim.open_ground_truth_csv(options.ground_truth_csv);
 
-  // Absolute schedule: period k starts at t0 + k·T whatever the previous one cost, so lateness
-  // never accumulates into drift of simulated against wall time.
+  // Absolute schedule: period k starts at t0 + k·T whatever the previous one cost, so wake-up
+  // jitter never accumulates into drift of simulated against wall time (a late period is made up
+  // by starting the next one at once).
   const std::int64_t period = sim.period_ns();
   const std::int64_t t0 = firmware::monotonic_now_ns() + period;
   std::uint64_t late = 0;

@@ -45,5 +45,6 @@ if(NOT STRIDE_SANITIZE)
   stride_target(test_sim_vcan)
   add_test(NAME sim_vcan
     COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 -- $<TARGET_FILE:test_sim_vcan>)
-  set_tests_properties(sim_vcan PROPERTIES LABELS vcan TIMEOUT 300)
+  # Alone: it runs in real time, and a busy CPU next to user-mode Linux makes it fall behind.
+  set_tests_properties(sim_vcan PROPERTIES LABELS vcan TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

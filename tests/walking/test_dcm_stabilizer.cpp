@@ -96,6 +96,18 @@ TEST(DcmStabilizer, IntegralIsFrozenInSingleSupportAndHeelStrike) {
   const Eigen::Vector2d e = in.xi_m - in.xi_ref_m;
   const Eigen::Vector2d want = in.cop_ref_m + (1.0 + 3.0 / kOmega) * e + held / kOmega;
   EXPECT_LT((out.zmp_unclamped_m - want).norm(), 1e-12);
+  // Or left out while frozen, and back in double support.
+  DcmStabilizerParams p;
+  p.apply_frozen_integral = false;
+  DcmStabilizer off(p);
+  in.phase = SupportPhase::kDoubleSupport;
+  in.right_support = true;
+  for (int i = 0; i < 200; ++i) off.update(in);
+  in.phase = SupportPhase::kSingleSupport;
+  in.right_support = false;
+  const StabilizerOutput frozen = off.update(in);
+  EXPECT_LT((frozen.zmp_unclamped_m - (in.cop_ref_m + (1.0 + 3.0 / kOmega) * e)).norm(), 1e-12);
+  EXPECT_EQ(frozen.integral_m_s, held);
 }
 
 TEST(DcmStabilizer, AntiWindupBoundsTheIntegral) {

@@ -11,7 +11,7 @@
 // ESCHER (Hopkins et al., Humanoids 2015, Sec. IV-C) tracks the DCM with this kind of VRP PI
 // feedback, "proportional-integral gains of 3 m/m and 1 m/m.s", and "to prevent windup, the
 // integral action is disabled during single support and heel-strike": the integral is frozen
-// there (held, not reset). Their units suggest the gains may multiply the error directly
+// there (held, not reset; by default its held value still acts, see apply_frozen_integral). Their units suggest the gains may multiply the error directly
 // (r = r_ref + Kp e, closed loop rate omega (Kp - 1)); kp_per_s = omega (Kp - 1) converts.
 //
 // Anti-windup, besides the freeze: the integral leaks (time constant integral_leak_time_s), its
@@ -43,6 +43,9 @@ struct DcmStabilizerParams {
   double ki_per_s2 = 1.0;
   double integral_limit_m_s = 0.05;  // bound on |integral(xi - xi_ref)|
   double integral_leak_time_s = 5.0;
+  // While frozen (single support, heel-strike) the held integral still acts; false: it is left
+  // out of the ZMP until the next double support (the other reading of "disabled").
+  bool apply_frozen_integral = true;
   double support_margin_m = 0.01;  // keep the desired ZMP this far inside the sole edges
   double foot_length_m = 0.22;
   double foot_width_m = 0.11;

@@ -64,7 +64,9 @@ struct SimSummary {
 
 class Simulator {
  public:
-  // `buses[i]` is the simulator's end of robot.buses[i]; they must outlive the simulator. Throws
+  // `buses[i]` is the simulator's end of robot.buses[i]; they must outlive the simulator. The same
+  // object may serve several robot buses (one interface for two buses); their devices must then
+  // have distinct CAN ids. Throws
   // firmware::ConfigError for scenario keys that name unknown bodies/joints (path = the key),
   // std::runtime_error for model/config problems.
   Simulator(const Scenario& scenario, const SimulatorSetup& setup,
@@ -110,14 +112,14 @@ class Simulator {
  private:
   struct DriveSlot {
     SimDrive drive;
-    int bus = 0;
+    int port = 0;
     int dof_adr = -1;
     int qpos_adr = -1;
     double limit_Nm = 0.0;
   };
   struct ImuSlot {
     SimImu imu;
-    int bus = 0;
+    int port = 0;
     int body = -1;
     std::uint32_t base_id = 0;
     int every_steps = 1;
@@ -125,15 +127,16 @@ class Simulator {
   };
   struct FtSlot {
     SimFt ft;
-    int bus = 0;
+    int port = 0;
     std::uint32_t base_id = 0;
     int every_steps = 1;
     std::uint8_t seq = 0;
   };
-  struct BusSlot {
+  // A distinct CanBus object: one per robot bus, or one for several buses sharing an interface.
+  struct Port {
     hal::CanBus* bus = nullptr;
     std::vector<std::int16_t> drive_of_id;  // CAN id (11 bit) → robot joint, −1 none
-    std::vector<hal::CanFrame> outbox;       // reserved: replies and sensor frames of one step
+    std::vector<hal::CanFrame> outbox;       // reserved: replies and sensor frames of one period
   };
   struct PushSlot {
     PushSpec spec;
@@ -170,7 +173,7 @@ class Simulator {
   std::vector<DriveSlot> drives_;
   std::optional<ImuSlot> imu_;
   std::vector<FtSlot> fts_;
-  std::vector<BusSlot> buses_;
+  std::vector<Port> ports_;
   std::vector<hal::CanFrame> rx_;
   std::vector<PushSlot> pushes_;
   std::vector<FaultSlot> faults_;
