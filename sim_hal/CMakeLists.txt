@@ -29,9 +29,7 @@ target_include_directories(stride_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(stride_sim
   PUBLIC stride_hal stride_firmware_core stride_mujoco Eigen3::Eigen
   PRIVATE urdfdom::urdfdom_model)
-target_compile_definitions(stride_sim PRIVATE
-  STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}"
-  STRIDE_SIM_SCENARIOS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+target_compile_definitions(stride_sim PRIVATE STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}")
 stride_target(stride_sim)
 
 add_executable(stride-sim tools/stride_sim.cpp)

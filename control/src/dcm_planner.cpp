@@ -12,7 +12,7 @@ bool finite(const Pose2& p) {
 }
 
 Eigen::Vector2d feet_centre(const StanceFeet& feet) {
-  return 0.5 * (position(feet.left) + position(feet.right));
+  return 0.5 * (translation(feet.left) + translation(feet.right));
 }
 
 // The segment's CoP slope and the constant K of the closed-form solution (header comment).

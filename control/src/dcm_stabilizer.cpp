@@ -98,8 +98,8 @@ DcmStabilizer::DcmStabilizer(const DcmStabilizerParams& params) : params_(params
 ConvexPolygon DcmStabilizer::support_polygon(const StabilizerInput& in) const {
   const double l = std::max(params_.foot_length_m - 2.0 * params_.support_margin_m, 0.0);
   const double w = std::max(params_.foot_width_m - 2.0 * params_.support_margin_m, 0.0);
-  const ConvexPolygon left = ConvexPolygon::rectangle(in.left_sole, l, w);
-  const ConvexPolygon right = ConvexPolygon::rectangle(in.right_sole, l, w);
+  ConvexPolygon left = ConvexPolygon::rectangle(in.left_sole, l, w);
+  ConvexPolygon right = ConvexPolygon::rectangle(in.right_sole, l, w);
   if (in.left_support && in.right_support) return ConvexPolygon::hull(left, right);
   if (in.left_support) return left;
   if (in.right_support) return right;
@@ -135,8 +135,8 @@ StabilizerOutput DcmStabilizer::update(const StabilizerInput& in) {
 
   out.dcm_error_m = e;
   out.integral_m_s = integral_;
-  const bool apply_integral = out.integrating || in.phase == SupportPhase::kDoubleSupport ||
-                              p.apply_frozen_integral;
+  const bool apply_integral =
+      out.integrating || in.phase == SupportPhase::kDoubleSupport || p.apply_frozen_integral;
   out.zmp_unclamped_m = in.cop_ref_m + gain_p * e;
   if (apply_integral) out.zmp_unclamped_m += gain_i * integral_;
   out.zmp_m = polygon.empty() ? out.zmp_unclamped_m : polygon.project(out.zmp_unclamped_m);
@@ -150,10 +150,10 @@ StabilizerOutput DcmStabilizer::update(const StabilizerInput& in) {
                           in.right_sole, ConvexPolygon::rectangle(in.right_sole, l, w), fz);
   } else if (in.left_support) {
     out.feet.left = target(in.left_sole, out.zmp_m, 1.0, fz);
-    out.feet.right = target(in.right_sole, position(in.right_sole), 0.0, fz);
+    out.feet.right = target(in.right_sole, translation(in.right_sole), 0.0, fz);
   } else if (in.right_support) {
     out.feet.right = target(in.right_sole, out.zmp_m, 1.0, fz);
-    out.feet.left = target(in.left_sole, position(in.left_sole), 0.0, fz);
+    out.feet.left = target(in.left_sole, translation(in.left_sole), 0.0, fz);
   }
   return out;
 }

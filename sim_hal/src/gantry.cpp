@@ -27,8 +27,8 @@ void Gantry::apply(double t_s, const mjModel* m, mjData* d) {
     // and the harness turns the pelvis upright with its current heading.
     const mjtNum* r = d->xmat + 9 * pelvis_;
     const double yaw = std::atan2(r[3], r[0]);
-    engage(Eigen::Vector3d(pos.x(), pos.y(), hang_height_m_ + sag_m(mj_getTotalmass(m),
-                                                                    -m->opt.gravity[2])),
+    engage(Eigen::Vector3d(pos.x(), pos.y(),
+                           hang_height_m_ + sag_m(mj_getTotalmass(m), -m->opt.gravity[2])),
            Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())));
     ++catches_;
   }

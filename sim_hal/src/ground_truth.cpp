@@ -106,7 +106,8 @@ void GroundTruthCsv::open(const std::string& path) {
 
 void GroundTruthCsv::write(const GroundTruthSample& s) {
   if (!f_) return;
-  std::fprintf(f_, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.6f,%.6f",
+  std::fprintf(f_,
+               "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.6f,%.6f",
                s.t_s, s.base_pos_m[0], s.base_pos_m[1], s.base_pos_m[2], s.yaw_rad, s.pitch_rad,
                s.roll_rad, s.base_pos_m[2], s.com_m[0], s.com_m[1], s.com_m[2], s.com_vel_mps[0],
                s.com_vel_mps[1], s.com_vel_mps[2], s.dcm_m[0], s.dcm_m[1]);

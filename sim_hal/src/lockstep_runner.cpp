@@ -29,7 +29,10 @@ SimulatorSetup simulator_setup(const firmware::RobotConfig& robot) {
 LockstepRunner::LockstepRunner(const Scenario& scenario, const firmware::RobotConfig& robot,
                                firmware::Controller& controller, firmware::CommandSink* sink,
                                const LockstepOptions& options)
-    : scenario_(scenario), controller_(controller), sink_(sink), csv_path_(options.ground_truth_csv) {
+    : scenario_(scenario),
+      controller_(controller),
+      sink_(sink),
+      csv_path_(options.ground_truth_csv) {
   const SimulatorSetup setup = simulator_setup(robot);
   std::vector<hal::CanBus*> firmware_side, sim_side;
   for (const auto& b : setup.robot.buses) {
@@ -106,9 +109,9 @@ ScenarioReport LockstepRunner::report() const {
   const auto& timing = core_->timing();
   if (timing.cycles() > 0) {
     const firmware::TimingStats st = timing.compute_stats();
-    r.cycle_time_us = LatencyStatsUs{static_cast<double>(st.p50_ns) * 1e-3,
-                                     static_cast<double>(st.p99_ns) * 1e-3,
-                                     static_cast<double>(st.max_ns) * 1e-3};
+    r.cycle_time_us =
+        LatencyStatsUs{static_cast<double>(st.p50_ns) * 1e-3, static_cast<double>(st.p99_ns) * 1e-3,
+                       static_cast<double>(st.max_ns) * 1e-3};
     r.deadline_misses = timing.deadline_misses();
   }
   r.wall_time_s = wall_s_;

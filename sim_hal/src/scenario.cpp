@@ -69,8 +69,8 @@ void parse_walk(const YamlReader& r, WalkSpec& w) {
     w.goal.yaw_rad = g->get_or("yaw", 0.0, in_range(-M_PI, M_PI));
   }
   if (kinds != 1) {
-    throw r.error("needs exactly one of footsteps, velocity or goal (got " +
-                  std::to_string(kinds) + ")");
+    throw r.error("needs exactly one of footsteps, velocity or goal (got " + std::to_string(kinds) +
+                  ")");
   }
   w.step_duration_s = r.get_or("step_duration_s", 0.0, in_range(0.0, 5.0));
   w.double_support_s = r.get_or("double_support_s", 0.0, in_range(0.0, 5.0));

@@ -53,8 +53,7 @@ ThermalParams parse_thermal(const YamlReader& r, const ThermalParams& d) {
   t.ambient_C = r.get_or("ambient_C", d.ambient_C, in_range(-40.0, 100.0));
   t.loss_W_per_Nm2 = r.get_or("loss_W_per_Nm2", d.loss_W_per_Nm2, at_least(0.0));
   t.resistance_K_per_W = r.get_or("resistance_K_per_W", d.resistance_K_per_W, greater_than(0.0));
-  t.capacitance_J_per_K =
-      r.get_or("capacitance_J_per_K", d.capacitance_J_per_K, greater_than(0.0));
+  t.capacitance_J_per_K = r.get_or("capacitance_J_per_K", d.capacitance_J_per_K, greater_than(0.0));
   t.error_above_C = r.get_or("error_above_C", d.error_above_C);
   return t;
 }

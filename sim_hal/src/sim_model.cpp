@@ -1,9 +1,8 @@
 #include "stride/sim/sim_model.hpp"
 
+#include <unistd.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -52,7 +51,8 @@ ModelPtr compile_mjcf_text(const std::string& xml) {
   std::memcpy(vfs->filedata[idx], xml.data(), xml.size());
   char err[1024] = {};
   ModelPtr m(mj_loadXML(kVfsModelName, vfs.get(), err, sizeof err));
-  if (!m) throw std::runtime_error(std::string("MuJoCo cannot compile the model with a floor: ") + err);
+  if (!m)
+    throw std::runtime_error(std::string("MuJoCo cannot compile the model with a floor: ") + err);
   return m;
 }
 

@@ -85,8 +85,7 @@ hal::FtSample SimFt::true_wrench(const mjModel* m, const mjData* d) const {
   const Eigen::Vector3d force(-w[3], -w[4], -w[5]);
   const mjtNum* c_ptr = d->subtree_com + 3 * m->body_rootid[foot_];
   const Eigen::Vector3d c(c_ptr[0], c_ptr[1], c_ptr[2]);
-  const Eigen::Vector3d p(d->xpos[3 * sensor_], d->xpos[3 * sensor_ + 1],
-                          d->xpos[3 * sensor_ + 2]);
+  const Eigen::Vector3d p(d->xpos[3 * sensor_], d->xpos[3 * sensor_ + 1], d->xpos[3 * sensor_ + 2]);
   const Eigen::Vector3d torque_p = torque_c + (c - p).cross(force);
   const Eigen::Matrix3d world_r_sensor = body_rotation(d, sensor_);
   const Eigen::Vector3d f_s = world_r_sensor.transpose() * force;

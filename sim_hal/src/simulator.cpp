@@ -91,8 +91,8 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
   decimation_ = scenario.ground_truth_decimation;
 
   if (buses.size() != robot.buses.size()) {
-    throw std::runtime_error("simulator: " + std::to_string(buses.size()) + " buses given, config has " +
-                             std::to_string(robot.buses.size()));
+    throw std::runtime_error("simulator: " + std::to_string(buses.size()) +
+                             " buses given, config has " + std::to_string(robot.buses.size()));
   }
   // One port per distinct bus object: robot buses that share a physical interface (vcan mode on
   // fewer interfaces than the robot has buses) share one socket, one receive call and one send
@@ -119,19 +119,20 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
     const DriveSimParams& dp = over != scenario.drives.end() ? over->second : cfg.drive;
     const auto phys = cfg.joints.find(jc.name);
     const ThermalParams thermal = phys != cfg.joints.end() ? phys->second.thermal : ThermalParams{};
-    const double mit_limit = std::min(std::abs(jc.ranges.tau_min_Nm), std::abs(jc.ranges.tau_max_Nm));
+    const double mit_limit =
+        std::min(std::abs(jc.ranges.tau_min_Nm), std::abs(jc.ranges.tau_max_Nm));
     const double limit = std::min(mit_limit, sj.effort_Nm);
     if (jc.bus >= buses.size()) throw std::runtime_error("joint " + jc.name + ": bad bus index");
     if (jc.drive_id >= 2048) throw std::runtime_error("joint " + jc.name + ": drive id > 11 bits");
     const std::size_t port = port_of_bus[jc.bus];
-    drives_.push_back(DriveSlot{
-        SimDrive(jc, robot.buses[jc.bus].host_id, limit, dp, thermal,
-                 Rng(scenario.seed, rng_stream::kDriveBase + i)),
-        static_cast<int>(port), sj.dof_adr, sj.qpos_adr, limit});
+    drives_.push_back(DriveSlot{SimDrive(jc, robot.buses[jc.bus].host_id, limit, dp, thermal,
+                                         Rng(scenario.seed, rng_stream::kDriveBase + i)),
+                                static_cast<int>(port), sj.dof_adr, sj.qpos_adr, limit});
     std::int16_t& slot = ports_[port].drive_of_id[jc.drive_id];
     if (slot >= 0) {
-      throw std::runtime_error("drives of joints " + robot.joints[static_cast<std::size_t>(slot)].name +
-                               " and " + jc.name + " have the same id on one bus/interface");
+      throw std::runtime_error("drives of joints " +
+                               robot.joints[static_cast<std::size_t>(slot)].name + " and " +
+                               jc.name + " have the same id on one bus/interface");
     }
     slot = static_cast<std::int16_t>(i);
   }
@@ -144,9 +145,11 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
 
   if (robot.has_imu) {
     ImuSlot s{SimImu(cfg.imu, Rng(scenario.seed, rng_stream::kImu), g_),
-              static_cast<int>(port_of_bus.at(robot.imu.bus)), model_->body_id("imu_link"),
+              static_cast<int>(port_of_bus.at(robot.imu.bus)),
+              model_->body_id("imu_link"),
               robot.imu.base_id,
-              sensor_every_steps(robot.imu.rate_hz), 0};
+              sensor_every_steps(robot.imu.rate_hz),
+              0};
     imu_.emplace(std::move(s));
   }
   for (std::size_t i = 0; i < robot.ft_sensors.size(); ++i) {
@@ -159,8 +162,10 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
   }
   // Outbox of one period: every drive may answer a queue-full of frames, and every sensor may
   // send at physics rate.
-  const std::size_t max_frames_per_port = 8 + drives_.size() * 32 + static_cast<std::size_t>(steps_per_period_) *
-                                                  (hal::kImuFrameCount + fts_.size() * hal::kFtFrameCount);
+  const std::size_t max_frames_per_port =
+      8 + drives_.size() * 32 +
+      static_cast<std::size_t>(steps_per_period_) *
+          (hal::kImuFrameCount + fts_.size() * hal::kFtFrameCount);
   for (auto& p : ports_) p.outbox.reserve(max_frames_per_port);
   rx_.resize(64);
 
@@ -226,16 +231,15 @@ void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup
   // A limp robot hangs with straight legs (knees at their stop): the hanging height puts those
   // feet just clear of the floor, whatever posture the run starts in.
   mj_kinematics(m, d);
-  const double straight_over_feet =
-      d->qpos[fq + 2] -
-      std::min(lowest_box_point(m, d, ids_.l_foot), lowest_box_point(m, d, ids_.r_foot));
+  const double straight_over_feet = d->qpos[fq + 2] - std::min(lowest_box_point(m, d, ids_.l_foot),
+                                                               lowest_box_point(m, d, ids_.r_foot));
   double hang_height = straight_over_feet + scenario.sim.gantry.hang_clearance_m;
   if (scenario.gantry.hang_height_m) hang_height = *scenario.gantry.hang_height_m;
   if (standing) {
     if (setup.standing_posture_rad.size() != drives_.size()) {
       throw std::runtime_error("standing posture has " +
-                               std::to_string(setup.standing_posture_rad.size()) +
-                               " values for " + std::to_string(drives_.size()) + " joints");
+                               std::to_string(setup.standing_posture_rad.size()) + " values for " +
+                               std::to_string(drives_.size()) + " joints");
     }
     for (std::size_t i = 0; i < drives_.size(); ++i) {
       d->qpos[drives_[i].qpos_adr] = setup.standing_posture_rad[i];
@@ -244,7 +248,8 @@ void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup
   // Put the soles on the ground (standing) or hang the robot with its feet just clear of it
   // (gantry): from the kinematics of the posture, so any URDF or mismatch gives the right height.
   mj_kinematics(m, d);
-  const double zmin = std::min(lowest_box_point(m, d, ids_.l_foot), lowest_box_point(m, d, ids_.r_foot));
+  const double zmin =
+      std::min(lowest_box_point(m, d, ids_.l_foot), lowest_box_point(m, d, ids_.r_foot));
   const double pelvis_over_feet = d->qpos[fq + 2] - zmin;
   d->qpos[fq + 2] = standing ? pelvis_over_feet : hang_height;
   mj_forward(m, d);
@@ -332,7 +337,7 @@ void Simulator::step_period() {
     if (!f.applied && t0 >= f.at_ns) {
       f.applied = true;
       drives_[f.joint].drive.set_fault(f.spec.kind == FaultKind::kSilent ? DriveFault::kSilent
-                                                                          : DriveFault::kLimp);
+                                                                         : DriveFault::kLimp);
     }
   }
   for (int i = 0; i < steps_per_period_; ++i) physics_step(i == 0, i == steps_per_period_ - 1);
@@ -447,13 +452,12 @@ void Simulator::after_period() {
     const bool l_down = s.left.in_contact && !prev_truth_.left.in_contact;
     const bool r_down = s.right.in_contact && !prev_truth_.right.in_contact;
     summary_.touchdowns += (l_down ? 1 : 0) + (r_down ? 1 : 0);
-    const bool drifting = drift_.per_step_m[0] != 0.0 || drift_.per_step_m[1] != 0.0 ||
-                          drift_.per_step_rad != 0.0;
+    const bool drifting =
+        drift_.per_step_m[0] != 0.0 || drift_.per_step_m[1] != 0.0 || drift_.per_step_rad != 0.0;
     // A step needs a stance foot: the other one, loaded before and after the touchdown.
     if (drifting && l_down && !r_down && prev_truth_.right.in_contact && s.right.in_contact) {
       apply_drift(s.right);
-    } else if (drifting && r_down && !l_down && prev_truth_.left.in_contact &&
-               s.left.in_contact) {
+    } else if (drifting && r_down && !l_down && prev_truth_.left.in_contact && s.left.in_contact) {
       apply_drift(s.left);
     }
   }

@@ -20,8 +20,8 @@ std::array<double, N> get_array(const YamlReader& r, std::string_view key,
                                 std::optional<Bounds<double>> each = std::nullopt) {
   const YamlReader s = r.seq(key);
   if (s.size() != N) {
-    throw r.error(key, "expected " + std::to_string(N) + " numbers (got " +
-                           std::to_string(s.size()) + ")");
+    throw r.error(
+        key, "expected " + std::to_string(N) + " numbers (got " + std::to_string(s.size()) + ")");
   }
   std::array<double, N> out{};
   for (std::size_t i = 0; i < N; ++i) {

@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
     usage(nullptr);
     return 0;
   }
-  if (mode != "scenario" && mode != "vcan") return usage("the first argument must be scenario or vcan");
+  if (mode != "scenario" && mode != "vcan")
+    return usage("the first argument must be scenario or vcan");
 
   std::string scenario_path, report_path, csv_path, buses;
   bool no_csv = false;

@@ -47,7 +47,7 @@ CanRobotConfig test_config() {
 
 class CanRobotHalTest : public ::testing::Test {
  protected:
-  explicit CanRobotHalTest(CanRobotConfig config = test_config())
+  explicit CanRobotHalTest(const CanRobotConfig& config = test_config())
       : w0_("w0"),
         w1_("w1"),
         h0_(w0_.open_endpoint("host")),

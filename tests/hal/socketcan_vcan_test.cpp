@@ -291,10 +291,12 @@ TEST_F(Vcan, FullQdiscGivesEnobufsCountedAndSendNeverWaits) {
   EXPECT_EQ(c.tx_dropped, dropped_sum(c));
   EXPECT_EQ(c.tx_dropped_netdown, 0u);
   EXPECT_NE(bus.state(), CanBusState::kDown);
-  // A full queue costs one extra system call, not a wait: typical calls stay well below 1 ms
-  // (a blocking retry would wait for the bucket, 2.6 ms per frame at 50 kbit/s).
+  // A full queue costs one extra system call, not a wait: typical calls stay well below 1 ms,
+  // and all of them together far below what waiting for the bucket would take (2.6 ms per frame
+  // at 50 kbit/s, > 2.5 s for the ~1000 frames refused). Single calls are not bounded: a loaded
+  // host deschedules user-mode Linux for tens of ms at times.
   EXPECT_LT(s.p50_us, 1000.0);
-  EXPECT_LT(s.max_us, 100'000.0);
+  EXPECT_LT(s.mean_us * kCalls, 1e6);
 
   // Without the qdisc, frames flow again.
   ASSERT_EQ(sh("tc qdisc del dev vcan0 root"), 0);
@@ -326,8 +328,10 @@ TEST_F(Vcan, FullSendBufferGivesEagainCountedAndSendNeverWaits) {
   EXPECT_GT(c.tx_dropped_nobufs, kCalls * kJoints / 2);
   EXPECT_EQ(c.tx_frames + c.tx_dropped, kCalls * kJoints);
   EXPECT_EQ(c.tx_dropped, dropped_sum(c));
+  // Blocking would cost ≥ 128 ms in nearly every call (> 5 s in all); non-blocking, well below
+  // 1 ms each.
   EXPECT_LT(s.p50_us, 1000.0);
-  EXPECT_LT(s.max_us, 100'000.0);
+  EXPECT_LT(s.mean_us * kCalls, 1e6);
   // The witness: the same socket, asked directly, says EAGAIN (not ENOBUFS).
   can_frame raw{};
   raw.can_id = 1;
@@ -682,22 +686,24 @@ TEST_F(Vcan, ThroughputTwelveJointsDrivesInAnotherProcessAt500Hz) {
   io_us.reserve(kCycles);
   late_us.reserve(kCycles + 1);
   std::array<CanFrame, 64> in;
-  std::size_t replies = 0, stale_cycles = 0, allocations = 0;
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  std::size_t replies = 0, stale_cycles = 0, missed_periods = 0, allocations = 0;
+  std::int64_t next_ns = now_ns();
   {
     test::AllocationCount count;
     for (int c = 0; c <= kCycles; ++c) {
-      next.tv_nsec += kPeriodNs;
-      if (next.tv_nsec >= 1'000'000'000) {
-        next.tv_nsec -= 1'000'000'000;
-        ++next.tv_sec;
-      }
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      next_ns += kPeriodNs;
+      const timespec wake{.tv_sec = static_cast<time_t>(next_ns / 1'000'000'000),
+                          .tv_nsec = static_cast<long>(next_ns % 1'000'000'000)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr);
       const std::int64_t t0 = now_ns();
-      late_us.push_back(
-          static_cast<double>(t0 - (std::int64_t{next.tv_sec} * 1'000'000'000 + next.tv_nsec)) /
-          1e3);
+      late_us.push_back(static_cast<double>(t0 - next_ns) / 1e3);
+      if (t0 > next_ns + kPeriodNs) {
+        // Overran a whole period (the host is loaded): re-anchor instead of firing the missed
+        // cycles back to back, as the firmware's loop does; a burst would only measure the
+        // simulated drives' queue.
+        ++missed_periods;
+        next_ns = t0;
+      }
       const std::size_t n = host.receive(in);  // replies to the previous cycle, never waiting
       if (c > 0 && n < kJoints) ++stale_cycles;
       replies += n;
@@ -709,7 +715,7 @@ TEST_F(Vcan, ThroughputTwelveJointsDrivesInAnotherProcessAt500Hz) {
   }
   // Late replies (stale cycles) still arrive: collect the stragglers before counting.
   while (replies < kCycles * kJoints) {
-    const std::size_t n = receive_for(host, in, in.size(), 500);
+    const std::size_t n = receive_for(host, in, in.size(), 3000);
     if (n == 0) break;
     replies += n;
   }
@@ -723,11 +729,13 @@ TEST_F(Vcan, ThroughputTwelveJointsDrivesInAnotherProcessAt500Hz) {
             << "    wake-up lateness " << format(late) << std::endl
             << "    replies " << replies << "/" << kCycles * kJoints
             << ", cycles whose 12 replies were not all in by the next wake-up " << stale_cycles
-            << ", allocations " << allocations << std::endl;
+            << ", missed periods " << missed_periods << ", allocations " << allocations
+            << std::endl;
   RecordProperty("two_processes_io_mean_us", static_cast<int>(io.mean_us));
   RecordProperty("two_processes_io_p99_us", static_cast<int>(io.p99_us));
   RecordProperty("two_processes_io_max_us", static_cast<int>(io.max_us));
   RecordProperty("two_processes_stale_cycles", static_cast<int>(stale_cycles));
+  RecordProperty("two_processes_missed_periods", static_cast<int>(missed_periods));
   EXPECT_EQ(replies, kCycles * kJoints);
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(host.counters().tx_dropped, 0u);

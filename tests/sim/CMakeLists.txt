@@ -20,7 +20,8 @@ stride_target(test_sim_unit)
 gtest_discover_tests(test_sim_unit PROPERTIES LABELS unit TIMEOUT 120)
 
 add_executable(test_sim_scenario closed_loop_test.cpp)
-target_link_libraries(test_sim_scenario PRIVATE stride_sim GTest::gtest_main)
+# The allocation counter (tests/hal) replaces operator new for this executable.
+target_link_libraries(test_sim_scenario PRIVATE stride_sim stride_test_alloc_counter GTest::gtest_main)
 target_compile_definitions(test_sim_scenario PRIVATE ${STRIDE_SIM_TEST_DEFS})
 stride_target(test_sim_scenario)
 gtest_discover_tests(test_sim_scenario PROPERTIES LABELS scenario TIMEOUT 600)

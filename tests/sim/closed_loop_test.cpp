@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "sim_test_util.hpp"
 #include "stride/firmware/controller.hpp"
 #include "stride/hal/in_process_can.hpp"
@@ -82,9 +83,10 @@ TEST(Physics, PostureHoldStandsTenSecondsWithinOneCentimetre) {
   EXPECT_EQ(r.drive_replies_sent, r.drive_frames_received);
   EXPECT_GE(r.drive_frames_received, 12u * 5000u - 12u);
   RecordProperty("real_time_factor", std::to_string(r.real_time_factor));
-  std::printf("posture hold 10 s: worst pelvis excursion %.4f m, real-time factor %.1f, cycle p99 "
-              "%.1f us\n",
-              worst, r.real_time_factor, r.cycle_time_us ? r.cycle_time_us->p99 : -1.0);
+  std::printf(
+      "posture hold 10 s: worst pelvis excursion %.4f m, real-time factor %.1f, cycle p99 "
+      "%.1f us\n",
+      worst, r.real_time_factor, r.cycle_time_us ? r.cycle_time_us->p99 : -1.0);
   EXPECT_GT(r.real_time_factor, 2.0);  // much faster than real time (20+ on an idle core)
 }
 
@@ -111,6 +113,57 @@ TEST(Sensors, AnkleForceSensorsCarryTheWeightAboveTheFeet) {
   EXPECT_NEAR(sum_true / n, expected, 0.005 * expected);
   std::printf("F/T vertical sum %.2f N (noise-free %.2f N), (m - m_feet) g = %.2f N\n",
               sum_meas / n, sum_true / n, expected);
+}
+
+TEST(Sensors, AnkleWrenchEqualsContactsPlusFootWeightAboutTheSensor) {
+  // Standing still, the foot is in equilibrium: what it pushes into the ankle is what the ground
+  // and gravity push into it. Checks the F/T torque (transform to the sensor origin and frame),
+  // not just the vertical force.
+  Lockstep l(test::scenario("duration_s: 1.0\nstart: standing\n"));
+  l.runner->run();
+  Simulator& sim = l.runner->simulator();
+  const mjModel* m = sim.model().model();
+  const mjData* d = sim.model().data();
+  const char* feet[2] = {"l_foot", "r_foot"};
+  const char* sensors[2] = {"l_ft_sensor", "r_ft_sensor"};
+  for (int i = 0; i < 2; ++i) {
+    const int foot = sim.model().body_id(feet[i]);
+    const int sensor = sim.model().body_id(sensors[i]);
+    const Eigen::Vector3d p(d->xpos[3 * sensor], d->xpos[3 * sensor + 1], d->xpos[3 * sensor + 2]);
+    Eigen::Vector3d f = Eigen::Vector3d::Zero(), tau = Eigen::Vector3d::Zero();
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      const bool g1 = m->geom_bodyid[con.geom1] == foot, g2 = m->geom_bodyid[con.geom2] == foot;
+      if (!g1 && !g2) continue;
+      mjtNum local[6];
+      mj_contactForce(m, d, c, local);
+      Eigen::Vector3d fw;
+      for (int k = 0; k < 3; ++k) {
+        fw[k] = con.frame[k] * local[0] + con.frame[3 + k] * local[1] + con.frame[6 + k] * local[2];
+      }
+      if (g1) fw = -fw;  // the force acts on geom2
+      const Eigen::Vector3d r(con.pos[0], con.pos[1], con.pos[2]);
+      f += fw;
+      tau += (r - p).cross(fw);
+    }
+    const Eigen::Vector3d w(0.0, 0.0, -m->body_mass[foot] * kG);
+    const Eigen::Vector3d c(d->xipos[3 * foot], d->xipos[3 * foot + 1], d->xipos[3 * foot + 2]);
+    f += w;
+    tau += (c - p).cross(w);
+    // Sensor frame to world.
+    Eigen::Matrix3d r;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) r(a, b) = d->xmat[9 * sensor + 3 * a + b];
+    const hal::FtSample ft = sim.true_ft(static_cast<std::size_t>(i));
+    const Eigen::Vector3d f_meas = r * Eigen::Vector3d(ft.force_N[0], ft.force_N[1], ft.force_N[2]);
+    const Eigen::Vector3d t_meas =
+        r * Eigen::Vector3d(ft.torque_Nm[0], ft.torque_Nm[1], ft.torque_Nm[2]);
+    EXPECT_LT((f_meas - f).norm(), 0.5) << feet[i] << " force " << f_meas.transpose() << " vs "
+                                        << f.transpose();
+    EXPECT_LT((t_meas - tau).norm(), 0.05) << feet[i] << " torque " << t_meas.transpose()
+                                           << " vs " << tau.transpose();
+    EXPECT_GT(f_meas.z(), 100.0);
+  }
 }
 
 TEST(Sensors, ImuReadsGravityWithinItsNoise) {
@@ -238,7 +291,8 @@ TEST(Determinism, WhatTheFirmwareSeesIsReproducibleAndDependsOnTheSeed) {
 class FootLift final : public firmware::Controller {
  public:
   FootLift(const firmware::RobotConfig& rc, double up_s, double down_s)
-      : rc_(rc), up_ns_(static_cast<std::int64_t>(up_s * 1e9)),
+      : rc_(rc),
+        up_ns_(static_cast<std::int64_t>(up_s * 1e9)),
         down_ns_(static_cast<std::int64_t>(down_s * 1e9)) {}
   void step(std::int64_t now_ns, const hal::RobotState&, hal::RobotCommand& cmd) override {
     cmd.num_joints = rc_.joints.size();
@@ -358,8 +412,9 @@ localization: {rate_hz: 10, latency_s: 0.2, dropouts: [[1.0, 1.5]]}
 }
 
 TEST(Faults, SilentDriveStopsAnsweringAndGoesLimp) {
-  Lockstep l(test::scenario(
-      "duration_s: 1.5\ngantry: {release_s: 100}\nfaults: [{t_s: 1.0, kind: silent, joint: r_knee}]\n"));
+  Lockstep l(
+      test::scenario("duration_s: 1.5\ngantry: {release_s: 100}\nfaults: [{t_s: 1.0, kind: silent, "
+                     "joint: r_knee}]\n"));
   const std::size_t knee = *l.robot.joint_index("r_knee");
   while (l.runner->simulator().now_ns() < 990'000'000) l.runner->step();
   EXPECT_TRUE(l.runner->core().state().joints[knee].fresh);
@@ -370,9 +425,35 @@ TEST(Faults, SilentDriveStopsAnsweringAndGoesLimp) {
   EXPECT_TRUE(l.runner->core().state().joints[knee ^ 1].fresh);  // the others still answer
 }
 
+TEST(Performance, LockstepPeriodsAllocateNothing) {
+  // Everything a busy scenario does per period: firmware cycle, drives, sensors, localization
+  // in flight, a push, the ground-truth CSV.
+  LockstepOptions o;
+  o.ground_truth_csv = std::string(::testing::TempDir()) + "alloc.csv";
+  RecordingSink sink;
+  sink.got.reserve(1000);
+  Lockstep l(test::scenario(R"(
+duration_s: 2.0
+pushes: [{t_s: 0.5, body: torso, force_N: [30, 0, 0], duration_s: 0.5}]
+localization: {rate_hz: 50, noise_m: 0.01, latency_s: 0.05}
+drives: {default: {latency_steps: 2}}
+)"),
+             &sink, o);
+  for (int i = 0; i < 100; ++i) l.runner->step();  // warm-up: stdio buffers, first frames
+  std::size_t allocations = 0;
+  {
+    stride::test::AllocationCount count;
+    for (int i = 0; i < 500; ++i) l.runner->step();
+    allocations = count.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(sink.got.size(), 20u);
+}
+
 TEST(Perturbations, PushMovesTheRobot) {
-  Lockstep l(test::scenario(
-      "duration_s: 2.0\npushes: [{t_s: 0.5, body: torso, force_N: [60, 0, 0], duration_s: 0.2}]\n"));
+  Lockstep l(
+      test::scenario("duration_s: 2.0\npushes: [{t_s: 0.5, body: torso, force_N: [60, 0, 0], "
+                     "duration_s: 0.2}]\n"));
   Simulator& sim = l.runner->simulator();
   const double x0 = sim.truth().com_m[0];
   double max_dx = 0.0;

@@ -134,7 +134,7 @@ TEST(LocalizationSource, RateLatencyStampsDropoutsAndOutliers) {
   EXPECT_EQ(n, 2000);
   EXPECT_NEAR(static_cast<double>(noisy.outliers()) / n, 0.1, 0.02);
   EXPECT_NEAR(static_cast<double>(big) / n, 0.09, 0.02);  // ~90 % of outliers exceed 0.1 m
-  EXPECT_NEAR(std::sqrt(sq / (n - big)), 0.01, 0.003);  // small outliers inflate it a bit
+  EXPECT_NEAR(std::sqrt(sq / (n - big)), 0.01, 0.003);    // small outliers inflate it a bit
 }
 
 TEST(JsonWriter, WritesNestedValuesNullsAndEscapes) {

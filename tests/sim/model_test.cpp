@@ -51,7 +51,7 @@ TEST(SimModel, TerrainSetsTheFloorContact) {
 TEST(SimModel, MismatchScalesMassShiftsComAndOffsetsJointZero) {
   const SimConfig cfg = load_sim_config(test::sim_yaml_path());
   ModelMismatch mm;
-  mm.mass_scale["torso"] = 1.5;                  // +6 kg
+  mm.mass_scale["torso"] = 1.5;  // +6 kg
   mm.com_offset_m["torso"] = {0.02, 0.0, 0.0};
   mm.joint_zero_offset_rad["l_knee"] = 0.1;
   SimModel model(test::urdf_path(), cfg, mm);

@@ -1,5 +1,7 @@
 // Scenario files: every key parsed and validated, unknown keys and bad values named; the walk
 // section turned into controller commands; the stride-sim exit status for a bad file.
+#include "stride/sim/scenario.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -11,7 +13,6 @@
 
 #include "sim_test_util.hpp"
 #include "stride/firmware/yaml_reader.hpp"
-#include "stride/sim/scenario.hpp"
 
 namespace stride::sim {
 namespace {
@@ -129,8 +130,9 @@ void expect_error_at(const std::string& yaml, const std::string& path) {
 
 TEST(Scenario, UnknownKeysAndBadValuesAreNamed) {
   expect_error_at("duration_s: 1\npushs: []\n", "pushs");
-  expect_error_at("duration_s: 1\npushes: [{t_s: 1, forc_N: [0,0,0], force_N: [0,0,1], duration_s: 1}]\n",
-                  "pushes[0].forc_N");
+  expect_error_at(
+      "duration_s: 1\npushes: [{t_s: 1, forc_N: [0,0,0], force_N: [0,0,1], duration_s: 1}]\n",
+      "pushes[0].forc_N");
   expect_error_at("duration_s: -1\n", "duration_s");
   expect_error_at("duration_s: 1\nstart: sitting\n", "start");
   expect_error_at("duration_s: 1\npushes: [{t_s: 1, force_N: [0, 1], duration_s: 1}]\n",
@@ -142,15 +144,16 @@ TEST(Scenario, UnknownKeysAndBadValuesAreNamed) {
                   "faults[0].kind");
   expect_error_at("duration_s: 1\nterrain: {softness: 2}\n", "terrain.softness");
   expect_error_at("duration_s: 1\nwalk: {step_duration_s: 1}\n", "walk");
-  expect_error_at(
-      "duration_s: 1\nwalk: {goal: {x: 1, y: 0}, velocity: {vx: 0.1, duration_s: 1}}\n", "walk");
+  expect_error_at("duration_s: 1\nwalk: {goal: {x: 1, y: 0}, velocity: {vx: 0.1, duration_s: 1}}\n",
+                  "walk");
   expect_error_at("duration_s: 1\nwalk: {footsteps: [{side: up, x: 0, y: 0}]}\n",
                   "walk.footsteps[0].side");
   expect_error_at("duration_s: 1\ndrives: {l_knee: {latency_step: 2}}\n",
                   "drives.l_knee.latency_step");
   expect_error_at("duration_s: 1\nsensors: {imu: {gyro_bias_radps: [0, 0]}}\n",
                   "sensors.imu.gyro_bias_radps");
-  expect_error_at("duration_s: 1\nmismatch: {mass_scale: {torso: 0}}\n", "mismatch.mass_scale.torso");
+  expect_error_at("duration_s: 1\nmismatch: {mass_scale: {torso: 0}}\n",
+                  "mismatch.mass_scale.torso");
   expect_error_at("duration_s: 1\ngantry: {release_s: 1, catch_height: 0.4}\n",
                   "gantry.catch_height");
 }
@@ -178,8 +181,9 @@ void expect_cli_error(const std::string& yaml, const std::string& key_text) {
 
 TEST(Scenario, CommandLineExitsTwoNamingTheKey) {
   expect_cli_error("duration_s: 1\nrobot: " + test::robot_yaml_path() + "\nbogus: 1\n", "bogus");
-  expect_cli_error("duration_s: 1\npushes: [{t_s: 0, body: tosro, force_N: [1,0,0], duration_s: 1}]\n",
-                   "pushes[0].body");
+  expect_cli_error(
+      "duration_s: 1\npushes: [{t_s: 0, body: tosro, force_N: [1,0,0], duration_s: 1}]\n",
+      "pushes[0].body");
   expect_cli_error("duration_s: 1\nfaults: [{t_s: 0, kind: silent, joint: l_kne}]\n",
                    "faults[0].joint");
   expect_cli_error("duration_s: 1\nmismatch: {mass_scale: {tosro: 1.1}}\n",

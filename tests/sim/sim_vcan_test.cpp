@@ -73,7 +73,8 @@ TEST(SimVcan, StrideSimAnswersACansendJointCommand) {
     _exit(127);
   }
   // Up once its sensors talk: the IMU (left_hip bus, id 0x040) is on vcan0.
-  const bool up = wait_for(*imu, 20.0, [](const stride::hal::CanFrame& f) { return f.id == 0x040; });
+  const bool up =
+      wait_for(*imu, 20.0, [](const stride::hal::CanFrame& f) { return f.id == 0x040; });
   imu.reset();
   if (!up) kill(pid, SIGKILL);
   ASSERT_TRUE(up) << "stride-sim vcan sent no IMU frame";

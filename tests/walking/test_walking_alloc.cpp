@@ -174,8 +174,12 @@ TEST(WalkingAllocations, PerCycleCallsAllocateNothing) {
   s.xi_m = planner.at(1.0).xi_m + Eigen::Vector2d(0.01, 0.0);
   s.com_m = planner.at(1.0).com_m;
   sink += planner.plan(s, queue.steps()) == PlanStatus::kOk ? 1.0 : 0.0;
-  EXPECT_EQ(count.calls(), 0u) << "allocator calls during the per-cycle work";
+  const std::size_t calls = count.calls();
+  EXPECT_EQ(calls, 0u) << "allocator calls during the per-cycle work";
   EXPECT_NE(sink, 0.0);
+  // The loop really walked: the FSM went through its phases and the queue was consumed.
+  EXPECT_GT(fsm.transition_count(), 8u);
+  EXPECT_LT(queue.size(), plan.size());
 }
 
 }  // namespace

@@ -135,6 +135,8 @@ class DcmPlanner {
   // Index of the segment active at t (the last one after the end).
   std::size_t segment_index(double t_s) const;
 
+  // Liftoff and touchdown of the planned steps (a plan started in single support gives its start
+  // time as the liftoff of step 0).
   std::size_t step_count() const { return step_count_; }
   StepWindow step_window(std::size_t i) const { return windows_[i]; }
   double start_time_s() const { return count_ > 0 ? segments_[0].t0_s : 0.0; }

@@ -11,8 +11,10 @@
 // ESCHER (Hopkins et al., Humanoids 2015, Sec. IV-C) tracks the DCM with this kind of VRP PI
 // feedback, "proportional-integral gains of 3 m/m and 1 m/m.s", and "to prevent windup, the
 // integral action is disabled during single support and heel-strike": the integral is frozen
-// there (held, not reset; by default its held value still acts, see apply_frozen_integral). Their units suggest the gains may multiply the error directly
-// (r = r_ref + Kp e, closed loop rate omega (Kp - 1)); kp_per_s = omega (Kp - 1) converts.
+// there (held, not reset; by default the held value still acts, see apply_frozen_integral).
+// Their units suggest gains that multiply the error directly, r = r_ref + Kp e + Ki integral(e),
+// whose closed loop is e_dot = -omega (Kp - 1) e - omega Ki integral(e): kp_per_s = omega (Kp - 1)
+// and ki_per_s2 = omega Ki convert. The defaults take kp = 3, ki = 1 in the form above.
 //
 // Anti-windup, besides the freeze: the integral leaks (time constant integral_leak_time_s), its
 // norm is clamped, and it does not grow while the desired ZMP is saturated by the polygon.
@@ -25,7 +27,7 @@
 // each foot gets that share of the vertical force, and a CoP inside its sole such that
 // (1 - alpha) cop_left + alpha cop_right = zmp. When the distance ratio admits no such pair
 // (feet far apart fore and aft, ZMP near the hull's edge), alpha moves to the nearest value that
-// does; `distribution_residual_m` reports any remaining mismatch.
+// does; WrenchSplit::residual_m reports any remaining mismatch.
 //
 // Real-time contract: update() and distribute() are allocation free.
 #pragma once

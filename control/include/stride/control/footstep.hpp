@@ -82,7 +82,7 @@ inline Eigen::Vector2d inverse_transform_point(const Pose2& a_T_b, const Eigen::
   return {c * dx + s * dy, -s * dx + c * dy};
 }
 
-inline Eigen::Vector2d position(const Pose2& p) { return {p.x_m, p.y_m}; }
+inline Eigen::Vector2d translation(const Pose2& p) { return {p.x_m, p.y_m}; }
 
 // Largest of the position distance (m) and the yaw difference (rad): "are these the same pose".
 inline double pose_distance(const Pose2& a, const Pose2& b) {

@@ -75,6 +75,12 @@ class RobotModel {
   int parent_frame(int frame_idx) const { return frames_[frame_idx].parent; }
   // Index of the frame (link) that joint `joint_idx` moves, i.e. the joint's child link.
   int joint_child_frame(int joint_idx) const { return joint_frame_[joint_idx]; }
+  // The link's own mass and CoM in its frame (not its subtree's): e.g. the foot's weight, which a
+  // force/torque sensor above it measures as an offset.
+  double link_mass_kg(int frame_idx) const { return frames_[frame_idx].mass_kg; }
+  const Eigen::Vector3d& link_com_local(int frame_idx) const {
+    return frames_[frame_idx].com_local;
+  }
 
   // Construction-time lookups (linear search over names): -1 when absent.
   int frame_index(std::string_view name) const;

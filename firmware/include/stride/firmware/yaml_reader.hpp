@@ -162,8 +162,8 @@ class YamlReader {
 
  private:
   friend class YamlDocument;
-  YamlReader(std::shared_ptr<yaml_detail::DocState> doc, YAML::Node node, std::string path)
-      : doc_(std::move(doc)), node_(std::move(node)), path_(std::move(path)) {}
+  YamlReader(std::shared_ptr<yaml_detail::DocState> doc, const YAML::Node& node, std::string path)
+      : doc_(std::move(doc)), node_(node), path_(std::move(path)) {}
 
   // The value of `key` (marked consumed) or an undefined node when absent.
   YAML::Node find(std::string_view key) const;

@@ -21,7 +21,7 @@ struct FootTruth {
 
 struct GroundTruthSample {
   double t_s = 0.0;
-  std::array<double, 3> base_pos_m{};  // pelvis origin, world
+  std::array<double, 3> base_pos_m{};                     // pelvis origin, world
   double yaw_rad = 0.0, pitch_rad = 0.0, roll_rad = 0.0;  // pelvis, Z-Y-X
   std::array<double, 3> pelvis_vel_mps{};
   std::array<double, 3> com_m{};

@@ -53,9 +53,9 @@ class Rng {
 // Stream ids, fixed so that a report stays reproducible when consumers are added.
 namespace rng_stream {
 inline constexpr std::uint64_t kImu = 1;
-inline constexpr std::uint64_t kFtBase = 10;        // + sensor index
+inline constexpr std::uint64_t kFtBase = 10;  // + sensor index
 inline constexpr std::uint64_t kLocalization = 20;
-inline constexpr std::uint64_t kDriveBase = 100;    // + joint index
+inline constexpr std::uint64_t kDriveBase = 100;  // + joint index
 }  // namespace rng_stream
 
 }  // namespace stride::sim

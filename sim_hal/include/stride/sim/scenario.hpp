@@ -26,7 +26,7 @@ struct WalkSpec {
   firmware::Pose2d goal{};                    // kGoal
   double step_duration_s = 0.0;               // 0: the controller's default
   double double_support_s = 0.0;
-  double start_s = 0.0;                       // when the command is submitted
+  double start_s = 0.0;  // when the command is submitted
 };
 
 struct PushSpec {
@@ -51,7 +51,7 @@ struct LocalizationSpec {
 
 struct DriftSpec {
   std::array<double, 2> per_step_m{};  // robot heading frame (x forward, y left)
-  double per_step_rad = 0.0;            // about the stance foot's vertical axis
+  double per_step_rad = 0.0;           // about the stance foot's vertical axis
 };
 
 struct GantrySpec {
@@ -88,7 +88,7 @@ struct Scenario {
   // sim.yaml with the scenario's overrides (keys `sensors` and `drives`) applied.
   SimConfig sim;
   std::map<std::string, DriveSimParams> drives;  // per joint, where the scenario overrides
-  int ground_truth_decimation = 1;                // CSV row every n control periods
+  int ground_truth_decimation = 1;               // CSV row every n control periods
 };
 
 // Loads a scenario file and the sim.yaml it runs on (key `sim`, default: sim.yaml beside the

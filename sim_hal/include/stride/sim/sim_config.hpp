@@ -15,38 +15,38 @@ namespace stride::sim {
 // thermal mass C that leaks to ambient through R:  C dT/dt = P − (T − T_amb) / R.
 struct ThermalParams {
   double ambient_C = 25.0;
-  double loss_W_per_Nm2 = 0.0;           // R_phase / (K_t · N)² of the motor and gear
-  double resistance_K_per_W = 2.0;       // winding to ambient
-  double capacitance_J_per_K = 300.0;    // lumped heat capacity of the actuator
-  double error_above_C = 90.0;           // the drive's error byte reports over-temperature above
+  double loss_W_per_Nm2 = 0.0;         // R_phase / (K_t · N)² of the motor and gear
+  double resistance_K_per_W = 2.0;     // winding to ambient
+  double capacitance_J_per_K = 300.0;  // lumped heat capacity of the actuator
+  double error_above_C = 90.0;         // the drive's error byte reports over-temperature above
 };
 
 // Per-joint physical parameters that MuJoCo needs and URDF has no place for.
 struct JointPhysics {
-  std::string actuator;                   // name of the actuator type it was taken from
-  double armature_kgm2 = 0.0;             // reflected rotor inertia J_r · N²
-  double damping_Nms_per_rad = 0.0;       // viscous friction of motor + gear
-  double frictionloss_Nm = 0.0;           // Coulomb friction of motor + gear
+  std::string actuator;              // name of the actuator type it was taken from
+  double armature_kgm2 = 0.0;        // reflected rotor inertia J_r · N²
+  double damping_Nms_per_rad = 0.0;  // viscous friction of motor + gear
+  double frictionloss_Nm = 0.0;      // Coulomb friction of motor + gear
   ThermalParams thermal{};
 };
 
 // Imperfections of one simulated drive.
 struct DriveSimParams {
-  double timeout_s = 0.025;          // limp (kp = kd = τ = 0) this long after the last command
-  int latency_steps = 0;             // frames take effect (and are answered) n physics steps late
-  double encoder_noise_rad = 0.0;    // Gaussian, on the reported position
-  double velocity_noise_radps = 0.0; // Gaussian, on the reported velocity
+  double timeout_s = 0.025;           // limp (kp = kd = τ = 0) this long after the last command
+  int latency_steps = 0;              // frames take effect (and are answered) n physics steps late
+  double encoder_noise_rad = 0.0;     // Gaussian, on the reported position
+  double velocity_noise_radps = 0.0;  // Gaussian, on the reported velocity
 };
 
 struct ImuSimParams {
-  double gyro_noise_radps = 0.0;               // Gaussian std per sample
-  std::array<double, 3> gyro_bias_radps{};     // constant, IMU frame
+  double gyro_noise_radps = 0.0;            // Gaussian std per sample
+  std::array<double, 3> gyro_bias_radps{};  // constant, IMU frame
   double accel_noise_mps2 = 0.0;
   std::array<double, 3> accel_bias_mps2{};
   // Mahony-style AHRS without magnetometer: accelerometer corrects roll/pitch only.
-  double ahrs_kp_per_s = 1.0;        // proportional gain of the gravity correction
-  double ahrs_ki_per_s2 = 0.0;       // integral gain (bias estimation on roll/pitch)
-  double ahrs_accel_gate_mps2 = 1.5; // no correction while | |a| − g | exceeds this
+  double ahrs_kp_per_s = 1.0;         // proportional gain of the gravity correction
+  double ahrs_ki_per_s2 = 0.0;        // integral gain (bias estimation on roll/pitch)
+  double ahrs_accel_gate_mps2 = 1.5;  // no correction while | |a| − g | exceeds this
 };
 
 struct FtSimParams {
@@ -59,7 +59,7 @@ struct FtSimParams {
 struct ContactParams {
   std::array<double, 3> friction{1.0, 0.01, 0.0001};  // sliding, torsional, rolling
   int condim = 3;
-  std::array<double, 2> solref{0.005, 1.0};           // time constant s, damping ratio
+  std::array<double, 2> solref{0.005, 1.0};  // time constant s, damping ratio
   std::array<double, 5> solimp{0.9, 0.95, 0.001, 0.5, 2.0};
   // Contact parameters of terrain.softness = 1 (softness interpolates between solref/solimp above
   // and these).
@@ -95,7 +95,7 @@ struct SimConfig {
   GantryParams gantry{};
 
   // Ground-truth thresholds.
-  double fall_pelvis_height_m = 0.30;  // below: fell
+  double fall_pelvis_height_m = 0.30;       // below: fell
   double contact_force_touchdown_N = 40.0;  // foot loaded above this: in contact (touchdown)
   double contact_force_liftoff_N = 10.0;    // foot unloaded below this: in the air
   // The drives' hold gains at t = 0 in a `standing` start, until the firmware's first command.

@@ -37,7 +37,7 @@ namespace stride::sim {
 
 struct SimulatorSetup {
   std::string urdf_path;
-  hal::CanRobotConfig robot;               // buses, drives, sensors (the firmware's config)
+  hal::CanRobotConfig robot;                 // buses, drives, sensors (the firmware's config)
   std::vector<double> standing_posture_rad;  // per robot joint; the `standing` start posture
   // Impedance the drives hold that posture with in a `standing` start (per robot joint; the
   // controller's gains, so that its first command changes nothing). Empty: sim.yaml's
@@ -69,8 +69,7 @@ class Simulator {
   // have distinct CAN ids. Throws
   // firmware::ConfigError for scenario keys that name unknown bodies/joints (path = the key),
   // std::runtime_error for model/config problems.
-  Simulator(const Scenario& scenario, const SimulatorSetup& setup,
-            std::vector<hal::CanBus*> buses);
+  Simulator(const Scenario& scenario, const SimulatorSetup& setup, std::vector<hal::CanBus*> buses);
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
@@ -136,7 +135,7 @@ class Simulator {
   struct Port {
     hal::CanBus* bus = nullptr;
     std::vector<std::int16_t> drive_of_id;  // CAN id (11 bit) → robot joint, −1 none
-    std::vector<hal::CanFrame> outbox;       // reserved: replies and sensor frames of one period
+    std::vector<hal::CanFrame> outbox;      // reserved: replies and sensor frames of one period
   };
   struct PushSlot {
     PushSpec spec;

@@ -1,0 +1,198 @@
+// The walking controller of a position-controlled biped: one call per control cycle from the
+// measured sensors to joint position, velocity, impedance and feed-forward torque targets.
+//
+// Structure (ESCHER, Hopkins et al., "Design of a Compliant Bipedal Walking Controller for the
+// DARPA Robotics Challenge", Humanoids 2015, Sec. IV, Fig. 2, with the position-controlled
+// realisation of Kajita et al., "Biped walking stabilization based on linear inverted pendulum
+// tracking", IROS 2010):
+//   state estimate (state_estimator) -> fall detection (fall_detector)
+//   -> walking state machine (walking_fsm) driven by the footstep queue (footstep_queue)
+//   -> DCM reference (dcm_planner: reverse-time integration, replanned at each touchdown)
+//   -> DCM PI tracking (dcm_stabilizer): desired ZMP, clamped to the support polygon, split
+//      between the feet
+//   -> CoM command: the LIPM integrated under the desired ZMP, c_ddot = omega^2 (c - r_zmp)
+//      (HRP-2 papers' Eq. 3 solved for the CoM; exact solution over the cycle), so that a robot
+//      that tracks the CoM command produces the desired ZMP; plus the COMAN-style CoM admittance
+//      offset (cop_admittance)
+//   -> per-foot CoP damping: ankle roll/pitch offsets (cop_admittance)
+//   -> swing foot (swing_trajectory: minimum jerk, apex, constant-velocity lowering)
+//   -> whole-body reference (whole_body_reference): pelvis from the CoM by fixed-point iteration,
+//      leg IK, joint velocities, gravity/contact feed-forward torques
+//   -> per-phase joint impedance (stance or swing gains, blended over gain_blend_s).
+// Stance feet are commanded where the estimator holds them (their anchors), so the legs move the
+// body over the feet rather than dragging the feet toward the plan.
+//
+// Commands (footsteps, velocity, goal, stop) are applied between cycles from the cycle's thread;
+// each is validated by the footstep queue against the stepping limits, and a rejection changes
+// nothing.
+//
+// Real-time contract: step() and the command calls are allocation free after construction.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+
+#include "stride/control/cop_admittance.hpp"
+#include "stride/control/dcm_planner.hpp"
+#include "stride/control/dcm_stabilizer.hpp"
+#include "stride/control/fall_detector.hpp"
+#include "stride/control/footstep_queue.hpp"
+#include "stride/control/robot_model.hpp"
+#include "stride/control/state_estimator.hpp"
+#include "stride/control/stepping_limits.hpp"
+#include "stride/control/swing_trajectory.hpp"
+#include "stride/control/walking_fsm.hpp"
+#include "stride/control/whole_body_reference.hpp"
+
+namespace stride::control {
+
+// Impedance of one leg's joints: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll.
+struct LegGains {
+  std::array<double, 6> kp_Nm_per_rad{60.0, 300.0, 300.0, 300.0, 200.0, 60.0};
+  std::array<double, 6> kd_Nm_s_per_rad{1.0, 4.0, 4.0, 4.0, 3.0, 1.0};
+};
+
+struct WalkingControllerParams {
+  // z_c of the LIPM above the ground; copied into the planner and the estimator.
+  double com_height_m = 0.50;
+  // The first standing reference moves the CoM from where it is to the feet centre in this time.
+  double standing_recentre_s = 1.5;
+  double gain_blend_s = 0.05;       // stance <-> swing gains
+  double touchdown_blend_s = 0.15;  // a landed foot's target moves from its swing end to its anchor
+  double joint_limit_margin_rad = 0.02;
+  LegGains stance_gains{};
+  LegGains swing_gains{{40.0, 150.0, 150.0, 150.0, 80.0, 30.0}, {1.0, 3.0, 3.0, 3.0, 2.0, 0.8}};
+  StateEstimatorParams estimator{};
+  FallDetectorParams fall{};
+  GaitParams gait{};
+  SteppingLimitsParams limits{};
+  DcmPlannerParams planner{};
+  DcmStabilizerParams stabilizer{};
+  CopAdmittanceParams admittance{};
+  SwingParams swing{};
+  WalkingFsmParams fsm{};
+  WholeBodyParams whole_body{};
+};
+
+// Empty string when usable, else what is wrong (a static string).
+const char* validate(const WalkingControllerParams& params);
+
+struct JointTargets {
+  Eigen::VectorXd q_rad;
+  Eigen::VectorXd dq_radps;
+  Eigen::VectorXd tau_ff_Nm;
+  Eigen::VectorXd kp_Nm_per_rad;
+  Eigen::VectorXd kd_Nm_s_per_rad;
+};
+
+struct WalkingOutput {
+  bool valid = false;    // false: no valid estimate this cycle (the targets are the last ones)
+  bool damping = false;  // a fall was detected: the caller should switch to damping
+  WalkingState state = WalkingState::kStanding;
+  JointTargets joints;
+  // Diagnostics.
+  DcmReference reference{};
+  StabilizerOutput stabilizer{};
+  Eigen::Vector3d com_command_m = Eigen::Vector3d::Zero();
+  FallStatus fall{};
+};
+
+struct WalkingStats {
+  std::uint64_t steps_taken = 0;
+  std::uint64_t fsm_transitions = 0;
+  std::uint64_t step_adjustments = 0;  // none yet: step adjustment is not implemented
+  std::uint64_t faults = 0;
+  std::uint64_t replans = 0;
+  std::uint64_t replan_failures = 0;
+  std::uint64_t dcm_samples = 0;
+  double dcm_error_rms_m = 0.0;  // while stepping (walking states and stopping)
+  double dcm_error_max_m = 0.0;
+};
+
+class WalkingController {
+ public:
+  // Throws std::invalid_argument when validate(params) fails, std::runtime_error when the model
+  // lacks a frame the controller needs.
+  WalkingController(const RobotModel& model, const WalkingControllerParams& params);
+
+  // One control cycle. in.t_s is the cycle time (monotonic).
+  const WalkingOutput& step(const SensorInput& in);
+
+  // ---- commands (between cycles) ----
+  // Steps to take from now on, in the world frame of the estimate.
+  QueueResult command_footsteps(std::span<const Footstep> steps);
+  QueueResult command_velocity(const VelocityCommand& command);
+  // world_T_goal: the pelvis ground pose to reach (the queue plans the frame between the feet).
+  QueueResult command_goal(const Pose2& world_T_goal, GoalPath path = GoalPath::kTurnWalkTurn);
+  // Finish the step in progress, then stand.
+  void command_stop();
+  // Leave the fault state (only while not falling); the next cycle restarts standing.
+  void reset_fault();
+
+  // ---- state ----
+  bool initialised() const { return initialised_; }
+  WalkingState state() const { return fsm_.state(); }
+  const EstimatedState& estimate() const { return estimator_.state(); }
+  const FootstepQueue& queue() const { return queue_; }
+  const DcmPlanner& planner() const { return planner_; }
+  const WalkingControllerParams& params() const { return params_; }
+  const WalkingOutput& output() const { return out_; }
+  WalkingStats stats() const;
+  // Where the feet are (the estimator's anchors, or the commanded pose of a foot in the air).
+  StanceFeet current_feet() const;
+  // The pelvis ground pose at which the robot will stand when the queue is done, predicted from
+  // the final feet (CoM over their centre). The first value after a command from standing is
+  // kept as the "original plan" of that walk.
+  Pose2 predicted_final_base() const;
+  const std::optional<Pose2>& planned_final_base() const { return planned_final_base_; }
+  // The pelvis ground pose relative to the frame between the feet when standing.
+  Pose2 mid_T_base() const;
+
+ private:
+  void initialise(double t_s);
+  void replan(double t_s, const WalkingFsmOutput& fo);
+  void start_swing(double t_s);
+  bool swinging(Side s) const;
+  QueueResult accept(const QueueResult& r);
+  Pose2 stance_target(int i, double t_s, double* z_m) const;
+
+  WalkingControllerParams params_;
+  int n_;
+  double mass_kg_;
+  double gravity_mps2_;
+  StateEstimator estimator_;
+  FallDetector fall_;
+  FootstepQueue queue_;
+  DcmPlanner planner_;
+  DcmStabilizer stabilizer_;
+  CopAdmittance admittance_;
+  SwingTrajectory swing_;
+  WalkingFsm fsm_;
+  WholeBodyReference whole_body_;
+
+  bool initialised_ = false;
+  double last_t_s_ = 0.0;
+  bool stop_requested_ = false;
+  bool fault_reset_requested_ = false;
+  bool replan_requested_ = false;
+  Side swing_side_ = Side::kLeft;
+  double swing_t0_s_ = 0.0;
+  Eigen::Vector2d com_cmd_ = Eigen::Vector2d::Zero();      // LIPM command state
+  Eigen::Vector2d com_cmd_vel_ = Eigen::Vector2d::Zero();
+  std::array<Eigen::Vector3d, 2> last_sole_p_{};  // last commanded sole positions (world)
+  std::array<double, 2> last_sole_yaw_{};
+  std::array<Eigen::Vector3d, 2> td_offset_p_{};  // touchdown blend: commanded - anchor
+  std::array<double, 2> td_offset_yaw_{};
+  std::array<double, 2> td_time_s_{};
+  std::array<double, 2> swing_weight_{};  // 0 stance gains .. 1 swing gains
+  std::optional<Pose2> planned_final_base_;
+  WalkingStats stats_{};
+  double dcm_sq_sum_ = 0.0;
+  WholeBodyTarget target_{};
+  WalkingOutput out_{};
+};
+
+}  // namespace stride::control

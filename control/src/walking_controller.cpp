@@ -1,0 +1,525 @@
+#include "stride/control/walking_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace stride::control {
+namespace {
+
+bool finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
+
+bool gains_ok(const LegGains& g) {
+  for (int k = 0; k < 6; ++k) {
+    if (!(std::isfinite(g.kp_Nm_per_rad[k]) && g.kp_Nm_per_rad[k] >= 0.0)) return false;
+    if (!(std::isfinite(g.kd_Nm_s_per_rad[k]) && g.kd_Nm_s_per_rad[k] >= 0.0)) return false;
+  }
+  return true;
+}
+
+// Copies the values several modules must agree on into their parameter structs.
+WalkingControllerParams consistent(WalkingControllerParams p, const RobotModel& model) {
+  p.planner.com_height_m = p.com_height_m;
+  p.planner.gravity_mps2 = model.gravity().norm();
+  p.planner.default_timing = p.gait.default_timing;
+  p.estimator.com_height_m = p.com_height_m;
+  p.fsm.initial_transfer_s = p.planner.initial_transfer_s;
+  p.fsm.final_transfer_s = p.planner.final_transfer_s;
+  // The FSM's heel-strike starts where the swing trajectory's constant-velocity lowering does.
+  p.fsm.heel_strike_nominal_s = p.swing.lowering_height_m > 0.0 && p.swing.lowering_speed_mps > 0.0
+                                    ? p.swing.lowering_height_m / p.swing.lowering_speed_mps
+                                    : 0.0;
+  p.stabilizer.mass_kg = model.total_mass();
+  p.stabilizer.gravity_mps2 = model.gravity().norm();
+  p.stabilizer.foot_length_m = p.limits.foot_length_m;
+  p.stabilizer.foot_width_m = p.limits.foot_width_m;
+  return p;
+}
+
+Eigen::Isometry3d pose3(const Eigen::Vector3d& p, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = p;
+  return T;
+}
+
+Pose2 pose2_of(const Eigen::Isometry3d& T) {
+  return {T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
+}
+
+double min_jerk(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+}
+
+}  // namespace
+
+const char* validate(const WalkingControllerParams& p) {
+  if (!(std::isfinite(p.com_height_m) && p.com_height_m > 0.1 && p.com_height_m < 2.0)) {
+    return "com_height_m must be in (0.1, 2.0) m";
+  }
+  if (!finite_positive(p.standing_recentre_s)) return "standing_recentre_s must be > 0";
+  if (!finite_positive(p.gain_blend_s)) return "gain_blend_s must be > 0";
+  if (!finite_positive(p.touchdown_blend_s)) return "touchdown_blend_s must be > 0";
+  if (!(std::isfinite(p.joint_limit_margin_rad) && p.joint_limit_margin_rad >= 0.0)) {
+    return "joint_limit_margin_rad must be >= 0";
+  }
+  if (!gains_ok(p.stance_gains)) return "stance gains must be finite and >= 0";
+  if (!gains_ok(p.swing_gains)) return "swing gains must be finite and >= 0";
+  if (const char* e = validate(p.limits); e[0] != '\0') return e;
+  if (!finite_positive(p.gait.default_timing.single_support_s) ||
+      !(p.gait.default_timing.double_support_s >= 0.0)) {
+    return "gait timing must be positive";
+  }
+  if (!finite_positive(p.planner.initial_transfer_s) ||
+      !finite_positive(p.planner.final_transfer_s)) {
+    return "planner transfers must be > 0";
+  }
+  if (!(p.stabilizer.kp_per_s >= 0.0) || !(p.stabilizer.ki_per_s2 >= 0.0)) {
+    return "stabilizer gains must be >= 0";
+  }
+  if (!finite_positive(p.swing.lowering_speed_mps) || !(p.swing.step_height_m >= 0.0)) {
+    return "swing step height must be >= 0 and lowering speed > 0";
+  }
+  if (p.swing.lowering_height_m / p.swing.lowering_speed_mps >=
+      0.5 * p.gait.default_timing.single_support_s) {
+    return "swing lowering must take less than half of the single support";
+  }
+  if (!finite_positive(p.fall.max_tilt_rad) || !finite_positive(p.fall.max_dcm_distance_m)) {
+    return "fall thresholds must be > 0";
+  }
+  if (!(p.estimator.contact.contact_on_N > p.estimator.contact.contact_off_N)) {
+    return "contact_on_N must be > contact_off_N";
+  }
+  return "";
+}
+
+WalkingController::WalkingController(const RobotModel& model,
+                                     const WalkingControllerParams& params)
+    : params_(consistent(params, model)),
+      n_(model.num_joints()),
+      mass_kg_(model.total_mass()),
+      gravity_mps2_(model.gravity().norm()),
+      estimator_(model, params_.estimator),
+      fall_(params_.fall),
+      queue_(SteppingLimits(params_.limits), params_.gait, StanceFeet{}),
+      planner_(params_.planner),
+      stabilizer_(params_.stabilizer),
+      admittance_(params_.admittance),
+      swing_(params_.swing),
+      fsm_(params_.fsm),
+      whole_body_(model, params_.whole_body) {
+  if (const char* e = validate(params_); e[0] != '\0') {
+    throw std::invalid_argument(std::string("WalkingController: ") + e);
+  }
+  JointTargets& j = out_.joints;
+  j.q_rad.setZero(n_);
+  j.dq_radps.setZero(n_);
+  j.tau_ff_Nm.setZero(n_);
+  j.kp_Nm_per_rad.setZero(n_);
+  j.kd_Nm_s_per_rad.setZero(n_);
+}
+
+bool WalkingController::swinging(Side s) const {
+  const WalkingState st = fsm_.state();
+  return (st == WalkingState::kSingleSupport || st == WalkingState::kHeelStrike) &&
+         swing_side_ == s;
+}
+
+StanceFeet WalkingController::current_feet() const {
+  StanceFeet feet;
+  const EstimatedState& e = estimator_.state();
+  for (int i = 0; i < 2; ++i) {
+    const Side s = static_cast<Side>(i);
+    if (e.feet[i].anchored && !swinging(s)) {
+      feet.of(s) = e.feet[i].anchor;
+    } else {
+      feet.of(s) = {last_sole_p_[i].x(), last_sole_p_[i].y(), last_sole_yaw_[i]};
+    }
+  }
+  return feet;
+}
+
+Pose2 WalkingController::mid_T_base() const {
+  // Standing, the CoM is over the feet centre: the pelvis is the CoM minus its offset.
+  const Eigen::Vector3d& c = whole_body_.pelvis_p_com();
+  return {-c.x(), -c.y(), 0.0};
+}
+
+Pose2 WalkingController::predicted_final_base() const {
+  return compose(midpoint(queue_.final_feet()), mid_T_base());
+}
+
+WalkingStats WalkingController::stats() const {
+  WalkingStats s = stats_;
+  s.fsm_transitions = fsm_.transition_count();
+  s.dcm_error_rms_m =
+      s.dcm_samples > 0 ? std::sqrt(dcm_sq_sum_ / static_cast<double>(s.dcm_samples)) : 0.0;
+  return s;
+}
+
+void WalkingController::initialise(double t_s) {
+  const EstimatedState& e = estimator_.state();
+  for (int i = 0; i < 2; ++i) {
+    last_sole_p_[i] = e.feet[i].world_T_sole.translation();
+    last_sole_yaw_[i] = pose2_of(e.feet[i].world_T_sole).yaw_rad;
+    td_time_s_[i] = -1e9;
+    swing_weight_[i] = 0.0;
+  }
+  queue_.clear();
+  queue_.set_start(current_feet());
+  // Standing reference: from where the CoM is (at rest) to the feet centre.
+  DcmPlanStart s;
+  s.t_s = t_s;
+  s.phase = PlanPhase::kStanding;
+  s.remaining_s = params_.standing_recentre_s;
+  s.xi_m = e.com_m.head<2>();
+  s.com_m = e.com_m.head<2>();
+  s.feet = queue_.start();
+  planner_.plan(s, {});
+  com_cmd_ = e.com_m.head<2>();
+  com_cmd_vel_.setZero();
+  stabilizer_.reset();
+  admittance_.reset();
+  whole_body_.reset();
+  stop_requested_ = false;
+  replan_requested_ = false;
+  last_t_s_ = t_s;
+  initialised_ = true;
+}
+
+void WalkingController::replan(double t_s, const WalkingFsmOutput& fo) {
+  DcmPlanStart s;
+  s.t_s = t_s;
+  const DcmReference r = planner_.at(t_s);
+  s.xi_m = r.xi_m;
+  s.com_m = r.com_m;
+  s.feet = queue_.start();
+  switch (fo.state) {
+    case WalkingState::kStanding:
+      s.phase = PlanPhase::kStanding;
+      s.remaining_s = -1.0;
+      break;
+    case WalkingState::kDoubleSupport:
+    case WalkingState::kToeOff:
+    case WalkingState::kStopping:
+      s.phase = fo.first_step ? PlanPhase::kStanding : PlanPhase::kDoubleSupport;
+      s.remaining_s = std::isfinite(fo.phase_end_s) ? std::max(fo.phase_end_s - t_s, 0.0) : -1.0;
+      if (queue_.empty() && fo.state != WalkingState::kStopping) s.remaining_s = -1.0;
+      break;
+    case WalkingState::kSingleSupport:
+    case WalkingState::kHeelStrike:
+      s.phase = PlanPhase::kSingleSupport;
+      s.remaining_s = std::max(swing_t0_s_ + swing_.duration_s() - t_s, 0.0);
+      break;
+    case WalkingState::kFault:
+      return;
+  }
+  ++stats_.replans;
+  if (planner_.plan(s, queue_.steps()) != PlanStatus::kOk) ++stats_.replan_failures;
+}
+
+void WalkingController::start_swing(double t_s) {
+  const Footstep& front = queue_.front();
+  swing_side_ = front.side;
+  const int i = static_cast<int>(front.side);
+  const int stance = 1 - i;
+  const EstimatedState& e = estimator_.state();
+  const StanceFeet feet = current_feet();
+  const double liftoff_z = e.feet[i].anchored ? e.feet[i].anchor_z_m : last_sole_p_[i].z();
+  const double ground_z =
+      e.feet[stance].anchored ? e.feet[stance].anchor_z_m : last_sole_p_[stance].z();
+  swing_.reset(feet.of(front.side), liftoff_z, front.world_T_sole, ground_z,
+               queue_.timing(0).single_support_s);
+  swing_t0_s_ = t_s;
+}
+
+Pose2 WalkingController::stance_target(int i, double t_s, double* z_m) const {
+  const FootEstimate& f = estimator_.state().feet[i];
+  if (!f.anchored) {
+    *z_m = last_sole_p_[i].z();
+    return {last_sole_p_[i].x(), last_sole_p_[i].y(), last_sole_yaw_[i]};
+  }
+  Pose2 p = f.anchor;
+  double z = f.anchor_z_m;
+  const double x = (t_s - td_time_s_[i]) / params_.touchdown_blend_s;
+  if (x < 1.0) {
+    const double k = 1.0 - min_jerk(x);
+    p.x_m += k * td_offset_p_[i].x();
+    p.y_m += k * td_offset_p_[i].y();
+    z += k * td_offset_p_[i].z();
+    p.yaw_rad = wrap_angle(p.yaw_rad + k * td_offset_yaw_[i]);
+  }
+  *z_m = z;
+  return p;
+}
+
+QueueResult WalkingController::accept(const QueueResult& r) {
+  if (!r.ok()) return r;
+  planned_final_base_ = predicted_final_base();
+  if (is_walking(fsm_.state())) replan_requested_ = true;
+  return r;
+}
+
+QueueResult WalkingController::command_footsteps(std::span<const Footstep> steps) {
+  const WalkingState st = fsm_.state();
+  if (!initialised_ || st == WalkingState::kFault) return {QueueStatus::kBadCommand};
+  if (st == WalkingState::kStanding) queue_.set_start(current_feet());
+  const bool in_swing = st == WalkingState::kSingleSupport || st == WalkingState::kHeelStrike;
+  stop_requested_ = false;
+  return accept(queue_.replace(steps, in_swing ? 1 : 0));
+}
+
+QueueResult WalkingController::command_velocity(const VelocityCommand& command) {
+  const WalkingState st = fsm_.state();
+  if (!initialised_ || st == WalkingState::kFault) return {QueueStatus::kBadCommand};
+  if (st == WalkingState::kStanding) queue_.set_start(current_feet());
+  const bool in_swing = st == WalkingState::kSingleSupport || st == WalkingState::kHeelStrike;
+  stop_requested_ = false;
+  return accept(queue_.plan_velocity(command, in_swing ? 1 : 0));
+}
+
+QueueResult WalkingController::command_goal(const Pose2& world_T_goal, GoalPath path) {
+  const WalkingState st = fsm_.state();
+  if (!initialised_ || st == WalkingState::kFault) return {QueueStatus::kBadCommand};
+  if (st == WalkingState::kStanding) queue_.set_start(current_feet());
+  const bool in_swing = st == WalkingState::kSingleSupport || st == WalkingState::kHeelStrike;
+  stop_requested_ = false;
+  // The goal is the pelvis's; the queue plans the frame between the feet.
+  const Pose2 mid_goal = compose(world_T_goal, inverse(mid_T_base()));
+  return accept(queue_.plan_goal(mid_goal, path, in_swing ? 1 : 0));
+}
+
+void WalkingController::command_stop() {
+  if (is_walking(fsm_.state())) stop_requested_ = true;
+}
+
+void WalkingController::reset_fault() {
+  if (fsm_.state() != WalkingState::kFault) return;
+  fall_.reset();
+  fault_reset_requested_ = true;
+}
+
+const WalkingOutput& WalkingController::step(const SensorInput& in) {
+  const EstimatedState& e = estimator_.update(in);
+  out_.valid = e.valid;
+  if (!e.valid) return out_;
+  const double t = in.t_s;
+  if (!initialised_) initialise(t);
+  const double dt = std::clamp(t - last_t_s_, 0.0, 0.05);
+  last_t_s_ = t;
+
+  // A foot that becomes an anchor while standing on it (not at a swing's touchdown, which sets
+  // its own blend) starts from where it was commanded.
+  for (int i = 0; i < 2; ++i) {
+    const FootEstimate& f = e.feet[i];
+    if (!f.anchored || swinging(static_cast<Side>(i))) continue;
+    const double gap = (last_sole_p_[i] - Eigen::Vector3d(f.anchor.x_m, f.anchor.y_m,
+                                                          f.anchor_z_m)).norm();
+    if (t - td_time_s_[i] > params_.touchdown_blend_s && gap > 0.02) {
+      // Far from the last command: re-anchored after a lift, blend from the command.
+      td_offset_p_[i] = last_sole_p_[i] - Eigen::Vector3d(f.anchor.x_m, f.anchor.y_m, f.anchor_z_m);
+      td_offset_yaw_[i] = wrap_angle(last_sole_yaw_[i] - f.anchor.yaw_rad);
+      td_time_s_[i] = t;
+    }
+  }
+
+  // Fall detection on the polygon of the feet in contact.
+  std::array<ConvexPolygon, 2> soles;
+  int loaded = 0;
+  for (int i = 0; i < 2; ++i) {
+    if (!e.feet[i].contact()) continue;
+    soles[loaded++] = ConvexPolygon::rectangle(pose2_of(e.feet[i].world_T_sole),
+                                               params_.limits.foot_length_m,
+                                               params_.limits.foot_width_m);
+  }
+  const ConvexPolygon support =
+      loaded == 2 ? ConvexPolygon::hull(soles[0], soles[1]) : (loaded == 1 ? soles[0] : ConvexPolygon{});
+  out_.fall = fall_.update(dt, e.tilt_rad, e.dcm_m, support);
+
+  // State machine.
+  WalkingFsmInput fi;
+  fi.t_s = t;
+  fi.steps_queued = queue_.size();
+  fi.front_timing = queue_.size() > 0 ? queue_.timing(0) : params_.gait.default_timing;
+  fi.next_timing = queue_.size() > 1 ? queue_.timing(1) : params_.gait.default_timing;
+  const WalkingState before = fsm_.state();
+  if (before == WalkingState::kSingleSupport || before == WalkingState::kHeelStrike) {
+    fi.swing_foot_fz_N = e.foot(swing_side_).wrench.fz_N;
+  }
+  fi.fall_detected = out_.fall.falling;
+  fi.stop_requested = stop_requested_;
+  fi.fault_reset = fault_reset_requested_;
+  fault_reset_requested_ = false;
+  const WalkingFsmOutput fo = fsm_.step(fi);
+
+  if (fo.events.fault) ++stats_.faults;
+  if (fo.transitioned && fo.previous == WalkingState::kFault) initialise(t);
+  if (fo.events.started) replan(t, fo);
+  if (fo.events.liftoff) start_swing(t);
+  if (fo.events.touchdown) {
+    const int i = static_cast<int>(swing_side_);
+    const Pose2 landed = pose2_of(e.feet[i].world_T_sole);
+    queue_.pop(&landed);
+    ++stats_.steps_taken;
+    if (e.feet[i].anchored) {
+      td_offset_p_[i] =
+          last_sole_p_[i] - Eigen::Vector3d(e.feet[i].anchor.x_m, e.feet[i].anchor.y_m,
+                                            e.feet[i].anchor_z_m);
+      td_offset_yaw_[i] = wrap_angle(last_sole_yaw_[i] - e.feet[i].anchor.yaw_rad);
+      td_time_s_[i] = t;
+    }
+    replan(t, fo);
+  }
+  if (fo.transitioned && fo.state == WalkingState::kStopping) {
+    // Stopping on request: the rest of the queue is dropped; the final transfer is replanned.
+    queue_.clear();
+    queue_.set_start(current_feet());
+    replan(t, fo);
+  }
+  if (fo.events.stopped) stop_requested_ = false;
+  if (replan_requested_ && !fo.events.touchdown && !fo.events.started) {
+    if (is_walking(fo.state)) replan(t, fo);
+  }
+  replan_requested_ = false;
+  out_.state = fo.state;
+
+  if (fo.state == WalkingState::kFault) {
+    out_.damping = true;
+    return out_;
+  }
+  out_.damping = false;
+
+  // Reference and DCM tracking.
+  const DcmReference ref = planner_.at(t);
+  out_.reference = ref;
+  const bool single = fo.state == WalkingState::kSingleSupport ||
+                      fo.state == WalkingState::kHeelStrike;
+  std::array<bool, 2> support{true, true};
+  if (single) support[static_cast<int>(swing_side_)] = false;
+  if (is_walking(fo.state) || fo.state == WalkingState::kStopping) {
+    const double err = (e.dcm_m - ref.xi_m).norm();
+    dcm_sq_sum_ += err * err;
+    ++stats_.dcm_samples;
+    stats_.dcm_error_max_m = std::max(stats_.dcm_error_max_m, err);
+  }
+
+  std::array<Pose2, 2> stance_pose;
+  std::array<double, 2> stance_z{};
+  for (int i = 0; i < 2; ++i) stance_pose[i] = stance_target(i, t, &stance_z[i]);
+
+  StabilizerInput si;
+  si.dt_s = dt;
+  si.omega_radps = planner_.omega();
+  si.xi_ref_m = ref.xi_m;
+  si.cop_ref_m = ref.cop_m;
+  si.xi_m = e.dcm_m;
+  si.phase = fo.state == WalkingState::kSingleSupport ? SupportPhase::kSingleSupport
+             : fo.state == WalkingState::kHeelStrike  ? SupportPhase::kHeelStrike
+                                                      : SupportPhase::kDoubleSupport;
+  si.left_sole = stance_pose[0];
+  si.right_sole = stance_pose[1];
+  si.left_support = support[0];
+  si.right_support = support[1];
+  const StabilizerOutput& st = out_.stabilizer = stabilizer_.update(si);
+
+  CopAdmittanceInput ai;
+  ai.dt_s = dt;
+  ai.left_desired = {st.feet.left.cop_sole_m, st.feet.left.fz_N};
+  ai.right_desired = {st.feet.right.cop_sole_m, st.feet.right.fz_N};
+  ai.left_measured = {e.feet[0].wrench.cop_sole_m, e.feet[0].wrench.fz_N};
+  ai.right_measured = {e.feet[1].wrench.cop_sole_m, e.feet[1].wrench.fz_N};
+  ai.left_contact = support[0] && e.feet[0].contact();
+  ai.right_contact = support[1] && e.feet[1].contact();
+  ai.zmp_desired_m = st.zmp_m;
+  ai.zmp_measured_m = e.zmp_m;
+  ai.zmp_valid = e.zmp_valid;
+  const CopAdmittanceOutput& adm = admittance_.update(ai);
+
+  // CoM command: the LIPM under the desired ZMP, solved exactly over the cycle.
+  const double w = planner_.omega();
+  const double ch = std::cosh(w * dt), sh = std::sinh(w * dt);
+  const Eigen::Vector2d d = com_cmd_ - st.zmp_m;
+  com_cmd_ = st.zmp_m + d * ch + com_cmd_vel_ * (sh / w);
+  com_cmd_vel_ = d * (w * sh) + com_cmd_vel_ * ch;
+  const Eigen::Vector2d com_acc = w * w * (com_cmd_ - st.zmp_m);
+
+  double ground_z = 0.0;
+  int ground_n = 0;
+  for (int i = 0; i < 2; ++i) {
+    if (!support[i]) continue;
+    ground_z += stance_z[i];
+    ++ground_n;
+  }
+  ground_z = ground_n > 0 ? ground_z / ground_n : 0.0;
+  target_.com_m << com_cmd_ + adm.com_offset_m, ground_z + params_.com_height_m;
+  target_.com_velocity_mps << com_cmd_vel_ + adm.com_offset_rate_mps, 0.0;
+  out_.com_command_m = target_.com_m;
+
+  // Feet.
+  std::array<double, 2> yaw{}, yaw_rate{};
+  for (int i = 0; i < 2; ++i) {
+    Eigen::Vector3d p, v = Eigen::Vector3d::Zero();
+    if (swinging(static_cast<Side>(i))) {
+      const SwingSample sm = swing_.at(t - swing_t0_s_);
+      p = sm.position_m;
+      v = sm.velocity_mps;
+      yaw[i] = sm.yaw_rad;
+      yaw_rate[i] = sm.yaw_rate_radps;
+    } else {
+      p << stance_pose[i].x_m, stance_pose[i].y_m, stance_z[i];
+      yaw[i] = stance_pose[i].yaw_rad;
+    }
+    target_.world_T_sole[i] = pose3(p, yaw[i]);
+    target_.sole_twist_world[i] << v, 0.0, 0.0, yaw_rate[i];
+    last_sole_p_[i] = p;
+    last_sole_yaw_[i] = yaw[i];
+  }
+  const double pelvis_yaw = wrap_angle(yaw[0] + 0.5 * wrap_angle(yaw[1] - yaw[0]));
+  target_.world_R_pelvis =
+      Eigen::AngleAxisd(pelvis_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  target_.pelvis_angular_velocity_radps << 0.0, 0.0, 0.5 * (yaw_rate[0] + yaw_rate[1]);
+
+  // Contact forces for the feed-forward: the stabilizer's split of the weight, and the share of
+  // the horizontal force that accelerates the CoM.
+  const std::array<const FootWrenchTarget*, 2> split{&st.feet.left, &st.feet.right};
+  for (int i = 0; i < 2; ++i) {
+    ContactForce& c = target_.contact[i];
+    c.active = support[i] && split[i]->share > 0.0;
+    c.force_world_N << split[i]->share * mass_kg_ * com_acc, split[i]->fz_N;
+    c.cop_world_m << split[i]->cop_m, stance_z[i];
+  }
+
+  const WholeBodySolution& sol = whole_body_.solve(target_);
+
+  // Joint targets: IK, ankle damping offsets, limits, per-phase gains.
+  JointTargets& jt = out_.joints;
+  jt.q_rad = sol.q_rad;
+  jt.dq_radps = sol.dq_radps;
+  jt.tau_ff_Nm = sol.tau_ff_Nm;
+  const std::array<const AnkleOffsets*, 2> ankle{&adm.left, &adm.right};
+  const JointLimits& lim = whole_body_.model().joint_limits();
+  const double blend = dt / params_.gain_blend_s;
+  for (int i = 0; i < 2; ++i) {
+    const auto& idx = whole_body_.leg(static_cast<Side>(i)).joint_indices();
+    jt.q_rad[idx[4]] += ankle[i]->pitch_rad;
+    jt.q_rad[idx[5]] += ankle[i]->roll_rad;
+    jt.dq_radps[idx[4]] += ankle[i]->pitch_rate_radps;
+    jt.dq_radps[idx[5]] += ankle[i]->roll_rate_radps;
+    const double goal = swinging(static_cast<Side>(i)) ? 1.0 : 0.0;
+    swing_weight_[i] += std::clamp(goal - swing_weight_[i], -blend, blend);
+    const double a = swing_weight_[i];
+    for (int k = 0; k < 6; ++k) {
+      const int j = idx[k];
+      const double m = params_.joint_limit_margin_rad;
+      jt.q_rad[j] = std::clamp(jt.q_rad[j], lim.lower_rad[j] + m, lim.upper_rad[j] - m);
+      jt.kp_Nm_per_rad[j] = (1.0 - a) * params_.stance_gains.kp_Nm_per_rad[k] +
+                            a * params_.swing_gains.kp_Nm_per_rad[k];
+      jt.kd_Nm_s_per_rad[j] = (1.0 - a) * params_.stance_gains.kd_Nm_s_per_rad[k] +
+                              a * params_.swing_gains.kd_Nm_s_per_rad[k];
+    }
+  }
+  return out_;
+}
+
+}  // namespace stride::control

@@ -1,0 +1,103 @@
+#include "stride/control/whole_body_reference.hpp"
+
+namespace stride::control {
+
+WholeBodyReference::WholeBodyReference(const RobotModel& model, const WholeBodyParams& params)
+    : model_(model),
+      params_(params),
+      legs_{LegIk(model, LegSide::kLeft), LegIk(model, LegSide::kRight)} {
+  const int n = model_.num_joints();
+  sole_frame_[0] = model_.require_frame("l_sole");
+  sole_frame_[1] = model_.require_frame("r_sole");
+  g_.setZero(model_.num_dofs());
+  J_.setZero(6, model_.num_dofs());
+  J_com_.setZero(3, model_.num_dofs());
+  nu_.setZero(model_.num_dofs());
+  out_.q_rad.setZero(n);
+  out_.dq_radps.setZero(n);
+  out_.tau_ff_Nm.setZero(n);
+  reset();
+}
+
+void WholeBodyReference::reset() {
+  model_.update(Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(model_.num_joints()));
+  pelvis_p_com_ = model_.com_world();
+  warm_ = false;
+}
+
+void WholeBodyReference::leg_velocities(const WholeBodyTarget& t,
+                                        const Eigen::Vector3d& v_pelvis) {
+  const Eigen::Matrix3d& R = out_.world_T_pelvis.linear();
+  const Eigen::Vector3d& p = out_.world_T_pelvis.translation();
+  const Eigen::Vector3d& w = t.pelvis_angular_velocity_radps;
+  for (int i = 0; i < 2; ++i) {
+    const LegIk& leg = legs_[i];
+    LegIk::LegJoints q_leg, qd_leg;
+    for (int k = 0; k < 6; ++k) q_leg[k] = out_.q_rad[leg.joint_indices()[k]];
+    const Eigen::Vector3d p_sole = t.world_T_sole[i].translation();
+    Eigen::Matrix<double, 6, 1> twist;
+    twist.head<3>() =
+        R.transpose() * (t.sole_twist_world[i].head<3>() - v_pelvis - w.cross(p_sole - p));
+    twist.tail<3>() = R.transpose() * (t.sole_twist_world[i].tail<3>() - w);
+    out_.velocity_ok[i] = leg.joint_velocities(q_leg, twist, qd_leg);
+    for (int k = 0; k < 6; ++k) out_.dq_radps[leg.joint_indices()[k]] = qd_leg[k];
+  }
+}
+
+const WholeBodySolution& WholeBodyReference::solve(const WholeBodyTarget& t) {
+  const int n = model_.num_joints();
+  const Eigen::Matrix3d& R = t.world_R_pelvis;
+  Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
+  world_T_pelvis.linear() = R;
+  world_T_pelvis.translation() = t.com_m - R * pelvis_p_com_;
+
+  // CoM through the pelvis: fixed-point iteration on the pelvis position.
+  const int iterations = std::max(params_.com_iterations, 1) + (warm_ ? 0 : 3);
+  int it = 0;
+  Eigen::Vector3d err = Eigen::Vector3d::Zero();
+  for (;;) {
+    const Eigen::Isometry3d pelvis_T_world = world_T_pelvis.inverse();
+    for (int i = 0; i < 2; ++i) {
+      out_.ik[i] = legs_[i].solve_into(pelvis_T_world * t.world_T_sole[i], out_.q_rad);
+    }
+    model_.update(world_T_pelvis, out_.q_rad);
+    err = t.com_m - model_.com_world();
+    ++it;
+    if (err.norm() < params_.com_tolerance_m || it >= iterations) break;
+    world_T_pelvis.translation() += err;
+  }
+  out_.iterations = it;
+  out_.com_error_m = err.norm();
+  out_.world_T_pelvis = world_T_pelvis;
+  pelvis_p_com_ = R.transpose() * (model_.com_world() - world_T_pelvis.translation());
+  warm_ = true;
+
+  // Joint velocities: pelvis velocity from the CoM velocity, corrected once for the legs' share
+  // of the CoM motion (c_dot = v_p + w x (c - p) + J_com,q qdot).
+  Eigen::Vector3d v_pelvis =
+      t.com_velocity_mps -
+      t.pelvis_angular_velocity_radps.cross(model_.com_world() - world_T_pelvis.translation());
+  leg_velocities(t, v_pelvis);
+  model_.com_jacobian(J_com_);
+  const Eigen::Vector3d com_rate_legs = J_com_.topRows<3>().rightCols(n) * out_.dq_radps;
+  v_pelvis -= com_rate_legs;
+  leg_velocities(t, v_pelvis);
+  out_.pelvis_velocity_mps = v_pelvis;
+
+  // Feed-forward: joint rows of g(q) - J_c^T f.
+  model_.gravity_torques(g_);
+  out_.tau_ff_Nm = g_.tail(n);
+  for (int i = 0; i < 2; ++i) {
+    const ContactForce& c = t.contact[i];
+    if (!c.active) continue;
+    model_.frame_jacobian(sole_frame_[i], J_);
+    const Eigen::Vector3d p_sole = model_.world_T_frame(sole_frame_[i]).translation();
+    Eigen::Matrix<double, 6, 1> wrench;
+    wrench.head<3>() = c.force_world_N;
+    wrench.tail<3>() = (c.cop_world_m - p_sole).cross(c.force_world_N);
+    out_.tau_ff_Nm.noalias() -= J_.rightCols(n).transpose() * wrench;
+  }
+  return out_;
+}
+
+}  // namespace stride::control
