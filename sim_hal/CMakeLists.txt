@@ -24,6 +24,7 @@ add_library(stride_sim STATIC
   src/sim_sensors.cpp
   src/simulator.cpp
   src/vcan_runner.cpp
+  src/walking_controller_factory.cpp
 )
 target_include_directories(stride_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stride_sim

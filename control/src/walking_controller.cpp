@@ -152,7 +152,7 @@ Pose2 WalkingController::predicted_final_base() const {
 
 WalkingStats WalkingController::stats() const {
   WalkingStats s = stats_;
-  s.fsm_transitions = fsm_.transition_count();
+  s.fsm_transitions = stats_.fsm_transitions + fsm_.transition_count();
   s.dcm_error_rms_m =
       s.dcm_samples > 0 ? std::sqrt(dcm_sq_sum_ / static_cast<double>(s.dcm_samples)) : 0.0;
   return s;
@@ -300,6 +300,16 @@ void WalkingController::reset_fault() {
   fault_reset_requested_ = true;
 }
 
+void WalkingController::restart() {
+  estimator_.reset(estimator_.state().world_T_pelvis.translation().head<2>());
+  stats_.fsm_transitions += fsm_.transition_count();  // the reset clears the FSM's count
+  fsm_.reset(last_t_s_);
+  fall_.reset();
+  queue_.clear();
+  initialised_ = false;
+  fault_reset_requested_ = false;
+}
+
 const WalkingOutput& WalkingController::step(const SensorInput& in) {
   const EstimatedState& e = estimator_.update(in);
   out_.valid = e.valid;
@@ -333,9 +343,10 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
                                                params_.limits.foot_length_m,
                                                params_.limits.foot_width_m);
   }
-  const ConvexPolygon support =
-      loaded == 2 ? ConvexPolygon::hull(soles[0], soles[1]) : (loaded == 1 ? soles[0] : ConvexPolygon{});
-  out_.fall = fall_.update(dt, e.tilt_rad, e.dcm_m, support);
+  const ConvexPolygon contact_polygon =
+      loaded == 2 ? ConvexPolygon::hull(soles[0], soles[1])
+                  : (loaded == 1 ? soles[0] : ConvexPolygon{});
+  out_.fall = fall_.update(dt, e.tilt_rad, e.dcm_m, contact_polygon);
 
   // State machine.
   WalkingFsmInput fi;

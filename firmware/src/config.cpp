@@ -224,6 +224,9 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   c.posture_hold = parse_posture_hold(root.map("posture_hold"), c);
   c.thresholds = parse_thresholds(root.map("thresholds"));
   c.realtime = parse_realtime(root.map("realtime"));
+  if (auto control = root.optional_map("control")) {
+    c.control = parse_control_config(*control, c.joints);
+  }
 
   doc.check_unknown_keys();
 

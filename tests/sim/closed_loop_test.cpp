@@ -158,10 +158,10 @@ TEST(Sensors, AnkleWrenchEqualsContactsPlusFootWeightAboutTheSensor) {
     const Eigen::Vector3d f_meas = r * Eigen::Vector3d(ft.force_N[0], ft.force_N[1], ft.force_N[2]);
     const Eigen::Vector3d t_meas =
         r * Eigen::Vector3d(ft.torque_Nm[0], ft.torque_Nm[1], ft.torque_Nm[2]);
-    EXPECT_LT((f_meas - f).norm(), 0.5) << feet[i] << " force " << f_meas.transpose() << " vs "
-                                        << f.transpose();
-    EXPECT_LT((t_meas - tau).norm(), 0.05) << feet[i] << " torque " << t_meas.transpose()
-                                           << " vs " << tau.transpose();
+    EXPECT_LT((f_meas - f).norm(), 0.5)
+        << feet[i] << " force " << f_meas.transpose() << " vs " << f.transpose();
+    EXPECT_LT((t_meas - tau).norm(), 0.05)
+        << feet[i] << " torque " << t_meas.transpose() << " vs " << tau.transpose();
     EXPECT_GT(f_meas.z(), 100.0);
   }
 }

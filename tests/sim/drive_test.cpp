@@ -27,7 +27,7 @@ hal::CanJointConfig ak80_joint(std::uint32_t id = 3) {
 
 // A host endpoint and a drive endpoint on one wire; tick() is one physics step of the drive.
 struct Rig {
-  explicit Rig(hal::CanJointConfig jc, double limit = 120.0, DriveSimParams p = {},
+  explicit Rig(const hal::CanJointConfig& jc, double limit = 120.0, DriveSimParams p = {},
                ThermalParams th = {})
       : joint(jc), drive(jc, kHostId, limit, p, th, Rng(7, 1)) {
     replies.reserve(64);

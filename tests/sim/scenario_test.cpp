@@ -159,7 +159,7 @@ TEST(Scenario, UnknownKeysAndBadValuesAreNamed) {
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = std::string(::testing::TempDir()) + name;
+  std::string path = std::string(::testing::TempDir()) + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -131,6 +131,9 @@ class WalkingController {
   void command_stop();
   // Leave the fault state (only while not falling); the next cycle restarts standing.
   void reset_fault();
+  // Forget the walk and the estimate: the next step() initialises again, with the base where it
+  // was last estimated (e.g. after the robot was damped and brought up again). Stats are kept.
+  void restart();
 
   // ---- state ----
   bool initialised() const { return initialised_; }

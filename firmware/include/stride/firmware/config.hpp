@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "stride/firmware/control_config.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 #include "stride/hal/bus_load.hpp"
 #include "stride/hal/can_robot_hal.hpp"
@@ -107,6 +108,7 @@ struct RobotConfig {
   PostureHoldSettings posture_hold{};
   Thresholds thresholds{};
   RealtimeConfig realtime{};
+  std::optional<ControlConfig> control;  // the walking controller's section (optional)
 
   std::int64_t period_ns() const;
   std::optional<std::size_t> joint_index(std::string_view name) const;

@@ -1,0 +1,29 @@
+// The `control:` section of robot.yaml: the walking controller's parameters (CoM height, gait
+// timing, stabilizer and admittance gains, stepping limits, fall thresholds, per-phase joint
+// impedance) and the adapter's own (start-up blend, damping). The schema, key by key, with units
+// and defaults, is written in the shipped firmware/robots/stride_biped/robot.yaml.
+#pragma once
+
+#include <vector>
+
+#include "stride/control/footstep_queue.hpp"
+#include "stride/control/walking_controller.hpp"
+#include "stride/firmware/yaml_reader.hpp"
+
+namespace stride::firmware {
+
+struct JointConfig;
+
+struct ControlConfig {
+  control::WalkingControllerParams walking{};
+  double startup_blend_s = 1.0;             // posture hold -> walking controller
+  double damping_kd_Nm_s_per_rad = 2.0;     // Damp / EStop / fall
+  control::GoalPath goal_path = control::GoalPath::kTurnWalkTurn;
+};
+
+// Parses the section at `r`. Gains are checked against the drive ranges of the joints they apply
+// to (`joints`: the already parsed joints; a role such as knee applies to l_knee and r_knee).
+// Throws ConfigError naming the key.
+ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointConfig>& joints);
+
+}  // namespace stride::firmware

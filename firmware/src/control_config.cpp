@@ -1,0 +1,174 @@
+#include "stride/firmware/control_config.hpp"
+
+#include <array>
+#include <string>
+
+#include "stride/firmware/config.hpp"
+
+namespace stride::firmware {
+namespace {
+
+// Leg joint roles in LegGains order; a role applies to "l_<role>" and "r_<role>".
+constexpr std::array<const char*, 6> kRoles = {"hip_yaw",  "hip_roll",    "hip_pitch",
+                                               "knee",     "ankle_pitch", "ankle_roll"};
+
+const JointConfig* find_joint(const std::vector<JointConfig>& joints, const std::string& name) {
+  for (const JointConfig& j : joints) {
+    if (j.name == name) return &j;
+  }
+  return nullptr;
+}
+
+control::LegGains parse_leg_gains(const YamlReader& r, const std::vector<JointConfig>& joints) {
+  control::LegGains g;
+  for (std::size_t k = 0; k < kRoles.size(); ++k) {
+    const YamlReader role = r.map(kRoles[k]);
+    // The drive clamps gains into its MIT range: a configured gain it cannot honour is an error.
+    double kp_max = 1e9, kd_max = 1e9;
+    for (const char* side : {"l_", "r_"}) {
+      if (const JointConfig* j = find_joint(joints, std::string(side) + kRoles[k])) {
+        kp_max = std::min(kp_max, j->ranges.kp_max);
+        kd_max = std::min(kd_max, j->ranges.kd_max);
+      }
+    }
+    g.kp_Nm_per_rad[k] = role.get<double>("kp", in_range(0.0, kp_max));
+    g.kd_Nm_s_per_rad[k] = role.get<double>("kd", in_range(0.0, kd_max));
+  }
+  return g;
+}
+
+}  // namespace
+
+ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointConfig>& joints) {
+  ControlConfig c;
+  control::WalkingControllerParams& w = c.walking;
+  const auto positive = greater_than(0.0);
+  const auto non_negative = at_least(0.0);
+
+  w.com_height_m = r.get<double>("com_height_m", in_range(0.2, 1.5));
+  c.startup_blend_s = r.get_or<double>("startup_blend_s", c.startup_blend_s, in_range(0.01, 10.0));
+  c.damping_kd_Nm_s_per_rad =
+      r.get_or<double>("damping_kd_Nm_s_per_rad", c.damping_kd_Nm_s_per_rad, non_negative);
+  w.standing_recentre_s =
+      r.get_or<double>("standing_recentre_s", w.standing_recentre_s, in_range(0.1, 10.0));
+  w.gain_blend_s = r.get_or<double>("gain_blend_s", w.gain_blend_s, in_range(0.001, 1.0));
+  w.touchdown_blend_s =
+      r.get_or<double>("touchdown_blend_s", w.touchdown_blend_s, in_range(0.001, 1.0));
+  w.joint_limit_margin_rad =
+      r.get_or<double>("joint_limit_margin_rad", w.joint_limit_margin_rad, in_range(0.0, 0.2));
+
+  {
+    const YamlReader g = r.map("gait");
+    const double step = g.get<double>("step_duration_s", in_range(0.2, 10.0));
+    const double ds = g.get<double>("double_support_s", in_range(0.0, 5.0));
+    if (!(ds < step)) {
+      throw g.error("double_support_s", "must be shorter than step_duration_s (got " +
+                                            yaml_detail::format_number(ds) + ")");
+    }
+    w.gait.default_timing = {ds, step - ds};
+    w.gait.nominal_width_m =
+        g.get_or<double>("nominal_width_m", w.gait.nominal_width_m, in_range(0.05, 0.6));
+    w.gait.planning_fraction =
+        g.get_or<double>("planning_fraction", w.gait.planning_fraction, in_range(0.1, 1.0));
+    w.swing.step_height_m = g.get<double>("step_height_m", in_range(0.0, 0.3));
+    w.planner.initial_transfer_s =
+        g.get_or<double>("initial_transfer_s", w.planner.initial_transfer_s, in_range(0.05, 5.0));
+    w.planner.final_transfer_s =
+        g.get_or<double>("final_transfer_s", w.planner.final_transfer_s, in_range(0.05, 5.0));
+    const std::string path = g.get_or<std::string>("goal_path", "turn_walk_turn");
+    if (path == "turn_walk_turn") {
+      c.goal_path = control::GoalPath::kTurnWalkTurn;
+    } else if (path == "direct") {
+      c.goal_path = control::GoalPath::kDirect;
+    } else {
+      throw g.error("goal_path", "must be turn_walk_turn or direct (got '" + path + "')");
+    }
+  }
+  if (auto p = r.optional_map("planner")) {
+    w.planner.cop_inward_shift_m =
+        p->get_or<double>("cop_inward_shift_m", w.planner.cop_inward_shift_m, in_range(0.0, 0.05));
+  }
+  if (auto s = r.optional_map("swing")) {
+    w.swing.apex_fraction =
+        s->get_or<double>("apex_fraction", w.swing.apex_fraction, in_range(0.1, 0.9));
+    w.swing.lowering_height_m =
+        s->get_or<double>("lowering_height_m", w.swing.lowering_height_m, in_range(0.0, 0.1));
+    w.swing.lowering_speed_mps =
+        s->get_or<double>("lowering_speed_mps", w.swing.lowering_speed_mps, in_range(0.01, 2.0));
+    w.swing.max_overtravel_m =
+        s->get_or<double>("max_overtravel_m", w.swing.max_overtravel_m, in_range(0.0, 0.1));
+  }
+  {
+    const YamlReader s = r.map("stabilizer");
+    w.stabilizer.kp_per_s = s.get<double>("kp_per_s", in_range(0.0, 50.0));
+    w.stabilizer.ki_per_s2 = s.get<double>("ki_per_s2", in_range(0.0, 50.0));
+    w.stabilizer.integral_limit_m_s = s.get_or<double>(
+        "integral_limit_m_s", w.stabilizer.integral_limit_m_s, in_range(0.0, 1.0));
+    w.stabilizer.integral_leak_time_s = s.get_or<double>(
+        "integral_leak_time_s", w.stabilizer.integral_leak_time_s, non_negative);
+    w.stabilizer.support_margin_m =
+        s.get_or<double>("support_margin_m", w.stabilizer.support_margin_m, in_range(0.0, 0.05));
+  }
+  if (auto a = r.optional_map("admittance")) {
+    control::CopAdmittanceParams& p = w.admittance;
+    p.roll_damping_Nms_per_rad =
+        a->get_or<double>("roll_damping_Nms_per_rad", p.roll_damping_Nms_per_rad, positive);
+    p.pitch_damping_Nms_per_rad =
+        a->get_or<double>("pitch_damping_Nms_per_rad", p.pitch_damping_Nms_per_rad, positive);
+    p.ankle_leak_time_s = a->get_or<double>("ankle_leak_time_s", p.ankle_leak_time_s, positive);
+    p.max_ankle_offset_rad =
+        a->get_or<double>("max_ankle_offset_rad", p.max_ankle_offset_rad, in_range(0.0, 0.5));
+    p.min_loaded_force_N = a->get_or<double>("min_loaded_force_N", p.min_loaded_force_N, positive);
+    p.com_gain_per_s = a->get_or<double>("com_gain_per_s", p.com_gain_per_s, non_negative);
+    p.com_leak_time_s = a->get_or<double>("com_leak_time_s", p.com_leak_time_s, positive);
+    p.max_com_offset_m =
+        a->get_or<double>("max_com_offset_m", p.max_com_offset_m, in_range(0.0, 0.2));
+  }
+  if (auto e = r.optional_map("estimator")) {
+    control::FootWrenchParams& f = w.estimator.contact;
+    f.contact_on_N = e->get_or<double>("contact_on_N", f.contact_on_N, positive);
+    f.contact_off_N = e->get_or<double>("contact_off_N", f.contact_off_N, positive);
+    if (!(f.contact_off_N < f.contact_on_N)) {
+      throw e->error("contact_off_N", "must be < contact_on_N (got " +
+                                          yaml_detail::format_number(f.contact_off_N) + ")");
+    }
+    w.estimator.com_velocity_cutoff_hz = e->get_or<double>(
+        "com_velocity_cutoff_hz", w.estimator.com_velocity_cutoff_hz, non_negative);
+    w.fsm.touchdown_force_N =
+        e->get_or<double>("touchdown_force_N", w.fsm.touchdown_force_N, positive);
+  }
+  {
+    const YamlReader f = r.map("fall");
+    w.fall.max_tilt_rad = f.get<double>("max_tilt_rad", in_range(0.05, 1.5));
+    w.fall.max_dcm_distance_m = f.get<double>("max_dcm_distance_m", in_range(0.01, 2.0));
+    w.fall.min_duration_s =
+        f.get_or<double>("min_duration_s", w.fall.min_duration_s, in_range(0.0, 1.0));
+  }
+  if (auto l = r.optional_map("stepping_limits")) {
+    control::SteppingLimitsParams& p = w.limits;
+    p.max_forward_m = l->get_or<double>("max_forward_m", p.max_forward_m, positive);
+    p.max_backward_m = l->get_or<double>("max_backward_m", p.max_backward_m, non_negative);
+    p.max_width_m = l->get_or<double>("max_width_m", p.max_width_m, positive);
+    p.min_width_m = l->get_or<double>("min_width_m", p.min_width_m, non_negative);
+    p.max_turn_outward_rad =
+        l->get_or<double>("max_turn_outward_rad", p.max_turn_outward_rad, non_negative);
+    p.max_turn_inward_rad =
+        l->get_or<double>("max_turn_inward_rad", p.max_turn_inward_rad, non_negative);
+    p.foot_length_m = l->get_or<double>("foot_length_m", p.foot_length_m, positive);
+    p.foot_width_m = l->get_or<double>("foot_width_m", p.foot_width_m, positive);
+    p.collision_margin_m =
+        l->get_or<double>("collision_margin_m", p.collision_margin_m, non_negative);
+    p.min_single_support_s =
+        l->get_or<double>("min_single_support_s", p.min_single_support_s, non_negative);
+    if (const char* e = control::validate(p); e[0] != '\0') throw l->error(e);
+  }
+  {
+    const YamlReader g = r.map("gains");
+    w.stance_gains = parse_leg_gains(g.map("stance"), joints);
+    w.swing_gains = parse_leg_gains(g.map("swing"), joints);
+  }
+  if (const char* e = control::validate(w); e[0] != '\0') throw r.error(e);
+  return c;
+}
+
+}  // namespace stride::firmware

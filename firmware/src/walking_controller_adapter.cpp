@@ -1,0 +1,370 @@
+#include "stride/firmware/walking_controller_adapter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+namespace stride::firmware {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool finite(const Pose2d& p) {
+  return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.yaw_rad);
+}
+
+control::Pose2 to_control(const Pose2d& p) { return {p.x_m, p.y_m, p.yaw_rad}; }
+
+double min_jerk(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+}
+
+std::vector<std::string> joint_names(const RobotConfig& robot) {
+  std::vector<std::string> names;
+  for (const JointConfig& j : robot.joints) names.push_back(j.name);
+  return names;
+}
+
+PostureHoldConfig with_ramp(PostureHoldConfig c, double ramp_s) {
+  c.ramp_time_s = ramp_s;
+  return c;
+}
+
+}  // namespace
+
+WalkingControllerAdapter::WalkingControllerAdapter(const RobotConfig& robot,
+                                                   const ControlConfig& control,
+                                                   const PostureHoldConfig& startup)
+    : n_(robot.joints.size()),
+      control_(control),
+      model_(control::RobotModel::from_urdf_file(robot.urdf.string(), joint_names(robot))),
+      startup_(startup),
+      // Bringing the robot up again after damping always ramps, from wherever it then is.
+      recovery_(with_ramp(startup, std::max(robot.posture_hold.ramp_time_s, 1.0))),
+      hold_(&startup_) {
+  if (n_ > hal::kMaxJoints) throw std::invalid_argument("walking controller: too many joints");
+  for (const JointConfig& j : robot.joints) {
+    limits_.push_back(j.limits);
+    ranges_.push_back(j.ranges);
+  }
+  for (std::size_t i = 0; i < robot.ft_sensors.size(); ++i) {
+    const std::string& name = robot.ft_sensors[i].name;
+    if (name.rfind("l_", 0) == 0) ft_index_[0] = static_cast<int>(i);
+    if (name.rfind("r_", 0) == 0) ft_index_[1] = static_cast<int>(i);
+  }
+  if (ft_index_[0] < 0 || ft_index_[1] < 0) {
+    throw std::runtime_error(
+        "walking controller: needs two foot F/T sensors named l_* and r_* in ft_sensors");
+  }
+  if (!robot.imu) throw std::runtime_error("walking controller: needs an imu");
+  walking_ = std::make_unique<control::WalkingController>(model_, control_.walking);
+  input_.q_rad.setZero(static_cast<Eigen::Index>(n_));
+  input_.dq_radps.setZero(static_cast<Eigen::Index>(n_));
+  hold_command_.num_joints = n_;
+
+  // Where the configured standing posture puts the feet (pelvis at the origin, level): what a
+  // walking command is checked against before the controller runs.
+  control::RobotModel m = model_;
+  Eigen::VectorXd q(static_cast<Eigen::Index>(n_));
+  for (std::size_t i = 0; i < n_; ++i) {
+    q[static_cast<Eigen::Index>(i)] =
+        i < startup.target_q_rad.size() ? startup.target_q_rad[i] : 0.0;
+  }
+  m.update(Eigen::Isometry3d::Identity(), q);
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::Isometry3d& T = m.world_T_frame(m.require_frame(s == 0 ? "l_sole" : "r_sole"));
+    predicted_feet_.of(static_cast<control::Side>(s)) = {
+        T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
+  }
+}
+
+const char* WalkingControllerAdapter::reject(const char* why, const char** reason) {
+  std::snprintf(reason_, sizeof reason_, "%s", why);
+  if (reason) *reason = reason_;
+  return reason_;
+}
+
+const char* WalkingControllerAdapter::reject_queue(const control::QueueResult& r,
+                                                   const char** reason) {
+  char buf[160];
+  r.format(buf);
+  std::snprintf(reason_, sizeof reason_, "infeasible plan: %s", buf);
+  if (reason) *reason = reason_;
+  return reason_;
+}
+
+bool WalkingControllerAdapter::validate_walk(const Command& command, const char** reason) {
+  const control::SteppingLimitsParams& lim = control_.walking.limits;
+  const control::StepTiming def = control_.walking.gait.default_timing;
+  if (const auto* p = std::get_if<FootstepPlanCommand>(&command)) {
+    if (p->num_steps == 0 || p->num_steps > kMaxPlanSteps) {
+      reject("footstep plan: num_steps must be in [1, 64]", reason);
+      return false;
+    }
+    if (!std::isfinite(p->step_duration_s) || !std::isfinite(p->double_support_s) ||
+        p->step_duration_s < 0.0 || p->double_support_s < 0.0 || p->step_duration_s > 10.0) {
+      reject("footstep plan: step_duration_s and double_support_s must be finite, in [0, 10] s",
+             reason);
+      return false;
+    }
+    const double ds = p->double_support_s > 0.0 ? p->double_support_s : def.double_support_s;
+    const double step =
+        p->step_duration_s > 0.0 ? p->step_duration_s : def.double_support_s + def.single_support_s;
+    if (step - ds < lim.min_single_support_s) {
+      reject("footstep plan: the single support (step_duration_s - double_support_s) is shorter "
+             "than the stepping limits' minimum",
+             reason);
+      return false;
+    }
+    for (std::size_t i = 0; i < p->num_steps; ++i) {
+      if (!finite(p->steps[i].world_sole) || std::abs(p->steps[i].world_sole.yaw_rad) > kPi) {
+        reject("footstep plan: a step pose is not finite or its yaw is outside [-pi, pi]", reason);
+        return false;
+      }
+      steps_[i].side =
+          p->steps[i].side == Side::kLeft ? control::Side::kLeft : control::Side::kRight;
+      steps_[i].world_T_sole = to_control(p->steps[i].world_sole);
+      steps_[i].timing = control::StepTiming{ds, step - ds};
+    }
+    return true;
+  }
+  if (const auto* v = std::get_if<WalkVelocityCommand>(&command)) {
+    if (!std::isfinite(v->vx_mps) || !std::isfinite(v->vy_mps) || !std::isfinite(v->wz_radps) ||
+        !std::isfinite(v->duration_s)) {
+      reject("walk velocity: not finite", reason);
+      return false;
+    }
+    if (std::abs(v->vx_mps) > 1.0 || std::abs(v->vy_mps) > 1.0 || std::abs(v->wz_radps) > 2.0) {
+      reject("walk velocity: |vx|, |vy| must be <= 1 m/s and |wz| <= 2 rad/s", reason);
+      return false;
+    }
+    if (!(v->duration_s > 0.0) || v->duration_s > 600.0) {
+      reject("walk velocity: duration_s must be in (0, 600] s (continuous walking is not "
+             "supported)",
+             reason);
+      return false;
+    }
+    return true;
+  }
+  if (const auto* g = std::get_if<GoalCommand>(&command)) {
+    if (!finite(g->world_goal) || std::abs(g->world_goal.yaw_rad) > kPi) {
+      reject("goal: not finite or yaw outside [-pi, pi]", reason);
+      return false;
+    }
+    if (std::hypot(g->world_goal.x_m, g->world_goal.y_m) > 50.0) {
+      reject("goal: farther than 50 m from the world origin", reason);
+      return false;
+    }
+    return true;
+  }
+  reject("not a walking command", reason);
+  return false;
+}
+
+bool WalkingControllerAdapter::apply_walk(const Command& command, const char** reason) {
+  control::QueueResult r{control::QueueStatus::kBadCommand};
+  if (const auto* p = std::get_if<FootstepPlanCommand>(&command)) {
+    r = walking_->command_footsteps({steps_.data(), p->num_steps});
+  } else if (const auto* v = std::get_if<WalkVelocityCommand>(&command)) {
+    r = walking_->command_velocity({v->vx_mps, v->vy_mps, v->wz_radps, v->duration_s});
+  } else if (const auto* g = std::get_if<GoalCommand>(&command)) {
+    r = walking_->command_goal(to_control(g->world_goal), control_.goal_path);
+  }
+  if (!r.ok()) {
+    reject_queue(r, reason);
+    return false;
+  }
+  return true;
+}
+
+bool WalkingControllerAdapter::submit(std::int64_t /*now_ns*/, const Command& command,
+                                      const char** reason) {
+  if (reason) *reason = nullptr;
+  if (std::holds_alternative<ArmCommand>(command) || std::holds_alternative<StandCommand>(command)) {
+    if (mode_ == Mode::kDamping) {
+      if (estop_latched_ && !std::holds_alternative<ArmCommand>(command)) {
+        reject("e-stopped: only Arm leaves the e-stop", reason);
+        return false;
+      }
+      estop_latched_ = false;
+      recovery_.restart_ramp();
+      hold_ = &recovery_;
+      walking_->restart();
+      mode_ = Mode::kStartup;
+    } else if (std::holds_alternative<StandCommand>(command)) {
+      pending_.reset();
+      walking_->command_stop();
+    }
+    return true;
+  }
+  if (std::holds_alternative<DampCommand>(command) || std::holds_alternative<EStopCommand>(command)) {
+    if (mode_ != Mode::kDamping) ++damping_entries_;
+    mode_ = Mode::kDamping;
+    estop_latched_ = estop_latched_ || std::holds_alternative<EStopCommand>(command);
+    pending_.reset();
+    return true;
+  }
+  if (std::holds_alternative<LocalizationPoseCommand>(command)) {
+    reject("localization corrections are not implemented by the walking controller", reason);
+    return false;
+  }
+  if (mode_ == Mode::kDamping) {
+    reject("damping: send Arm (or Stand) first", reason);
+    return false;
+  }
+  if (!validate_walk(command, reason)) return false;
+  if (mode_ == Mode::kWalking && walking_->initialised()) return apply_walk(command, reason);
+
+  // Not running yet: check against the feet of the standing posture, apply once it runs.
+  control::FootstepQueue check(control::SteppingLimits(control_.walking.limits),
+                               control_.walking.gait, predicted_feet_);
+  control::QueueResult r;
+  if (const auto* p = std::get_if<FootstepPlanCommand>(&command)) {
+    r = check.replace({steps_.data(), p->num_steps});
+  } else if (const auto* v = std::get_if<WalkVelocityCommand>(&command)) {
+    r = check.plan_velocity({v->vx_mps, v->vy_mps, v->wz_radps, v->duration_s});
+  } else if (const auto* g = std::get_if<GoalCommand>(&command)) {
+    r = check.plan_goal(to_control(g->world_goal), control_.goal_path);
+  }
+  if (!r.ok()) {
+    reject_queue(r, reason);
+    return false;
+  }
+  pending_ = command;
+  return true;
+}
+
+void WalkingControllerAdapter::fill_input(std::int64_t now_ns, const hal::RobotState& state) {
+  input_.t_s = static_cast<double>(now_ns) * 1e-9;
+  bool ok = state.num_joints >= n_;
+  for (std::size_t i = 0; i < n_ && ok; ++i) {
+    const hal::JointState& j = state.joints[i];
+    ok = j.valid;
+    input_.q_rad[static_cast<Eigen::Index>(i)] = j.q_rad;
+    input_.dq_radps[static_cast<Eigen::Index>(i)] = j.dq_radps;
+  }
+  input_.joints_valid = ok;
+  const hal::ImuState& imu = state.imu;
+  input_.imu.valid = imu.valid;
+  input_.imu.world_q_imu = Eigen::Quaterniond(imu.world_q_imu_wxyz[0], imu.world_q_imu_wxyz[1],
+                                              imu.world_q_imu_wxyz[2], imu.world_q_imu_wxyz[3]);
+  input_.imu.gyro_imu_radps =
+      Eigen::Vector3d(imu.gyro_radps[0], imu.gyro_radps[1], imu.gyro_radps[2]);
+  for (int s = 0; s < 2; ++s) {
+    const std::size_t k = static_cast<std::size_t>(ft_index_[s]);
+    control::FtInput& f = input_.ft[s];
+    if (k >= state.num_ft) {
+      f.valid = false;
+      continue;
+    }
+    const hal::FtState& ft = state.ft[k];
+    f.valid = ft.valid;
+    f.force_N = Eigen::Vector3d(ft.force_N[0], ft.force_N[1], ft.force_N[2]);
+    f.torque_Nm = Eigen::Vector3d(ft.torque_Nm[0], ft.torque_Nm[1], ft.torque_Nm[2]);
+  }
+}
+
+bool WalkingControllerAdapter::ready_to_walk(const hal::RobotState& /*state*/) const {
+  if (!input_.joints_valid || !input_.imu.valid) return false;
+  // Both feet carry a good part of the weight: standing on the ground, not hanging.
+  const double share_N = 0.25 * model_.total_mass() * model_.gravity().norm();
+  for (const control::FtInput& f : input_.ft) {
+    if (!f.valid || !(f.force_N.z() > share_N)) return false;
+  }
+  return true;
+}
+
+void WalkingControllerAdapter::damping_command(const hal::RobotState& state,
+                                               hal::RobotCommand& command) const {
+  for (std::size_t i = 0; i < n_ && i < command.num_joints; ++i) {
+    hal::JointCommand& c = command.joints[i];
+    c = {};
+    c.request = hal::DriveRequest::kCommand;
+    c.q_rad = state.joints[i].valid ? state.joints[i].q_rad : 0.0;
+    c.kd_Nm_s_per_rad = control_.damping_kd_Nm_s_per_rad;
+    clamp_into(i, c);
+  }
+}
+
+void WalkingControllerAdapter::clamp_into(std::size_t j, hal::JointCommand& c) const {
+  const JointLimits& l = limits_[j];
+  const hal::MitRanges& r = ranges_[j];
+  auto fin = [](double x) { return std::isfinite(x) ? x : 0.0; };
+  c.q_rad = std::clamp(fin(c.q_rad), l.position_min_rad, l.position_max_rad);
+  c.dq_radps = std::clamp(fin(c.dq_radps), -l.velocity_max_radps, l.velocity_max_radps);
+  c.dq_radps = std::clamp(c.dq_radps, r.v_min_radps, r.v_max_radps);
+  c.kp_Nm_per_rad = std::clamp(fin(c.kp_Nm_per_rad), r.kp_min, r.kp_max);
+  c.kd_Nm_s_per_rad = std::clamp(fin(c.kd_Nm_s_per_rad), r.kd_min, r.kd_max);
+  c.tau_ff_Nm = std::clamp(fin(c.tau_ff_Nm), -l.effort_max_Nm, l.effort_max_Nm);
+}
+
+void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& state,
+                                    hal::RobotCommand& command) {
+  fill_input(now_ns, state);
+  const std::size_t n = std::min(n_, command.num_joints);
+
+  if (mode_ == Mode::kDamping) {
+    damping_command(state, command);
+    return;
+  }
+  if (mode_ == Mode::kStartup) {
+    hold_->step(now_ns, state, command);
+    if (hold_->phase() == PostureHold::Phase::kHolding && ready_to_walk(state)) {
+      mode_ = Mode::kBlend;
+      blend_start_ns_ = now_ns;
+    }
+    return;
+  }
+  if (mode_ == Mode::kWalking && pending_ && walking_->initialised()) {
+    const char* why = nullptr;
+    if (!apply_walk(*pending_, &why)) ++late_rejections_;
+    pending_.reset();
+  }
+
+  hold_->step(now_ns, state, hold_command_);
+  const control::WalkingOutput& out = walking_->step(input_);
+  if (out.damping) {
+    ++damping_entries_;
+    mode_ = Mode::kDamping;
+    damping_command(state, command);
+    return;
+  }
+  double s = 1.0;
+  if (mode_ == Mode::kBlend) {
+    s = min_jerk(static_cast<double>(now_ns - blend_start_ns_) * 1e-9 /
+                 std::max(control_.startup_blend_s, 1e-3));
+    if (s >= 1.0) mode_ = Mode::kWalking;
+  }
+  if (!out.valid) s = 0.0;  // no estimate this cycle: the posture hold's targets
+  const control::JointTargets& jt = out.joints;
+  for (std::size_t i = 0; i < n; ++i) {
+    const hal::JointCommand& h = hold_command_.joints[i];
+    hal::JointCommand& c = command.joints[i];
+    const auto k = static_cast<Eigen::Index>(i);
+    c.request = hal::DriveRequest::kCommand;
+    c.q_rad = (1.0 - s) * h.q_rad + s * jt.q_rad[k];
+    c.dq_radps = (1.0 - s) * h.dq_radps + s * jt.dq_radps[k];
+    c.kp_Nm_per_rad = (1.0 - s) * h.kp_Nm_per_rad + s * jt.kp_Nm_per_rad[k];
+    c.kd_Nm_s_per_rad = (1.0 - s) * h.kd_Nm_s_per_rad + s * jt.kd_Nm_s_per_rad[k];
+    c.tau_ff_Nm = (1.0 - s) * h.tau_ff_Nm + s * jt.tau_ff_Nm[k];
+    clamp_into(i, c);
+  }
+}
+
+void WalkingControllerAdapter::fill_report(ControllerReport& report) const {
+  const control::WalkingStats st = walking_->stats();
+  report.steps_taken = st.steps_taken;
+  if (const auto& p = walking_->planned_final_base()) {
+    report.planned_final_base = Pose2d{p->x_m, p->y_m, p->yaw_rad};
+  }
+  if (st.dcm_samples > 0) report.dcm_error_rms_m = st.dcm_error_rms_m;
+  report.fsm_transitions = st.fsm_transitions;
+  report.step_adjustments = st.step_adjustments;
+  report.faults = st.faults + late_rejections_;
+}
+
+}  // namespace stride::firmware
