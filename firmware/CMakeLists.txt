@@ -19,3 +19,23 @@ stride_target(stride_firmware_core)
 add_executable(stride-config-check tools/stride_config_check.cpp)
 target_link_libraries(stride-config-check PRIVATE stride_firmware_core)
 stride_target(stride-config-check)
+
+# The `stride` executable's runtime: supervisor, command buffer, script, real-time loop, black box,
+# reporter. A library of its own so that tests link exactly what the executable runs.
+add_library(stride_firmware_runtime STATIC
+  src/black_box.cpp
+  src/command_buffer.cpp
+  src/inner_controller.cpp
+  src/json_text.cpp
+  src/reporter.cpp
+  src/rt_loop.cpp
+  src/script.cpp
+  src/supervisor.cpp
+)
+target_link_libraries(stride_firmware_runtime PUBLIC stride_firmware_core Threads::Threads)
+stride_target(stride_firmware_runtime)
+
+# stride --config robot.yaml [--script FILE] ...: the firmware (src/main.cpp has the usage).
+add_executable(stride src/main.cpp)
+target_link_libraries(stride PRIVATE stride_firmware_runtime)
+stride_target(stride)

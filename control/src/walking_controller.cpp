@@ -179,6 +179,10 @@ void WalkingController::initialise(double t_s) {
   planner_.plan(s, {});
   com_cmd_ = e.com_m.head<2>();
   com_cmd_vel_.setZero();
+  init_t_s_ = t_s;
+  init_com_height_m_ =
+      e.com_m.z() - 0.5 * (e.feet[0].world_T_sole.translation().z() +
+                           e.feet[1].world_T_sole.translation().z());
   stabilizer_.reset();
   admittance_.reset();
   whole_body_.reset();
@@ -450,6 +454,13 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   // CoM command: the LIPM under the desired ZMP, solved exactly over the cycle.
   const double w = planner_.omega();
   const double ch = std::cosh(w * dt), sh = std::sinh(w * dt);
+  // The command is pulled toward the measured CoM: a robot that lags its command (joint
+  // compliance) would otherwise let the open-loop LIPM run away from it.
+  if (params_.com_command_pull_s > 0.0) {
+    const double a = 1.0 - std::exp(-dt / params_.com_command_pull_s);
+    com_cmd_ += a * (e.com_m.head<2>() - com_cmd_);
+    com_cmd_vel_ += a * (e.com_velocity_mps.head<2>() - com_cmd_vel_);
+  }
   const Eigen::Vector2d d = com_cmd_ - st.zmp_m;
   com_cmd_ = st.zmp_m + d * ch + com_cmd_vel_ * (sh / w);
   com_cmd_vel_ = d * (w * sh) + com_cmd_vel_ * ch;
@@ -463,7 +474,10 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     ++ground_n;
   }
   ground_z = ground_n > 0 ? ground_z / ground_n : 0.0;
-  target_.com_m << com_cmd_ + adm.com_offset_m, ground_z + params_.com_height_m;
+  // Height: from where the CoM started to the walking height over the first recentring.
+  const double rise = 1.0 - min_jerk((t - init_t_s_) / params_.standing_recentre_s);
+  target_.com_m << com_cmd_ + adm.com_offset_m,
+      ground_z + params_.com_height_m + rise * (init_com_height_m_ - params_.com_height_m);
   target_.com_velocity_mps << com_cmd_vel_ + adm.com_offset_rate_mps, 0.0;
   out_.com_command_m = target_.com_m;
 

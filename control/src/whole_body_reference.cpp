@@ -72,15 +72,19 @@ const WholeBodySolution& WholeBodyReference::solve(const WholeBodyTarget& t) {
   pelvis_p_com_ = R.transpose() * (model_.com_world() - world_T_pelvis.translation());
   warm_ = true;
 
-  // Joint velocities: pelvis velocity from the CoM velocity, corrected once for the legs' share
-  // of the CoM motion (c_dot = v_p + w x (c - p) + J_com,q qdot).
-  Eigen::Vector3d v_pelvis =
-      t.com_velocity_mps -
-      t.pelvis_angular_velocity_radps.cross(model_.com_world() - world_T_pelvis.translation());
-  leg_velocities(t, v_pelvis);
+  // Joint velocities: the pelvis velocity such that the CoM velocity is the desired one,
+  // c_dot = v_p + w x (c - p) + J_com,q qdot(v_p), by fixed-point iteration (the legs' share of
+  // the CoM motion is a fraction of the pelvis's, so it contracts quickly).
   model_.com_jacobian(J_com_);
-  const Eigen::Vector3d com_rate_legs = J_com_.topRows<3>().rightCols(n) * out_.dq_radps;
-  v_pelvis -= com_rate_legs;
+  const Eigen::Vector3d w_x_r =
+      t.pelvis_angular_velocity_radps.cross(model_.com_world() - world_T_pelvis.translation());
+  Eigen::Vector3d v_pelvis = t.com_velocity_mps - w_x_r;
+  for (int k = 0; k < 4; ++k) {
+    leg_velocities(t, v_pelvis);
+    const Eigen::Vector3d com_rate =
+        v_pelvis + w_x_r + J_com_.topRows<3>().rightCols(n) * out_.dq_radps;
+    v_pelvis += t.com_velocity_mps - com_rate;
+  }
   leg_velocities(t, v_pelvis);
   out_.pelvis_velocity_mps = v_pelvis;
 

@@ -167,6 +167,49 @@ RealtimeConfig parse_realtime(const YamlReader& r) {
   return rt;
 }
 
+// Damping gains default to the posture-hold kd of each joint; the section may override any of
+// them by joint name (a partial map is fine: unlike a posture, every joint has a usable default).
+SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const RobotConfig& c) {
+  SupervisorSettings s;
+  for (const JointConfig& j : c.joints) s.damping_kd_Nm_s_per_rad.push_back(j.gains.kd_Nm_s_per_rad);
+  if (!r) return s;
+  const auto positive = greater_than(0.0);
+  const auto non_negative = at_least(0.0);
+  const auto cycles = at_least<std::uint32_t>(1);
+  s.ramp_time_s = r->get_or<double>("ramp_time_s", s.ramp_time_s, in_range(0.1, 60.0));
+  s.arm_probe_timeout_s = r->get_or<double>("arm_probe_timeout_s", s.arm_probe_timeout_s, positive);
+  s.arm_position_margin_rad =
+      r->get_or<double>("arm_position_margin_rad", s.arm_position_margin_rad, non_negative);
+  s.position_limit_margin_rad =
+      r->get_or<double>("position_limit_margin_rad", s.position_limit_margin_rad, non_negative);
+  s.limit_violation_cycles =
+      r->get_or<std::uint32_t>("limit_violation_cycles", s.limit_violation_cycles, cycles);
+  s.temperature_max_C = r->get_or<double>("temperature_max_C", s.temperature_max_C, positive);
+  s.implausible_replies_max =
+      r->get_or<std::uint32_t>("implausible_replies_max", s.implausible_replies_max, cycles);
+  s.implausible_window_s =
+      r->get_or<double>("implausible_window_s", s.implausible_window_s, positive);
+  s.tilt_max_rad = r->get_or<double>("tilt_max_rad", s.tilt_max_rad, in_range(0.05, 3.14));
+  s.command_timeout_s = r->get_or<double>("command_timeout_s", s.command_timeout_s, positive);
+  s.still_velocity_radps =
+      r->get_or<double>("still_velocity_radps", s.still_velocity_radps, positive);
+  s.still_time_s = r->get_or<double>("still_time_s", s.still_time_s, non_negative);
+  s.shutdown_timeout_s = r->get_or<double>("shutdown_timeout_s", s.shutdown_timeout_s, positive);
+  s.black_box_s = r->get_or<double>("black_box_s", s.black_box_s, in_range(0.1, 60.0));
+  if (auto kd = r->optional_map("damping_kd")) {
+    for (const std::string& name : kd->keys()) {
+      const std::optional<std::size_t> j = c.joint_index(name);
+      if (!j) throw kd->error(name, "unknown joint '" + name + "'");
+      const hal::MitRanges& range = c.joints[*j].ranges;
+      // kp is 0 while damping, so kd is all that lowers the robot: it must be > 0 and within what
+      // the drive can honour (it clamps silently otherwise).
+      s.damping_kd_Nm_s_per_rad[*j] = kd->get<double>(
+          name, Bounds<double>{std::max(range.kd_min, 0.0), range.kd_max, true, false});
+    }
+  }
+  return s;
+}
+
 RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   const YamlReader root = doc.root();
   RobotConfig c;
@@ -224,6 +267,7 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   c.posture_hold = parse_posture_hold(root.map("posture_hold"), c);
   c.thresholds = parse_thresholds(root.map("thresholds"));
   c.realtime = parse_realtime(root.map("realtime"));
+  c.supervisor = parse_supervisor(root.optional_map("supervisor"), c);
   if (auto control = root.optional_map("control")) {
     c.control = parse_control_config(*control, c.joints);
   }

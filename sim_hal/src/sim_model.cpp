@@ -64,8 +64,9 @@ std::string urdf_to_mjcf(const std::string& urdf_path, ModelPtr& urdf_model) {
     throw std::runtime_error("MuJoCo cannot load '" + urdf_path + "': " + err);
   }
   // mj_saveLastXML writes to a file only; a private temporary file, removed at once.
-  char tmpl[] = "/tmp/stride-sim-XXXXXX";
-  const int fd = mkstemp(tmpl);
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::string tmpl = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/stride-sim-XXXXXX";
+  const int fd = mkstemp(tmpl.data());
   if (fd < 0) throw std::runtime_error("cannot create a temporary file for the MJCF round trip");
   close(fd);
   const std::string tmp_path = tmpl;

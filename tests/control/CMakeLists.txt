@@ -27,6 +27,10 @@ target_link_libraries(test_robot_model PRIVATE stride_control_kdl_reference)
 
 stride_control_test(test_leg_ik test_leg_ik.cpp)
 
+# The walking controller's own modules: foot wrench, fall detector, whole-body reference, state
+# estimator.
+stride_control_test(test_walking_control test_walking_control.cpp)
+
 # Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
 if(NOT STRIDE_SANITIZE)
   stride_control_test(test_control_alloc test_control_alloc.cpp)

@@ -44,14 +44,17 @@ TEST(ConvexPolygon, ProjectionIsTheNearestPoint) {
   EXPECT_NEAR(r.signed_distance({0.0, 1.5}), 1.0, 1e-12);
   // Rotated: brute force over the boundary agrees with the projection.
   const ConvexPolygon q = ConvexPolygon::rectangle({0.2, -0.1, 0.7}, 0.22, 0.11);
-  for (double a = 0.0; a < 6.28; a += 0.37) {
-    const Eigen::Vector2d p(0.2 + 0.3 * std::cos(a), -0.1 + 0.3 * std::sin(a));
+  for (int k = 0; k < 17; ++k) {
+    const double angle = 0.37 * k;
+    const Eigen::Vector2d p(0.2 + 0.3 * std::cos(angle), -0.1 + 0.3 * std::sin(angle));
     const Eigen::Vector2d proj = q.project(p);
     double best = 1e9;
     for (std::size_t i = 0; i < q.size(); ++i) {
-      const Eigen::Vector2d a0 = q.vertex(i), a1 = q.vertex((i + 1) % q.size());
-      for (int k = 0; k <= 2000; ++k)
-        best = std::min(best, (a0 + (a1 - a0) * (k / 2000.0) - p).norm());
+      const Eigen::Vector2d& a0 = q.vertex(i);
+      const Eigen::Vector2d& a1 = q.vertex((i + 1) % q.size());
+      for (int j = 0; j <= 2000; ++j) {
+        best = std::min(best, (a0 + (a1 - a0) * (j / 2000.0) - p).norm());
+      }
     }
     EXPECT_NEAR((proj - p).norm(), best, 1e-4);
     EXPECT_TRUE(q.contains(proj, 1e-12));

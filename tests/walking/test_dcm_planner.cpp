@@ -70,7 +70,9 @@ TEST(DcmPlanner, ReferenceSatisfiesTheDcmDynamics) {
   const DcmPlanner planner = planned();
   const double w = planner.omega();
   constexpr double h = 1e-5;
-  for (double t = kT0 + h; t < planner.end_time_s() + 1.0; t += 0.0037) {
+  for (int k = 0;; ++k) {
+    const double t = kT0 + h + k * 0.0037;
+    if (!(t < planner.end_time_s() + 1.0)) break;
     const DcmReference r = planner.at(t);
     // The reported derivative is the model's, exactly.
     expect_near(r.xi_dot_mps, w * (r.xi_m - r.cop_m), 1e-9);
@@ -122,7 +124,9 @@ TEST(DcmPlanner, LipmZmpOfThePlannedComIsThePlannedCop) {
   const DcmPlanner planner = planned();
   const double w2 = planner.omega() * planner.omega();
   constexpr double h = 1e-4;
-  for (double t = kT0 + h; t < planner.end_time_s() + 0.5; t += 0.0041) {
+  for (int k = 0;; ++k) {
+    const double t = kT0 + h + k * 0.0041;
+    if (!(t < planner.end_time_s() + 0.5)) break;
     const DcmReference r = planner.at(t);
     // HRP-2 papers Eq. 3: z = c - c_ddot / omega^2, with c_ddot by finite differences.
     const Eigen::Vector2d acc =
@@ -178,7 +182,9 @@ TEST(DcmPlanner, ReplanFromTheReferenceIsSeamless) {
   DcmPlanner b;
   ASSERT_EQ(b.plan(s, rest), PlanStatus::kOk);
   EXPECT_LT(b.first_cop_offset_m(), 1e-6);  // same future: the same CoP, not even a CoP jump
-  for (double t = t_r; t < a.end_time_s() + 1.0; t += 0.01) {
+  for (int k = 0;; ++k) {
+    const double t = t_r + k * 0.01;
+    if (!(t < a.end_time_s() + 1.0)) break;
     expect_near(b.at(t).xi_m, a.at(t).xi_m, 1e-9);
     expect_near(b.at(t).com_m, a.at(t).com_m, 1e-9);
     expect_near(b.at(t).cop_m, a.at(t).cop_m, 1e-8);
@@ -221,7 +227,9 @@ TEST(DcmPlanner, ReplanFromAPerturbedStateIsContinuousAndStillComesToRest) {
   expect_near(b.at(t_r).com_m, s.com_m, 1e-12);
   const double w = b.omega();
   constexpr double h = 1e-5;
-  for (double t = t_r + h; t < b.end_time_s() + 1.0; t += 0.0029) {
+  for (int k = 0;; ++k) {
+    const double t = t_r + h + k * 0.0029;
+    if (!(t < b.end_time_s() + 1.0)) break;
     const DcmReference r = b.at(t);
     const Eigen::Vector2d fd = (b.at(t + h).xi_m - b.at(t - h).xi_m) / (2 * h);
     expect_near(fd, w * (r.xi_m - r.cop_m), 1e-4);
@@ -251,7 +259,9 @@ TEST(DcmPlanner, ReplanAtTouchdownContinuesThePlan) {
   ASSERT_EQ(b.plan(s, std::span<const Footstep>(steps.data() + 2, 3)), PlanStatus::kOk);
   EXPECT_LT(b.first_cop_offset_m(), 1e-9);
   EXPECT_NEAR(b.step_window(0).liftoff_s, a.step_window(2).liftoff_s, 1e-12);
-  for (double t = t_td; t < a.end_time_s() + 1.0; t += 0.01) {
+  for (int k = 0;; ++k) {
+    const double t = t_td + k * 0.01;
+    if (!(t < a.end_time_s() + 1.0)) break;
     expect_near(b.at(t).xi_m, a.at(t).xi_m, 1e-9);
     expect_near(b.at(t).cop_m, a.at(t).cop_m, 1e-8);
   }

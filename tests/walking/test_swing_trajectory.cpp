@@ -22,7 +22,9 @@ TEST(Quintic, MeetsGeneralBoundaryConditions) {
   EXPECT_NEAR(Quintic::rest_to_rest(2.0, 4.0, 1.0).at(0.5).position, 3.0, 1e-12);
   // Derivatives are consistent.
   constexpr double h = 1e-6;
-  for (double t = 0.05; t < 0.8; t += 0.05) {
+  for (int k = 0;; ++k) {
+    const double t = 0.05 + k * 0.05;
+    if (!(t < 0.8)) break;
     EXPECT_NEAR((q.at(t + h).position - q.at(t - h).position) / (2 * h), q.at(t).velocity, 1e-6);
     EXPECT_NEAR((q.at(t + h).velocity - q.at(t - h).velocity) / (2 * h), q.at(t).acceleration,
                 1e-5);
@@ -60,7 +62,9 @@ TEST(SwingTrajectory, ReachesTheApexHeightAtTheApexTime) {
   EXPECT_NEAR(s.at(s.apex_time_s()).position_m.z(), 0.10, 1e-12);
   EXPECT_NEAR(s.at(s.apex_time_s()).velocity_mps.z(), 0.0, 1e-12);
   double highest = 0.0;
-  for (double t = 0.0; t <= 0.6; t += 0.001) {
+  for (int k = 0;; ++k) {
+    const double t = 0.0 + k * 0.001;
+    if (!(t <= 0.6)) break;
     highest = std::max(highest, s.at(t).position_m.z());
     EXPECT_GE(s.at(t).position_m.z(), -1e-12);  // never below the ground
   }
@@ -71,7 +75,9 @@ TEST(SwingTrajectory, ReachesTheApexHeightAtTheApexTime) {
 TEST(SwingTrajectory, YawTakesTheShortWayRound) {
   SwingTrajectory s;
   ASSERT_TRUE(s.reset({0.0, 0.0, 3.0}, 0.0, {0.1, 0.0, -3.0}, 0.0, 0.6));
-  for (double t = 0.0; t <= 0.6; t += 0.01) {
+  for (int k = 0;; ++k) {
+    const double t = 0.0 + k * 0.01;
+    if (!(t <= 0.6)) break;
     EXPECT_GT(std::abs(s.at(t).yaw_rad), 2.9);  // stays near +-pi, never sweeps through 0
   }
   EXPECT_NEAR(wrap_angle(s.at(0.6).yaw_rad + 3.0), 0.0, 1e-12);

@@ -22,6 +22,8 @@
 #include "stride/control/swing_trajectory.hpp"
 #include "stride/control/walking_fsm.hpp"
 
+// The forwarding targets are glibc's reserved names: that is the point of the interposition.
+// NOLINTBEGIN(bugprone-reserved-identifier)
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t n, std::size_t size);
@@ -29,6 +31,7 @@ void* __libc_realloc(void* p, std::size_t size);
 void __libc_free(void* p);
 void* __libc_memalign(std::size_t alignment, std::size_t size);
 }
+// NOLINTEND(bugprone-reserved-identifier)
 
 namespace {
 thread_local bool t_counting = false;

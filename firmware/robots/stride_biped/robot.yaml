@@ -31,6 +31,21 @@
 #   thresholds            joint_missed_reads_max, imu_missed_reads_max, ft_missed_reads_max,
 #                         deadline_misses_consecutive_max (consecutive counts before a fault)
 #   realtime              priority (SCHED_FIFO 1..99), cpu (-1 = not pinned)
+#   supervisor            (optional; defaults in brackets) the `stride` executable's safety layer
+#                         (firmware/include/stride/firmware/supervisor.hpp):
+#                         ramp_time_s [2] arming ramp, measured posture -> posture_hold.posture;
+#                         arm_probe_timeout_s [0.2] every drive must answer within it when arming;
+#                         arm_position_margin_rad [0.05] tolerance beyond the limits when arming;
+#                         position_limit_margin_rad [0.1] beyond the limits by more: fault;
+#                         limit_violation_cycles [2] cycles over a position/speed/torque limit;
+#                         temperature_max_C [80]; implausible_replies_max [3] rejected replies of
+#                         one drive within implausible_window_s [1]: fault; tilt_max_rad [0.8];
+#                         command_timeout_s [0.5] open-ended walk_velocity not renewed: stand;
+#                         still_velocity_radps [0.1], still_time_s [0.3], shutdown_timeout_s [5]:
+#                         shutdown damps until every joint is that still, then exits motor mode;
+#                         black_box_s [5] seconds of cycle data kept;
+#                         damping_kd {<joint>: kd} (N m s/rad, > 0, within the drive's kd range;
+#                         default joints[].gains.kd): the damping every fault switches to, kp = 0
 #
 # Bus budget (every frame counted worst case with bit stuffing, Davis et al. 2007: 135 bits for
 # 8 data bytes; see hal/include/stride/hal/bus_load.hpp). Per joint per cycle one command and one
@@ -216,3 +231,35 @@ thresholds:
 realtime:
   priority: 80
   cpu: 1
+
+# The supervisor. Damping on a fault is kp = 0 with these kd: the robot sits down slowly instead of
+# dropping (pelvis descent <= 1 m/s, checked in simulation by tests/supervisor). The hip pitch,
+# knee and ankle pitch carry the weight when the legs fold, so they get the drives' largest kd.
+supervisor:
+  ramp_time_s: 2.0
+  arm_probe_timeout_s: 0.2
+  arm_position_margin_rad: 0.05
+  position_limit_margin_rad: 0.1
+  limit_violation_cycles: 2
+  temperature_max_C: 80.0
+  implausible_replies_max: 3
+  implausible_window_s: 1.0
+  tilt_max_rad: 0.8
+  command_timeout_s: 0.5
+  still_velocity_radps: 0.1
+  still_time_s: 0.3
+  shutdown_timeout_s: 5.0
+  black_box_s: 5.0
+  damping_kd:
+    l_hip_yaw: 1.0
+    l_hip_roll: 4.0
+    l_hip_pitch: 5.0
+    l_knee: 5.0
+    l_ankle_pitch: 5.0
+    l_ankle_roll: 1.0
+    r_hip_yaw: 1.0
+    r_hip_roll: 4.0
+    r_hip_pitch: 5.0
+    r_knee: 5.0
+    r_ankle_pitch: 5.0
+    r_ankle_roll: 1.0

@@ -51,8 +51,8 @@ namespace stride::control {
 
 // Impedance of one leg's joints: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll.
 struct LegGains {
-  std::array<double, 6> kp_Nm_per_rad{60.0, 300.0, 300.0, 300.0, 200.0, 60.0};
-  std::array<double, 6> kd_Nm_s_per_rad{1.0, 4.0, 4.0, 4.0, 3.0, 1.0};
+  std::array<double, 6> kp_Nm_per_rad{60.0, 400.0, 400.0, 400.0, 400.0, 150.0};
+  std::array<double, 6> kd_Nm_s_per_rad{1.0, 5.0, 5.0, 5.0, 5.0, 1.5};
 };
 
 struct WalkingControllerParams {
@@ -63,7 +63,10 @@ struct WalkingControllerParams {
   double gain_blend_s = 0.05;       // stance <-> swing gains
   double touchdown_blend_s = 0.15;  // a landed foot's target moves from its swing end to its anchor
   double joint_limit_margin_rad = 0.02;
-  LegGains stance_gains{};
+  // The LIPM command state is pulled toward the measured CoM with this time constant (0: never):
+  // it keeps the command from running away from a robot that lags it.
+  double com_command_pull_s = 0.2;
+  LegGains stance_gains{{60.0, 400.0, 400.0, 400.0, 400.0, 150.0}, {1.0, 5.0, 5.0, 5.0, 5.0, 1.5}};
   LegGains swing_gains{{40.0, 150.0, 150.0, 150.0, 80.0, 30.0}, {1.0, 3.0, 3.0, 3.0, 2.0, 0.8}};
   StateEstimatorParams estimator{};
   FallDetectorParams fall{};
@@ -191,6 +194,8 @@ class WalkingController {
   std::array<double, 2> td_offset_yaw_{};
   std::array<double, 2> td_time_s_{};
   std::array<double, 2> swing_weight_{};  // 0 stance gains .. 1 swing gains
+  double init_t_s_ = 0.0;
+  double init_com_height_m_ = 0.5;
   std::optional<Pose2> planned_final_base_;
   WalkingStats stats_{};
   double dcm_sq_sum_ = 0.0;

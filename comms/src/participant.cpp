@@ -1,0 +1,144 @@
+#include "stride/comms/participant.hpp"
+
+#include <unistd.h>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <memory>
+#include <stdexcept>
+
+namespace stride::comms {
+
+namespace {
+
+using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+
+constexpr int kEventDepth = 256;
+
+}  // namespace
+
+Participant::Participant(const firmware::DdsConfig& config, const std::string& name)
+    : domain_id_(config.domain_id) {
+  dds::DomainParticipantQos qos;
+  qos.name(name);
+  // Builtin transports would listen on every interface; the configured ones only.
+  qos.transport().use_builtin_transports = false;
+  if (config.shared_memory) {
+    qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+  }
+  auto udp = std::make_shared<UDPv4TransportDescriptor>();
+  for (const std::string& address : config.interfaces) udp->interfaceWhiteList.push_back(address);
+  qos.transport().user_transports.push_back(udp);
+
+  dds::DomainParticipantFactory* factory = dds::DomainParticipantFactory::get_instance();
+  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(config.domain_id), qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("Fast DDS: cannot create a participant on domain " +
+                             std::to_string(config.domain_id) +
+                             " (is /dev/shm mounted and the loopback interface up?)");
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("Fast DDS: cannot create a publisher or subscriber");
+  }
+}
+
+Participant::~Participant() {
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+dds::Topic& Participant::create_topic(const std::string& name, dds::TypeSupport& type) {
+  // Registering a type twice under the same name is accepted by Fast DDS (same type).
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("Fast DDS: cannot register type " + type.get_type_name());
+  }
+  dds::Topic* t = participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("Fast DDS: cannot create topic " + name);
+  topics_.emplace(name, t);
+  return *t;
+}
+
+dds::DataWriter& Participant::create_writer(dds::Topic& topic, QosClass qos, int depth) {
+  dds::DataWriter* w = publisher_->create_datawriter(&topic, writer_qos(qos, depth));
+  if (w == nullptr) throw std::runtime_error("Fast DDS: cannot create a writer on " + topic.get_name());
+  return *w;
+}
+
+dds::DataReader& Participant::create_reader(dds::Topic& topic, QosClass qos, int depth,
+                                            bool best_effort) {
+  dds::DataReader* r = subscriber_->create_datareader(&topic, reader_qos(qos, depth, best_effort));
+  if (r == nullptr) throw std::runtime_error("Fast DDS: cannot create a reader on " + topic.get_name());
+  return *r;
+}
+
+dds::DataWriterQos writer_qos(QosClass qos, int depth) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  switch (qos) {
+    case QosClass::kTelemetry:
+      q.history().depth = std::max(depth, 1);
+      break;
+    case QosClass::kEvent:
+      q.history().depth = std::max(depth, kEventDepth);
+      break;
+    case QosClass::kLatched:
+    case QosClass::kPlan:
+      q.history().depth = 1;
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      break;
+    case QosClass::kCommand:
+      q.history().depth = 1;
+      break;
+  }
+  // Keep-last: a full history replaces its oldest sample; write() never waits for a reader.
+  q.resource_limits().max_samples = q.history().depth;
+  q.resource_limits().max_samples_per_instance = q.history().depth;
+  q.resource_limits().max_instances = 1;
+  return q;
+}
+
+dds::DataReaderQos reader_qos(QosClass qos, int depth, bool best_effort) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind =
+      best_effort ? dds::BEST_EFFORT_RELIABILITY_QOS : dds::RELIABLE_RELIABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  switch (qos) {
+    case QosClass::kTelemetry:
+    case QosClass::kEvent:
+      if (depth <= 0) {
+        q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+      } else {
+        q.history().depth = depth;
+      }
+      break;
+    case QosClass::kLatched:
+    case QosClass::kPlan:
+      q.history().depth = std::max(depth, 1);
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      break;
+    case QosClass::kCommand:
+      q.history().depth = std::max(depth, 1);
+      break;
+  }
+  return q;
+}
+
+std::uint32_t test_domain_id() { return 100 + static_cast<std::uint32_t>(getpid()) % 100; }
+
+firmware::DdsConfig loopback_config(std::uint32_t domain_id) {
+  firmware::DdsConfig c;
+  c.domain_id = domain_id;
+  return c;
+}
+
+}  // namespace stride::comms

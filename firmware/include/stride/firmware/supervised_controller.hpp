@@ -1,0 +1,37 @@
+// What an inner controller may offer the supervisor that wraps it, besides firmware::Controller
+// (and, for walking commands, firmware::CommandSink). All optional: a controller that implements
+// none of it (PostureHold) is supervised on measurements alone.
+//
+// The walking controller's adapter implements it to report its fall detector and the health of its
+// state estimate, and to restart cleanly whenever the supervisor hands it the robot.
+#pragma once
+
+#include <cstdint>
+
+#include "stride/hal/robot_hal.hpp"
+
+namespace stride::firmware {
+
+class SupervisedController {
+ public:
+  virtual ~SupervisedController() = default;
+
+  // True once the controller has detected a fall. Read by the supervisor after every step(); a
+  // fall puts every drive in damping.
+  virtual bool fallen() const = 0;
+
+  // False when the controller's state estimate holds a NaN or infinity (checked every cycle, after
+  // step()).
+  virtual bool estimate_finite() const { return true; }
+
+  // Called on the cycle's thread just before the first step() after the supervisor hands the robot
+  // to this controller: at the end of every arming ramp, re-arms after a fault included. The robot
+  // then stands in the configured posture; plans and fault states of an earlier session must be
+  // forgotten here. Real-time: must not allocate or block.
+  virtual void engage(std::int64_t now_ns, const hal::RobotState& state) {
+    (void)now_ns;
+    (void)state;
+  }
+};
+
+}  // namespace stride::firmware

@@ -1,0 +1,815 @@
+#include "stride/firmware/supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace stride::firmware {
+namespace {
+
+using hal::CanBusState;
+using hal::DriveRequest;
+
+PostureHoldConfig ramp_config(const RobotConfig& c) {
+  PostureHoldConfig p = posture_hold_config(c);
+  p.ramp_time_s = c.supervisor.ramp_time_s;
+  p.enter_motor_mode = false;  // the supervisor enables the drives itself, one by one
+  return p;
+}
+
+bool finite3(const std::array<double, 3>& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+bool bus_failed(CanBusState s) {
+  // Error-warning is the controller's early notice and still delivers frames; passive, bus-off and
+  // down mean commands may not reach the drives.
+  return s == CanBusState::kErrorPassive || s == CanBusState::kBusOff || s == CanBusState::kDown;
+}
+
+std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, format, a, b, c);
+  return buf;
+}
+
+}  // namespace
+
+const char* to_string(SupervisorState s) noexcept {
+  switch (s) {
+    case SupervisorState::kDisarmed: return "disarmed";
+    case SupervisorState::kProbing: return "probing";
+    case SupervisorState::kEnabling: return "enabling";
+    case SupervisorState::kRamping: return "ramping";
+    case SupervisorState::kActive: return "active";
+    case SupervisorState::kDamping: return "damping";
+    case SupervisorState::kFault: return "fault";
+    case SupervisorState::kShutdownDamping: return "shutdown_damping";
+    case SupervisorState::kShutdownExit: return "shutdown_exit";
+    case SupervisorState::kOff: return "off";
+  }
+  return "?";
+}
+
+const char* to_string(Issue issue) noexcept {
+  switch (issue) {
+    case Issue::kNone: return "none";
+    case Issue::kEStop: return "estop";
+    case Issue::kJointSilent: return "joint_silent";
+    case Issue::kDriveError: return "drive_error";
+    case Issue::kOverTemperature: return "over_temperature";
+    case Issue::kImuStale: return "imu_stale";
+    case Issue::kFtStale: return "ft_stale";
+    case Issue::kImplausibleReplies: return "implausible_replies";
+    case Issue::kPositionLimit: return "position_limit";
+    case Issue::kVelocityLimit: return "velocity_limit";
+    case Issue::kTorqueLimit: return "torque_limit";
+    case Issue::kFall: return "fall";
+    case Issue::kTilt: return "tilt";
+    case Issue::kNonFiniteState: return "non_finite_state";
+    case Issue::kNonFiniteEstimate: return "non_finite_estimate";
+    case Issue::kNonFiniteCommand: return "non_finite_command";
+    case Issue::kBusError: return "bus_error";
+    case Issue::kTxDropped: return "tx_dropped";
+    case Issue::kDeadlineMisses: return "deadline_misses";
+    case Issue::kNoReply: return "no_reply";
+    case Issue::kOutOfLimits: return "out_of_limits";
+    case Issue::kShuttingDown: return "shutting_down";
+  }
+  return "?";
+}
+
+std::string describe(const Finding& f, const RobotConfig& c) {
+  const bool has_joint = f.joint >= 0 && static_cast<std::size_t>(f.joint) < c.joints.size();
+  const std::string joint = has_joint ? c.joints[static_cast<std::size_t>(f.joint)].name : "?";
+  auto bus_name = [&]() -> std::string {
+    if (f.device < 0 || static_cast<std::size_t>(f.device) >= c.buses.size()) return "bus ?";
+    const BusConfig& b = c.buses[static_cast<std::size_t>(f.device)];
+    return "bus " + b.name + " (" + b.interface + ")";
+  };
+  auto ft_name = [&]() -> std::string {
+    if (f.device < 0 || static_cast<std::size_t>(f.device) >= c.ft_sensors.size()) return "ft ?";
+    return "ft " + c.ft_sensors[static_cast<std::size_t>(f.device)].name;
+  };
+  switch (f.issue) {
+    case Issue::kNone: return "none";
+    case Issue::kEStop: return "e-stop";
+    case Issue::kJointSilent:
+      return joint + fmt(": no reply for %.0f cycles (limit %.0f)", f.value, f.limit);
+    case Issue::kDriveError: return joint + fmt(": drive error code 0x%02X", f.value);
+    case Issue::kOverTemperature:
+      return joint + fmt(": %.0f degC (limit %.0f degC)", f.value, f.limit);
+    case Issue::kImuStale:
+      return fmt("imu: no sample for %.0f cycles (limit %.0f)", f.value, f.limit);
+    case Issue::kFtStale:
+      return ft_name() + fmt(": no sample for %.0f cycles (limit %.0f)", f.value, f.limit);
+    case Issue::kImplausibleReplies:
+      if (f.limit <= 0.0) {
+        return joint + fmt(": %.0f replies rejected as implausible while arming (position outside "
+                           "the calibrated range or jumping): check zero_offset_rad and direction",
+                           f.value);
+      }
+      return joint + fmt(": %.1f implausible replies (limit %.0f within the window): malformed or "
+                         "spoofed frames with its id",
+                         f.value, f.limit);
+    case Issue::kPositionLimit:
+      return joint + fmt(": position %.3f rad beyond its limit %.3f rad", f.value, f.limit);
+    case Issue::kVelocityLimit:
+      return joint + fmt(": speed %.2f rad/s above its limit %.2f rad/s", f.value, f.limit);
+    case Issue::kTorqueLimit:
+      return joint + fmt(": torque %.1f N m above its limit %.1f N m", f.value, f.limit);
+    case Issue::kFall: return "fall detected by the controller";
+    case Issue::kTilt: return fmt("pelvis tilt %.2f rad (limit %.2f rad)", f.value, f.limit);
+    case Issue::kNonFiniteState:
+      if (has_joint) return joint + ": non-finite measurement";
+      return (f.device >= 0 ? ft_name() : std::string("imu")) + ": non-finite measurement";
+    case Issue::kNonFiniteEstimate: return "non-finite state estimate";
+    case Issue::kNonFiniteCommand: return joint + ": non-finite setpoint from the controller";
+    case Issue::kBusError:
+      return bus_name() + ": " + hal::to_string(static_cast<CanBusState>(static_cast<int>(f.value)));
+    case Issue::kTxDropped:
+      return bus_name() + fmt(": commands dropped in %.0f consecutive cycles", f.value);
+    case Issue::kDeadlineMisses:
+      return fmt("%.0f consecutive deadline misses (limit %.0f)", f.value, f.limit);
+    case Issue::kNoReply: return joint + fmt(": no reply within %.0f ms", f.limit * 1e3);
+    case Issue::kOutOfLimits: {
+      const JointLimits& l = c.joints[static_cast<std::size_t>(has_joint ? f.joint : 0)].limits;
+      return joint + fmt(": measured %.3f rad, outside its limits [%.3f, %.3f] rad: check its "
+                         "calibration (zero_offset_rad, direction) or move it by hand",
+                         f.value, l.position_min_rad, l.position_max_rad);
+    }
+    case Issue::kShuttingDown: return "shutting down";
+  }
+  return "?";
+}
+
+Supervisor::Supervisor(const RobotConfig& config, Controller& inner, CommandSink* inner_sink,
+                       SupervisedController* hooks, CommandBuffer& commands)
+    : config_(config),
+      inner_(inner),
+      inner_sink_(inner_sink),
+      hooks_(hooks),
+      commands_(commands),
+      ramp_(ramp_config(config)) {
+  n_ = config_.joints.size();
+  if (n_ > hal::kMaxJoints) throw std::invalid_argument("Supervisor: too many joints");
+  if (config_.buses.size() > hal::kMaxBuses) throw std::invalid_argument("Supervisor: too many buses");
+  period_ns_ = config_.period_ns();
+  const SupervisorSettings& s = config_.supervisor;
+  if (s.damping_kd_Nm_s_per_rad.size() != n_) {
+    throw std::invalid_argument("Supervisor: supervisor.damping_kd needs one value per joint");
+  }
+  for (std::size_t j = 0; j < n_; ++j) {
+    const JointConfig& jc = config_.joints[j];
+    const double kd = s.damping_kd_Nm_s_per_rad[j];
+    // A zero damping gain would make a fault drop the robot instead of lowering it.
+    if (!(kd > 0.0) || !std::isfinite(kd)) {
+      throw std::invalid_argument("supervisor.damping_kd." + jc.name +
+                                  ": must be > 0 (the default is joints[].gains.kd, which is " +
+                                  std::to_string(jc.gains.kd_Nm_s_per_rad) + " here)");
+    }
+    limits_[j] = {jc.limits.position_min_rad, jc.limits.position_max_rad,
+                  jc.limits.velocity_max_radps, jc.limits.effort_max_Nm, kd};
+  }
+  bus_state_.fill(CanBusState::kActive);
+  faults_.reserve(kHistoryCapacity);
+  refusals_.reserve(kHistoryCapacity);
+  states_.reserve(kHistoryCapacity);
+}
+
+bool Supervisor::monitoring() const {
+  return state_ == SupervisorState::kEnabling || state_ == SupervisorState::kRamping ||
+         state_ == SupervisorState::kActive || state_ == SupervisorState::kDamping;
+}
+
+void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
+  if (s == state_) return;
+  if (states_.size() < states_.capacity()) states_.push_back({now_ns, state_, s});
+  SupervisorEvent e;
+  e.t_ns = now_ns;
+  e.type = EventType::kState;
+  e.from = state_;
+  e.to = s;
+  emit(e);
+  state_ = s;
+  published_state_.store(s);
+}
+
+void Supervisor::fill_damping(const hal::RobotState& st, hal::RobotCommand& cmd) const {
+  const std::size_t n = std::min(n_, cmd.num_joints);
+  for (std::size_t j = 0; j < n; ++j) {
+    hal::JointCommand& jc = cmd.joints[j];
+    jc = {};
+    jc.request = DriveRequest::kCommand;
+    // kp is 0, so q only matters to a drive that ignores kp: send where the joint is.
+    jc.q_rad = st.joints[j].valid && std::isfinite(st.joints[j].q_rad) ? st.joints[j].q_rad : 0.0;
+    jc.kd_Nm_s_per_rad = limits_[j].damping_kd;
+  }
+}
+
+void Supervisor::track_buses(std::int64_t now_ns, const hal::RobotState& st) {
+  const std::size_t nb = std::min(st.num_buses, hal::kMaxBuses);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const hal::BusStatus& bs = st.buses[b];
+    if (bs.state != bus_state_[b]) {
+      SupervisorEvent e;
+      e.t_ns = now_ns;
+      e.type = EventType::kBusState;
+      e.finding = {now_ns, Issue::kBusError, -1, static_cast<std::int16_t>(b),
+                   static_cast<double>(bs.state), static_cast<double>(bus_state_[b])};
+      emit(e);
+      bus_state_[b] = bs.state;
+    }
+    if (bs.counters.tx_dropped > tx_dropped_seen_[b]) {
+      ++tx_drop_cycles_[b];
+    } else {
+      tx_drop_cycles_[b] = 0;
+    }
+    tx_dropped_seen_[b] = bs.counters.tx_dropped;
+  }
+}
+
+void Supervisor::track_rejections(std::int64_t now_ns, const hal::RobotState& st) {
+  const SupervisorSettings& s = config_.supervisor;
+  // Leaky bucket per drive: every rejected reply adds one, the bucket drains at
+  // implausible_replies_max per implausible_window_s. Above the maximum = more than that many
+  // within the window; a lone bad frame is counted and ignored.
+  const double dt_s = rejections_primed_ ? 1e-9 * static_cast<double>(now_ns - last_step_ns_) : 0.0;
+  const double leak = static_cast<double>(s.implausible_replies_max) / s.implausible_window_s *
+                      std::max(dt_s, 0.0);
+  const std::size_t n = std::min(n_, st.num_joints);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::uint64_t r = st.joints[j].rejected_frames;
+    const std::uint64_t delta = rejections_primed_ && r >= rejected_seen_[j] ? r - rejected_seen_[j] : 0;
+    rejected_seen_[j] = r;
+    implausible_bucket_[j] =
+        std::max(0.0, implausible_bucket_[j] - leak) + static_cast<double>(delta);
+  }
+  rejections_primed_ = true;
+}
+
+bool Supervisor::sensors_ok(const hal::RobotState& st, Finding& f) const {
+  const Thresholds& th = config_.thresholds;
+  const std::size_t nb = std::min(st.num_buses, hal::kMaxBuses);
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (bus_failed(st.buses[b].state)) {
+      f.issue = Issue::kBusError;
+      f.device = static_cast<std::int16_t>(b);
+      f.value = static_cast<double>(st.buses[b].state);
+      return false;
+    }
+  }
+  if (config_.imu) {
+    if (!st.imu.valid || st.imu.missed_reads > th.imu_missed_reads_max) {
+      f.issue = Issue::kImuStale;
+      f.value = st.imu.missed_reads;
+      f.limit = th.imu_missed_reads_max;
+      return false;
+    }
+    if (!finite3(st.imu.gyro_radps) || !finite3(st.imu.accel_mps2) ||
+        !std::isfinite(st.imu.world_q_imu_wxyz[0]) || !std::isfinite(st.imu.world_q_imu_wxyz[1]) ||
+        !std::isfinite(st.imu.world_q_imu_wxyz[2]) || !std::isfinite(st.imu.world_q_imu_wxyz[3])) {
+      f.issue = Issue::kNonFiniteState;
+      return false;
+    }
+  }
+  const std::size_t nft = std::min(st.num_ft, hal::kMaxFtSensors);
+  for (std::size_t i = 0; i < nft; ++i) {
+    const hal::FtState& ft = st.ft[i];
+    if (!ft.valid || ft.missed_reads > th.ft_missed_reads_max) {
+      f.issue = Issue::kFtStale;
+      f.device = static_cast<std::int16_t>(i);
+      f.value = ft.missed_reads;
+      f.limit = th.ft_missed_reads_max;
+      return false;
+    }
+    if (!finite3(ft.force_N) || !finite3(ft.torque_Nm)) {
+      f.issue = Issue::kNonFiniteState;
+      f.device = static_cast<std::int16_t>(i);
+      return false;
+    }
+  }
+  return true;
+}
+
+double Supervisor::tilt_rad(const hal::RobotState& st) const {
+  // Angle between the IMU's z axis and the world's: R_zz = 1 - 2 (x^2 + y^2) for q = (w, x, y, z).
+  const auto& q = st.imu.world_q_imu_wxyz;
+  const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  if (!(n2 > 0.0)) return 0.0;
+  const double rzz = 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]) / n2;
+  return std::acos(std::clamp(rzz, -1.0, 1.0));
+}
+
+bool Supervisor::check_faults(std::int64_t now_ns, const hal::RobotState& st, Finding& f) {
+  const Thresholds& th = config_.thresholds;
+  const SupervisorSettings& s = config_.supervisor;
+  f = {};
+  f.t_ns = now_ns;
+  const std::size_t nb = std::min(st.num_buses, hal::kMaxBuses);
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (tx_drop_cycles_[b] > th.joint_missed_reads_max) {
+      f.issue = Issue::kTxDropped;
+      f.device = static_cast<std::int16_t>(b);
+      f.value = tx_drop_cycles_[b];
+      f.limit = th.joint_missed_reads_max;
+      return true;
+    }
+  }
+  if (!sensors_ok(st, f)) return true;
+
+  const std::size_t n = std::min(n_, st.num_joints);
+  for (std::size_t j = 0; j < n; ++j) {
+    const hal::JointState& js = st.joints[j];
+    const JointLimitsRt& l = limits_[j];
+    f.joint = static_cast<std::int16_t>(j);
+    if (!std::isfinite(js.q_rad) || !std::isfinite(js.dq_radps) || !std::isfinite(js.tau_Nm)) {
+      f.issue = Issue::kNonFiniteState;
+      return true;
+    }
+    if (js.missed_reads > th.joint_missed_reads_max) {
+      f.issue = Issue::kJointSilent;
+      f.value = js.missed_reads;
+      f.limit = th.joint_missed_reads_max;
+      return true;
+    }
+    if (js.drive_error != 0) {
+      f.issue = Issue::kDriveError;
+      f.value = js.drive_error;
+      return true;
+    }
+    if (js.has_temperature && js.temperature_C > s.temperature_max_C) {
+      f.issue = Issue::kOverTemperature;
+      f.value = js.temperature_C;
+      f.limit = s.temperature_max_C;
+      return true;
+    }
+    if (implausible_bucket_[j] > static_cast<double>(s.implausible_replies_max)) {
+      f.issue = Issue::kImplausibleReplies;
+      f.value = implausible_bucket_[j];
+      f.limit = s.implausible_replies_max;
+      return true;
+    }
+    const double lo = l.q_min - s.position_limit_margin_rad;
+    const double hi = l.q_max + s.position_limit_margin_rad;
+    q_over_[j] = (js.q_rad < lo || js.q_rad > hi) ? q_over_[j] + 1 : 0;
+    dq_over_[j] = std::abs(js.dq_radps) > l.dq_max ? dq_over_[j] + 1 : 0;
+    tau_over_[j] = std::abs(js.tau_Nm) > l.tau_max ? tau_over_[j] + 1 : 0;
+    if (q_over_[j] >= s.limit_violation_cycles) {
+      f.issue = Issue::kPositionLimit;
+      f.value = js.q_rad;
+      f.limit = js.q_rad < lo ? l.q_min : l.q_max;
+      return true;
+    }
+    if (dq_over_[j] >= s.limit_violation_cycles) {
+      f.issue = Issue::kVelocityLimit;
+      f.value = js.dq_radps;
+      f.limit = l.dq_max;
+      return true;
+    }
+    if (tau_over_[j] >= s.limit_violation_cycles) {
+      f.issue = Issue::kTorqueLimit;
+      f.value = js.tau_Nm;
+      f.limit = l.tau_max;
+      return true;
+    }
+  }
+  f.joint = -1;
+  // A robot being lowered by an operator's damp command tilts as it sits down; only a robot that
+  // is meant to stand has fallen when it tilts.
+  if (config_.imu && state_ != SupervisorState::kDamping) {
+    const double tilt = tilt_rad(st);
+    if (tilt > s.tilt_max_rad) {
+      f.issue = Issue::kTilt;
+      f.value = tilt;
+      f.limit = s.tilt_max_rad;
+      return true;
+    }
+  }
+  if (timing_ && timing_->consecutive_misses() >= th.deadline_misses_consecutive_max) {
+    f.issue = Issue::kDeadlineMisses;
+    f.value = timing_->consecutive_misses();
+    f.limit = th.deadline_misses_consecutive_max;
+    return true;
+  }
+  return false;
+}
+
+bool Supervisor::check_arming(const hal::RobotState& st, Finding& f) const {
+  const SupervisorSettings& s = config_.supervisor;
+  if (!sensors_ok(st, f)) return true;
+  const std::size_t n = std::min(n_, st.num_joints);
+  for (std::size_t j = 0; j < n; ++j) {
+    const hal::JointState& js = st.joints[j];
+    const JointLimitsRt& l = limits_[j];
+    f.joint = static_cast<std::int16_t>(j);
+    if (!std::isfinite(js.q_rad) || !std::isfinite(js.dq_radps) || !std::isfinite(js.tau_Nm)) {
+      f.issue = Issue::kNonFiniteState;
+      return true;
+    }
+    if (js.drive_error != 0) {
+      f.issue = Issue::kDriveError;
+      f.value = js.drive_error;
+      return true;
+    }
+    if (js.has_temperature && js.temperature_C > s.temperature_max_C) {
+      f.issue = Issue::kOverTemperature;
+      f.value = js.temperature_C;
+      f.limit = s.temperature_max_C;
+      return true;
+    }
+    if (js.rejected_frames > probe_rejected_base_[j]) {
+      f.issue = Issue::kImplausibleReplies;
+      f.value = static_cast<double>(js.rejected_frames - probe_rejected_base_[j]);
+      f.limit = 0.0;  // marks "while arming" for describe()
+      return true;
+    }
+    if (js.q_rad < l.q_min - s.arm_position_margin_rad ||
+        js.q_rad > l.q_max + s.arm_position_margin_rad) {
+      f.issue = Issue::kOutOfLimits;
+      f.value = js.q_rad;
+      f.limit = js.q_rad < l.q_min ? l.q_min : l.q_max;
+      return true;
+    }
+  }
+  f.joint = -1;
+  if (config_.imu) {
+    const double tilt = tilt_rad(st);
+    if (tilt > s.tilt_max_rad) {
+      f.issue = Issue::kTilt;
+      f.value = tilt;
+      f.limit = s.tilt_max_rad;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Supervisor::check_inner(const hal::RobotState& st, hal::RobotCommand& cmd, Finding& f) {
+  f.joint = -1;
+  if (hooks_) {
+    if (hooks_->fallen()) {
+      f.issue = Issue::kFall;
+      return true;
+    }
+    if (!hooks_->estimate_finite()) {
+      f.issue = Issue::kNonFiniteEstimate;
+      return true;
+    }
+  }
+  const std::size_t n = std::min(n_, cmd.num_joints);
+  for (std::size_t j = 0; j < n; ++j) {
+    hal::JointCommand& jc = cmd.joints[j];
+    const JointLimitsRt& l = limits_[j];
+    if (jc.request != DriveRequest::kCommand) {
+      // Only setpoints come from the inner controller: a forgotten joint (kNone) would go limp and
+      // motor-mode or set-zero frames are the supervisor's business. Damp that joint instead.
+      if (counters_.drive_gaps++ == 0) {
+        SupervisorEvent e;
+        e.t_ns = st.stamp_ns;
+        e.type = EventType::kDriveGap;
+        e.finding.joint = static_cast<std::int16_t>(j);
+        emit(e);
+      }
+      jc = {};
+      jc.request = DriveRequest::kCommand;
+      jc.q_rad = st.joints[j].q_rad;
+      jc.kd_Nm_s_per_rad = l.damping_kd;
+      continue;
+    }
+    if (!std::isfinite(jc.q_rad) || !std::isfinite(jc.dq_radps) ||
+        !std::isfinite(jc.kp_Nm_per_rad) || !std::isfinite(jc.kd_Nm_s_per_rad) ||
+        !std::isfinite(jc.tau_ff_Nm)) {
+      f.issue = Issue::kNonFiniteCommand;
+      f.joint = static_cast<std::int16_t>(j);
+      return true;
+    }
+    const double q = std::clamp(jc.q_rad, l.q_min, l.q_max);
+    const double tau = std::clamp(jc.tau_ff_Nm, -l.tau_max, l.tau_max);
+    if (q != jc.q_rad || tau != jc.tau_ff_Nm || jc.kp_Nm_per_rad < 0.0 || jc.kd_Nm_s_per_rad < 0.0) {
+      ++counters_.setpoints_clamped;
+    }
+    jc.q_rad = q;
+    jc.tau_ff_Nm = tau;
+    jc.kp_Nm_per_rad = std::max(jc.kp_Nm_per_rad, 0.0);
+    jc.kd_Nm_s_per_rad = std::max(jc.kd_Nm_s_per_rad, 0.0);
+  }
+  return false;
+}
+
+bool Supervisor::forward(std::int64_t now_ns, const Command& c, CommandKind kind) {
+  SupervisorEvent e;
+  e.t_ns = now_ns;
+  e.command = kind;
+  const char* reason = nullptr;
+  const bool ok = inner_sink_->submit(now_ns, c, &reason);
+  if (ok) {
+    ++counters_.commands_forwarded;
+    e.type = EventType::kCommand;
+  } else {
+    ++counters_.commands_rejected;
+    e.type = EventType::kCommandRejected;
+    e.reason = reason ? reason : "refused by the controller";
+  }
+  // Localization arrives at 10 Hz or more: counted, never logged one by one.
+  if (kind != CommandKind::kLocalization) emit(e);
+  return ok;
+}
+
+void Supervisor::start_arming(std::int64_t now_ns) {
+  before_arming_ = state_;
+  probe_start_ns_ = now_ns;
+  answered_.fill(false);
+  probe_rejected_base_ = rejected_seen_;
+  set_state(now_ns, SupervisorState::kProbing);
+}
+
+void Supervisor::refuse_arming(std::int64_t now_ns, const Finding& f) {
+  ++counters_.arms_refused;
+  Finding r = f;
+  r.t_ns = now_ns;
+  if (refusals_.size() < refusals_.capacity()) refusals_.push_back(r);
+  SupervisorEvent e;
+  e.t_ns = now_ns;
+  e.type = EventType::kArmRefused;
+  e.finding = r;
+  emit(e);
+  SupervisorState back = before_arming_;
+  if (back == SupervisorState::kDisarmed && motors_enabled_) back = SupervisorState::kDamping;
+  set_state(now_ns, back);
+}
+
+void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
+  ++counters_.faults;
+  Finding r = f;
+  r.t_ns = now_ns;
+  if (faults_.size() < faults_.capacity()) faults_.push_back(r);
+  active_issue_.store(r.issue);
+  SupervisorEvent e;
+  e.t_ns = now_ns;
+  e.type = EventType::kFault;
+  e.finding = r;
+  emit(e);
+  set_state(now_ns, SupervisorState::kFault);
+  watchdog_armed_ = false;
+  fault_count_.fetch_add(1);
+}
+
+void Supervisor::begin_shutdown(std::int64_t now_ns) {
+  if (!motors_enabled_) {
+    set_state(now_ns, SupervisorState::kOff);
+    return;
+  }
+  shutdown_start_ns_ = now_ns;
+  still_since_ns_ = -1;
+  set_state(now_ns, SupervisorState::kShutdownDamping);
+}
+
+void Supervisor::handle_command(std::int64_t now_ns, const hal::RobotState& st,
+                                const StampedCommand& sc) {
+  (void)st;
+  const CommandKind kind = kind_of(sc.command);
+  SupervisorEvent e;
+  e.t_ns = now_ns;
+  e.command = kind;
+  auto reject = [&](const char* why) {
+    ++counters_.commands_rejected;
+    e.type = EventType::kCommandRejected;
+    e.reason = why;
+    emit(e);
+  };
+  auto accept = [&](const char* note) {
+    e.type = EventType::kCommand;
+    e.reason = note;
+    emit(e);
+  };
+  const bool shutting_down = state_ == SupervisorState::kShutdownDamping ||
+                             state_ == SupervisorState::kShutdownExit ||
+                             state_ == SupervisorState::kOff;
+  switch (kind) {
+    case CommandKind::kEStop: {
+      if (shutting_down) return reject("shutting down: already damping");
+      if (state_ == SupervisorState::kDisarmed && !motors_enabled_) {
+        return accept("disarmed: nothing to stop");
+      }
+      Finding f;
+      f.issue = Issue::kEStop;
+      enter_fault(now_ns, f);
+      return;
+    }
+    case CommandKind::kDamp:
+      switch (state_) {
+        case SupervisorState::kEnabling:
+        case SupervisorState::kRamping:
+        case SupervisorState::kActive:
+          accept(nullptr);
+          set_state(now_ns, SupervisorState::kDamping);
+          return;
+        case SupervisorState::kProbing:
+          accept("arming aborted");
+          set_state(now_ns, motors_enabled_ && before_arming_ == SupervisorState::kDisarmed
+                                ? SupervisorState::kDamping
+                                : before_arming_);
+          return;
+        case SupervisorState::kDamping:
+        case SupervisorState::kFault: return accept("already damping");
+        default: return reject(shutting_down ? "shutting down" : "disarmed: nothing to damp");
+      }
+    case CommandKind::kArm:
+      ++counters_.arm_requests;
+      if (shutting_down || shutdown_requested_.load(std::memory_order_relaxed)) {
+        Finding f;
+        f.issue = Issue::kShuttingDown;
+        refuse_arming(now_ns, f);
+        return;
+      }
+      if (state_ == SupervisorState::kDisarmed || state_ == SupervisorState::kDamping ||
+          state_ == SupervisorState::kFault) {
+        accept(state_ == SupervisorState::kFault ? "clearing the fault" : nullptr);
+        start_arming(now_ns);
+        return;
+      }
+      return reject("already armed or arming");
+    case CommandKind::kStand:
+      if (state_ != SupervisorState::kActive) return reject("not armed");
+      watchdog_armed_ = false;
+      if (!inner_sink_) return accept("standing");
+      forward(now_ns, sc.command, kind);
+      return;
+    case CommandKind::kWalkVelocity:
+    case CommandKind::kGoal:
+    case CommandKind::kFootsteps: {
+      if (state_ != SupervisorState::kActive) return reject("not armed and standing");
+      if (!inner_sink_) return reject("the inner controller takes no walking commands");
+      if (!forward(now_ns, sc.command, kind)) return;
+      // Only an open-ended velocity command is a stream the operator must keep renewing; a plan or
+      // a velocity with a duration ends by itself.
+      const auto* v = std::get_if<WalkVelocityCommand>(&sc.command);
+      watchdog_armed_ = v != nullptr && v->duration_s == 0.0;
+      last_walk_ns_ = now_ns;
+      return;
+    }
+    case CommandKind::kLocalization:
+      if (inner_sink_) forward(now_ns, sc.command, kind);
+      return;
+  }
+}
+
+void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::RobotCommand& cmd) {
+  const SupervisorSettings& s = config_.supervisor;
+  const Thresholds& th = config_.thresholds;
+  const std::size_t n = std::min(n_, cmd.num_joints);
+
+  track_buses(now_ns, st);
+  track_rejections(now_ns, st);
+
+  commands_.poll(batch_);
+  for (std::size_t i = 0; i < batch_.size; ++i) handle_command(now_ns, st, *batch_.items[i]);
+  if (shutdown_requested_.load(std::memory_order_relaxed) &&
+      state_ != SupervisorState::kShutdownDamping && state_ != SupervisorState::kShutdownExit &&
+      state_ != SupervisorState::kOff) {
+    begin_shutdown(now_ns);
+  }
+
+  if (monitoring()) {
+    Finding f;
+    if (check_faults(now_ns, st, f)) enter_fault(now_ns, f);
+  }
+
+  switch (state_) {
+    case SupervisorState::kDisarmed:
+    case SupervisorState::kOff: break;  // the core reset every request to kNone: nothing is sent
+
+    case SupervisorState::kProbing: {
+      fill_damping(st, cmd);
+      bool all = n == n_;
+      for (std::size_t j = 0; j < n; ++j) {
+        answered_[j] = answered_[j] || st.joints[j].fresh;
+        all = all && answered_[j];
+      }
+      Finding f;
+      f.t_ns = now_ns;
+      if (all) {
+        if (check_arming(st, f)) {
+          refuse_arming(now_ns, f);
+        } else {
+          enable_next_ = 0;
+          set_state(now_ns, SupervisorState::kEnabling);
+        }
+      } else if (now_ns - probe_start_ns_ > seconds_to_ns(s.arm_probe_timeout_s)) {
+        if (sensors_ok(st, f)) {
+          for (std::size_t j = 0; j < n; ++j) {
+            if (answered_[j]) continue;
+            f.joint = static_cast<std::int16_t>(j);
+            if (st.joints[j].rejected_frames > probe_rejected_base_[j]) {
+              f.issue = Issue::kImplausibleReplies;
+              f.value = static_cast<double>(st.joints[j].rejected_frames - probe_rejected_base_[j]);
+              f.limit = 0.0;
+            } else {
+              f.issue = Issue::kNoReply;
+              f.value = st.joints[j].missed_reads;
+              f.limit = s.arm_probe_timeout_s;
+            }
+            break;
+          }
+        }
+        refuse_arming(now_ns, f);
+      }
+      break;
+    }
+
+    case SupervisorState::kEnabling:
+      fill_damping(st, cmd);
+      if (enable_next_ < n) {
+        hal::JointCommand& jc = cmd.joints[enable_next_++];
+        jc = {};
+        jc.request = DriveRequest::kEnterMotorMode;
+        motors_enabled_ = true;
+        break;
+      }
+      ramp_.restart_ramp();
+      set_state(now_ns, SupervisorState::kRamping);
+      [[fallthrough]];
+
+    case SupervisorState::kRamping:
+      ramp_.step(now_ns, st, cmd);
+      if (ramp_.phase() == PostureHold::Phase::kHolding) {
+        ++counters_.arms_completed;
+        watchdog_armed_ = false;
+        active_issue_.store(Issue::kNone);
+        if (hooks_) hooks_->engage(now_ns, st);
+        set_state(now_ns, SupervisorState::kActive);
+      }
+      break;
+
+    case SupervisorState::kActive: {
+      if (watchdog_armed_ && now_ns - last_walk_ns_ > seconds_to_ns(s.command_timeout_s)) {
+        watchdog_armed_ = false;
+        ++counters_.watchdog_stops;
+        SupervisorEvent e;
+        e.t_ns = now_ns;
+        e.type = EventType::kWatchdogStop;
+        e.command = CommandKind::kWalkVelocity;
+        emit(e);
+        if (inner_sink_) forward(now_ns, Command{StandCommand{}}, CommandKind::kStand);
+      }
+      inner_.step(now_ns, st, cmd);
+      Finding f;
+      f.t_ns = now_ns;
+      if (check_inner(st, cmd, f)) {
+        enter_fault(now_ns, f);
+        fill_damping(st, cmd);
+      }
+      break;
+    }
+
+    case SupervisorState::kDamping:
+    case SupervisorState::kFault: fill_damping(st, cmd); break;
+
+    case SupervisorState::kShutdownDamping: {
+      fill_damping(st, cmd);
+      bool still = true;
+      for (std::size_t j = 0; j < n; ++j) {
+        // A silent joint cannot be judged; the time-out bounds the wait.
+        const hal::JointState& js = st.joints[j];
+        if (js.missed_reads <= th.joint_missed_reads_max &&
+            !(std::abs(js.dq_radps) < s.still_velocity_radps)) {
+          still = false;
+        }
+      }
+      if (!still) {
+        still_since_ns_ = -1;
+      } else if (still_since_ns_ < 0) {
+        still_since_ns_ = now_ns;
+      }
+      const bool settled = still_since_ns_ >= 0 && now_ns - still_since_ns_ >= seconds_to_ns(s.still_time_s);
+      if (settled || now_ns - shutdown_start_ns_ >= seconds_to_ns(s.shutdown_timeout_s)) {
+        exit_cycles_ = 0;
+        set_state(now_ns, SupervisorState::kShutdownExit);
+      }
+      break;
+    }
+
+    case SupervisorState::kShutdownExit:
+      for (std::size_t j = 0; j < n; ++j) {
+        cmd.joints[j] = {};
+        cmd.joints[j].request = DriveRequest::kExitMotorMode;
+      }
+      if (++exit_cycles_ >= kExitCycles) {
+        motors_enabled_ = false;
+        set_state(now_ns, SupervisorState::kOff);
+      }
+      break;
+  }
+  last_step_ns_ = now_ns;
+}
+
+void Supervisor::fill_report(ControllerReport& report) const {
+  inner_.fill_report(report);
+  report.faults = counters_.faults;
+}
+
+}  // namespace stride::firmware

@@ -1,0 +1,71 @@
+// A supervised firmware in lockstep with the simulator: the `stride` executable's stack
+// (CommandBuffer -> Supervisor -> inner controller, inside the CycleCore) with the simulated robot
+// on in-process buses instead of SocketCAN and simulated time instead of the real-time loop.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "stride/firmware/black_box.hpp"
+#include "stride/firmware/command_buffer.hpp"
+#include "stride/firmware/config.hpp"
+#include "stride/firmware/inner_controller.hpp"
+#include "stride/firmware/supervisor.hpp"
+#include "stride/sim/lockstep_runner.hpp"
+#include "stride/sim/scenario.hpp"
+
+namespace stride::test {
+
+inline std::string robots_dir() { return std::string(STRIDE_ROBOTS_DIR) + "/stride_biped"; }
+
+inline sim::Scenario scenario(const std::string& yaml) {
+  return sim::load_scenario_text(yaml, "supervisor_test.yaml", robots_dir());
+}
+
+struct SupervisedRun {
+  explicit SupervisedRun(const sim::Scenario& s, const std::string& controller = "posture_hold")
+      : robot(firmware::load_robot_config(s.robot_config_path)),
+        inner(firmware::make_inner_controller(controller, robot)),
+        supervisor(robot, *inner.controller, inner.sink, inner.hooks, commands),
+        runner(s, robot, supervisor, &commands),
+        black_box(2.0, robot.period_ns()) {
+    supervisor.attach_timing(&runner.core().timing());
+  }
+
+  std::int64_t now_ns() const { return runner.simulator().now_ns(); }
+  double now_s() const { return 1e-9 * static_cast<double>(now_ns()); }
+
+  bool submit(const firmware::Command& c) {
+    const char* reason = nullptr;
+    return commands.submit(now_ns(), c, &reason);
+  }
+
+  // One period; false at the scenario's end.
+  bool step() {
+    const bool more = runner.step();
+    black_box.record(runner.core().state().stamp_ns,
+                     static_cast<std::uint8_t>(supervisor.state()),
+                     static_cast<std::uint8_t>(supervisor.active_issue()), {},
+                     runner.core().state(), runner.core().command());
+    return more;
+  }
+  // Runs until simulated time t_s (or the end).
+  void run_until(double t_s) {
+    while (now_s() < t_s - 1e-9 && step()) {
+    }
+  }
+  void run_to_end() {
+    while (step()) {
+    }
+  }
+
+  firmware::RobotConfig robot;
+  firmware::CommandBuffer commands;
+  firmware::InnerController inner;
+  firmware::Supervisor supervisor;
+  sim::LockstepRunner runner;
+  firmware::BlackBox black_box;
+};
+
+}  // namespace stride::test
