@@ -46,11 +46,12 @@ add_library(stride_comms STATIC
   src/robot_clock.cpp
   src/snapshot_fill.cpp
   src/telemetry_bridge.cpp
+  src/topic_tap.cpp
   src/topics.cpp
 )
 target_include_directories(stride_comms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stride_comms
-  PUBLIC stride_comms_ring stride_comms_msgs stride_firmware_core fastrtps fastcdr Threads::Threads)
+  PUBLIC stride_comms_ring stride_comms_msgs stride_firmware_runtime fastrtps fastcdr Threads::Threads)
 stride_target(stride_comms)
 
 # ---- Tools.

@@ -7,6 +7,7 @@ add_library(stride_firmware_core STATIC
   src/control_config.cpp
   src/cycle_core.cpp
   src/cycle_timing.cpp
+  src/dds_config.cpp
   src/posture_hold.cpp
   src/walking_controller_adapter.cpp
   src/yaml_reader.cpp
@@ -25,6 +26,7 @@ stride_target(stride-config-check)
 add_library(stride_firmware_runtime STATIC
   src/black_box.cpp
   src/command_buffer.cpp
+  src/command_validation.cpp
   src/inner_controller.cpp
   src/json_text.cpp
   src/reporter.cpp

@@ -110,24 +110,71 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
   for (int i = 0; i < 2; ++i) pelvis_T_sole[i] = model_.world_T_frame(sole_frame_[i]);
 
   const Eigen::Matrix3d world_R_imu = in.imu.world_q_imu.normalized().toRotationMatrix();
-  const Eigen::Matrix3d world_R_pelvis_imu = world_R_imu * pelvis_R_imu_.transpose();
+  const Eigen::Matrix3d world_R_pelvis_ahrs = world_R_imu * pelvis_R_imu_.transpose();
+  const Eigen::Vector3d omega_pelvis = pelvis_R_imu_ * in.imu.gyro_imu_radps;  // pelvis frame
 
-  // Foot wrenches first: gravity's direction in each sensor frame needs only the tilt, which the
-  // yaw correction does not change.
+  // Attitude prediction: integrate the gyro (the AHRS's own estimate lags under the horizontal
+  // accelerations of walking, which it mistakes for tilt).
+  if (!initialised_) {
+    attitude_ = Eigen::Quaterniond(world_R_pelvis_ahrs);
+  } else {
+    const double angle = omega_pelvis.norm() * dt;
+    if (angle > 0.0) {
+      attitude_ = attitude_ * Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega_pelvis.normalized()));
+    }
+  }
+  attitude_.normalize();
+
+  // Foot wrenches: gravity's direction in each sensor frame needs only the tilt.
   const Eigen::Vector3d gravity = model_.gravity();
-  std::array<bool, 2> was_contact{};
+  const Eigen::Matrix3d world_R_pred = attitude_.toRotationMatrix();
   for (int i = 0; i < 2; ++i) {
-    was_contact[i] = s_.feet[i].contact();
     const Eigen::Matrix3d world_R_sensor =
-        world_R_pelvis_imu * model_.world_T_frame(sensor_frame_[i]).linear();
+        world_R_pred * model_.world_T_frame(sensor_frame_[i]).linear();
     s_.feet[i].wrench = wrench_[i].update(in.ft[i].force_N, in.ft[i].torque_Nm, in.ft[i].valid,
                                           world_R_sensor, gravity);
   }
 
-  if (!initialised_) {
-    initialise(pelvis_T_sole, world_R_pelvis_imu);
-    was_contact = {s_.feet[0].contact(), s_.feet[1].contact()};
+  // Tilt correction toward a reference "up" seen from the pelvis: a loaded foot resting flat on
+  // the (level) ground has its sole z axis vertical, which leg kinematics gives exactly; without
+  // such a foot, the AHRS, slowly.
+  if (initialised_ && dt > 0.0) {
+    const double weight_N = model_.total_mass() * gravity_mps2_;
+    Eigen::Vector3d up_ref = Eigen::Vector3d::Zero();
+    double w_sum_flat = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      const FootWrench& w = s_.feet[i].wrench;
+      if (!w.contact || !w.cop_valid || w.fz_N < params_.flat_foot_min_share * weight_N) continue;
+      const double hx = 0.5 * params_.foot_length_m - params_.flat_foot_cop_margin_m;
+      const double hy = 0.5 * params_.foot_width_m - params_.flat_foot_cop_margin_m;
+      if (std::abs(w.cop_sole_m.x()) > hx || std::abs(w.cop_sole_m.y()) > hy) continue;  // rolling
+      up_ref += w.fz_N * pelvis_T_sole[i].linear().col(2);
+      w_sum_flat += w.fz_N;
+    }
+    double tau = params_.kinematic_tilt_time_s;
+    if (w_sum_flat > 0.0 && tau > 0.0) {
+      up_ref /= w_sum_flat;
+    } else {
+      up_ref = world_R_pelvis_ahrs.transpose().col(2);
+      tau = params_.ahrs_tilt_time_s;
+    }
+    if (tau > 0.0 && up_ref.norm() > 0.5) {
+      up_ref.normalize();
+      const Eigen::Vector3d up_pred = attitude_.toRotationMatrix().transpose().col(2);
+      const Eigen::Vector3d axis = up_pred.cross(up_ref);
+      const double sin_err = axis.norm();
+      if (sin_err > 1e-12) {
+        const double k = std::min(dt / tau, 1.0);
+        const double angle = k * std::atan2(sin_err, up_pred.dot(up_ref));
+        // Rotating the pelvis by -angle about `axis` (pelvis frame) turns up_pred toward up_ref.
+        attitude_ = attitude_ * Eigen::Quaterniond(Eigen::AngleAxisd(-angle, axis / sin_err));
+        attitude_.normalize();
+      }
+    }
   }
+  const Eigen::Matrix3d world_R_pelvis_imu = attitude_.toRotationMatrix();
+
+  if (!initialised_) initialise(pelvis_T_sole, world_R_pelvis_imu);
 
   // A foot that lost contact is no longer an anchor.
   for (int i = 0; i < 2; ++i) {
@@ -185,10 +232,9 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
     const Eigen::Vector3d cop(f.wrench.cop_sole_m.x(), f.wrench.cop_sole_m.y(), 0.0);
     f.cop_world_m = (f.world_T_sole * cop).head<2>();
   }
-  (void)was_contact;
 
   // Velocities. Gyro: IMU frame -> world.
-  const Eigen::Vector3d omega = world_R_pelvis * pelvis_R_imu_ * in.imu.gyro_imu_radps;
+  const Eigen::Vector3d omega = world_R_pelvis * omega_pelvis;
   s_.pelvis_angular_velocity_radps = omega;
   model_.com_jacobian(J_com_);
   const Eigen::Vector3d pelvis_com = model_.com_world();

@@ -186,6 +186,7 @@ void WalkingController::initialise(double t_s) {
   stabilizer_.reset();
   admittance_.reset();
   whole_body_.reset();
+  attitude_integral_.setZero();
   stop_requested_ = false;
   replan_requested_ = false;
   last_t_s_ = t_s;
@@ -501,8 +502,28 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     last_sole_yaw_[i] = yaw[i];
   }
   const double pelvis_yaw = wrap_angle(yaw[0] + 0.5 * wrap_angle(yaw[1] - yaw[0]));
-  target_.world_R_pelvis =
+  const Eigen::Matrix3d R_des =
       Eigen::AngleAxisd(pelvis_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  {
+    // Attitude feedback: lean the commanded orientation against the measured error.
+    const Eigen::AngleAxisd aa(R_des * e.world_T_pelvis.linear().transpose());
+    const Eigen::Vector3d err = aa.angle() * aa.axis();
+    const double leak =
+        params_.pelvis_attitude_leak_s > 0.0 ? std::exp(-dt / params_.pelvis_attitude_leak_s) : 1.0;
+    attitude_integral_ = attitude_integral_ * leak + err * dt;
+    const double lim = params_.pelvis_attitude_max_rad;
+    if (params_.pelvis_attitude_ki_per_s > 0.0 &&
+        attitude_integral_.norm() * params_.pelvis_attitude_ki_per_s > lim) {
+      attitude_integral_ *= lim / (attitude_integral_.norm() * params_.pelvis_attitude_ki_per_s);
+    }
+    Eigen::Vector3d corr = params_.pelvis_attitude_kp * err +
+                           params_.pelvis_attitude_ki_per_s * attitude_integral_;
+    if (corr.norm() > lim) corr *= lim / corr.norm();
+    target_.world_R_pelvis =
+        (corr.norm() > 0.0 ? Eigen::AngleAxisd(corr.norm(), corr.normalized()).toRotationMatrix()
+                           : Eigen::Matrix3d::Identity()) *
+        R_des;
+  }
   target_.pelvis_angular_velocity_radps << 0.0, 0.0, 0.5 * (yaw_rate[0] + yaw_rate[1]);
 
   // Contact forces for the feed-forward: the stabilizer's split of the weight, and the share of
@@ -515,6 +536,11 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     c.cop_world_m << split[i]->cop_m, stance_z[i];
   }
 
+  target_.dt_s = dt;
+  for (int i = 0; i < 2; ++i) {
+    target_.inertial_feed_forward[i] =
+        params_.swing_inertia_feed_forward && swinging(static_cast<Side>(i));
+  }
   const WholeBodySolution& sol = whole_body_.solve(target_);
 
   // Joint targets: IK, ankle damping offsets, limits, per-phase gains.

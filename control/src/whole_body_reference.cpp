@@ -1,5 +1,7 @@
 #include "stride/control/whole_body_reference.hpp"
 
+#include <algorithm>
+
 namespace stride::control {
 
 WholeBodyReference::WholeBodyReference(const RobotModel& model, const WholeBodyParams& params)
@@ -16,6 +18,8 @@ WholeBodyReference::WholeBodyReference(const RobotModel& model, const WholeBodyP
   out_.q_rad.setZero(n);
   out_.dq_radps.setZero(n);
   out_.tau_ff_Nm.setZero(n);
+  out_.ddq_radps2.setZero(n);
+  dq_prev_.setZero(n);
   reset();
 }
 
@@ -23,6 +27,33 @@ void WholeBodyReference::reset() {
   model_.update(Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(model_.num_joints()));
   pelvis_p_com_ = model_.com_world();
   warm_ = false;
+  have_prev_ = false;
+  out_.ddq_radps2.setZero();
+}
+
+void WholeBodyReference::add_leg_inertia(int leg) {
+  const auto& idx = legs_[leg].joint_indices();
+  Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k = 0; k < 6; ++k) {
+    const int f = model_.joint_child_frame(idx[k]);
+    const double m = model_.link_mass_kg(f);
+    if (m <= 0.0) continue;
+    model_.frame_jacobian(f, J_);
+    const Eigen::Vector3d r = model_.world_T_frame(f).linear() * model_.link_com_local(f);
+    Eigen::Matrix<double, 3, 6> Jc;
+    for (int c = 0; c < 6; ++c) {
+      const int col = 6 + idx[c];
+      Jc.col(c) = J_.block<3, 1>(0, col) + J_.block<3, 1>(3, col).cross(r);
+    }
+    M.noalias() += m * Jc.transpose() * Jc;
+  }
+  Eigen::Matrix<double, 6, 1> qdd, tau;
+  for (int k = 0; k < 6; ++k) {
+    M(k, k) += params_.rotor_inertia_kgm2[k];
+    qdd[k] = out_.ddq_radps2[idx[k]];
+  }
+  tau.noalias() = M * qdd;
+  for (int k = 0; k < 6; ++k) out_.tau_ff_Nm[idx[k]] += tau[k];
 }
 
 void WholeBodyReference::leg_velocities(const WholeBodyTarget& t,
@@ -88,6 +119,21 @@ const WholeBodySolution& WholeBodyReference::solve(const WholeBodyTarget& t) {
   leg_velocities(t, v_pelvis);
   out_.pelvis_velocity_mps = v_pelvis;
 
+  // Desired joint accelerations by differences of the desired velocities, low-passed.
+  if (have_prev_ && t.dt_s > 0.0) {
+    const double a = params_.acceleration_cutoff_hz > 0.0
+                         ? t.dt_s / (t.dt_s + 1.0 / (6.283185307179586 *
+                                                     params_.acceleration_cutoff_hz))
+                         : 1.0;
+    const double lim = params_.max_acceleration_radps2;
+    for (int j = 0; j < n; ++j) {
+      const double raw = std::clamp((out_.dq_radps[j] - dq_prev_[j]) / t.dt_s, -lim, lim);
+      out_.ddq_radps2[j] += a * (raw - out_.ddq_radps2[j]);
+    }
+  }
+  dq_prev_ = out_.dq_radps;
+  have_prev_ = true;
+
   // Feed-forward: joint rows of g(q) - J_c^T f.
   model_.gravity_torques(g_);
   out_.tau_ff_Nm = g_.tail(n);
@@ -100,6 +146,11 @@ const WholeBodySolution& WholeBodyReference::solve(const WholeBodyTarget& t) {
     wrench.head<3>() = c.force_world_N;
     wrench.tail<3>() = (c.cop_world_m - p_sole).cross(c.force_world_N);
     out_.tau_ff_Nm.noalias() -= J_.rightCols(n).transpose() * wrench;
+  }
+  if (t.dt_s > 0.0) {
+    for (int i = 0; i < 2; ++i) {
+      if (t.inertial_feed_forward[i]) add_leg_inertia(i);
+    }
   }
   return out_;
 }

@@ -271,6 +271,7 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   if (auto control = root.optional_map("control")) {
     c.control = parse_control_config(*control, c.joints);
   }
+  c.dds = parse_dds_config(root.optional_map("dds"), c.loop_rate_hz);
 
   doc.check_unknown_keys();
 

@@ -291,21 +291,44 @@ TEST_F(EstimatorFixture, StandingEstimateMatchesTheTruth) {
   EXPECT_NEAR(e.tilt_rad, 0.05, 1e-9);
 }
 
-TEST_F(EstimatorFixture, YawStaysAnchoredOnTheFeetWhileTheImuDrifts) {
+TEST_F(EstimatorFixture, YawStaysAnchoredOnTheFeetWhileTheGyroDrifts) {
   StateEstimator est(biped(), {});
   const Pose2 mid{0.0, 0.0, 0.3};
   Synthetic s = make(0.0, mid, {0.0, 0.0, 0.5}, 0.0);
   est.reset(s.world_T_pelvis.translation().head<2>());
   est.update(s.in);
-  // The IMU's yaw drifts by 0.2 rad over 10 s; the robot stands still.
-  for (int k = 1; k <= 100; ++k) {
-    s = make(0.1 * k, mid, {0.0, 0.0, 0.5}, 0.002 * k);
+  // The robot stands still; the gyro reads a bias of 0.02 rad/s about z (and the AHRS's yaw
+  // drifts with it): over 10 s the integrated yaw is off by 0.2 rad.
+  for (int k = 1; k <= 1000; ++k) {
+    s = make(0.01 * k, mid, {0.0, 0.0, 0.5}, 0.0002 * k);
+    s.in.imu.gyro_imu_radps << 0.0, 0.0, 0.02;
     est.update(s.in);
   }
   const EstimatedState& e = est.state();
-  EXPECT_NEAR(e.base_pose().yaw_rad, 0.3, 1e-9);
-  EXPECT_NEAR(e.yaw_correction_rad, -0.2, 1e-9);
-  EXPECT_LT((e.world_T_pelvis.translation() - s.world_T_pelvis.translation()).norm(), 1e-9);
+  EXPECT_NEAR(e.base_pose().yaw_rad, 0.3, 1e-6);
+  EXPECT_NEAR(e.yaw_correction_rad, -0.2, 1e-6);
+  EXPECT_LT((e.world_T_pelvis.translation() - s.world_T_pelvis.translation()).norm(), 1e-6);
+  EXPECT_LT((e.world_T_pelvis.linear() - s.world_T_pelvis.linear()).norm(), 1e-6);
+}
+
+TEST_F(EstimatorFixture, TiltFollowsTheFlatFeetNotTheAhrs) {
+  // The AHRS reports 0.05 rad of pitch that is not there (it mistook an acceleration for tilt);
+  // the feet are flat and loaded: the estimate converges to the true attitude.
+  StateEstimator est(biped(), {});
+  const Pose2 mid{0.0, 0.0, 0.0};
+  Synthetic s = make(0.0, mid, {0.0, 0.0, 0.5}, 0.0, 0.03);
+  est.reset(s.world_T_pelvis.translation().head<2>());
+  const Eigen::Quaterniond wrong =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY())) * s.in.imu.world_q_imu;
+  s.in.imu.world_q_imu = wrong;
+  est.update(s.in);  // initialised from the (wrong) AHRS
+  for (int k = 1; k <= 200; ++k) {
+    s.in.t_s = 0.002 * k;
+    est.update(s.in);
+  }
+  const EstimatedState& e = est.state();
+  EXPECT_NEAR(e.tilt_rad, 0.03, 1e-4);
+  EXPECT_LT((e.world_T_pelvis.linear() - s.world_T_pelvis.linear()).norm(), 2e-4);
 }
 
 TEST_F(EstimatorFixture, ComVelocityFromLegKinematics) {

@@ -8,3 +8,26 @@ target_link_libraries(test_supervisor_lockstep PRIVATE stride_firmware_runtime s
 target_compile_definitions(test_supervisor_lockstep PRIVATE STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}")
 stride_target(test_supervisor_lockstep)
 gtest_discover_tests(test_supervisor_lockstep PROPERTIES LABELS scenario TIMEOUT 600)
+
+add_executable(test_supervisor_unit
+  black_box_test.cpp
+  command_buffer_test.cpp
+  script_test.cpp
+  supervisor_test.cpp)
+# The allocation counter (tests/hal) replaces operator new; fake_drives.hpp comes from tests/firmware.
+target_include_directories(test_supervisor_unit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../firmware)
+target_link_libraries(test_supervisor_unit
+  PRIVATE stride_firmware_runtime stride_test_alloc_counter GTest::gtest_main)
+target_compile_definitions(test_supervisor_unit PRIVATE
+  STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}"
+  STRIDE_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/firmware/scripts")
+stride_target(test_supervisor_unit)
+gtest_discover_tests(test_supervisor_unit PROPERTIES LABELS unit TIMEOUT 120)
+
+# The command line: a bad config or script exits 2 naming the key, before any bus is opened (no
+# CAN needed: these run anywhere); the shipped configs and scripts pass --check.
+set(STRIDE_CLI_TEST ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
+add_test(NAME supervisor_cli
+  COMMAND bash ${STRIDE_CLI_TEST} $<TARGET_FILE:stride> ${STRIDE_ROBOTS_DIR}/stride_biped
+          ${CMAKE_SOURCE_DIR}/firmware/scripts ${CMAKE_CURRENT_BINARY_DIR}/cli)
+set_tests_properties(supervisor_cli PROPERTIES LABELS unit TIMEOUT 60)

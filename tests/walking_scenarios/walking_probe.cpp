@@ -26,6 +26,15 @@ bool apply(stride::firmware::ControlConfig& c, const std::string& kv) {
   const std::string k = kv.substr(0, eq);
   const double v = std::atof(kv.c_str() + eq + 1);
   auto& w = c.walking;
+  // stance.kp.3=500: one gain of one leg role (0 hip yaw .. 5 ankle roll).
+  if (k.size() > 9 && (k.rfind("stance.", 0) == 0 || k.rfind("swing.", 0) == 0)) {
+    auto& g = k[1] == 't' ? w.stance_gains : w.swing_gains;
+    const std::string rest = k.substr(k.find('.') + 1);
+    const int role = std::atoi(rest.c_str() + 3);
+    if (role < 0 || role > 5) return false;
+    (rest.rfind("kp", 0) == 0 ? g.kp_Nm_per_rad : g.kd_Nm_s_per_rad)[role] = v;
+    return true;
+  }
   if (k == "kp") w.stabilizer.kp_per_s = v;
   else if (k == "ki") w.stabilizer.ki_per_s2 = v;
   else if (k == "ankle_D") w.admittance.roll_damping_Nms_per_rad = w.admittance.pitch_damping_Nms_per_rad = v;
@@ -41,10 +50,15 @@ bool apply(stride::firmware::ControlConfig& c, const std::string& kv) {
   else if (k == "recentre") w.standing_recentre_s = v;
   else if (k == "inward") w.planner.cop_inward_shift_m = v;
   else if (k == "pull") w.com_command_pull_s = v;
+  else if (k == "att_kp") w.pelvis_attitude_kp = v;
+  else if (k == "att_ki") w.pelvis_attitude_ki_per_s = v;
+  else if (k == "inertia_ff") w.swing_inertia_feed_forward = v != 0.0;
   else if (k == "margin") w.stabilizer.support_margin_m = v;
   else return false;
   return true;
 }
+
+double yaw_of(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
 
 }  // namespace
 
@@ -78,7 +92,8 @@ int main(int argc, char** argv) {
                  "gt_xi_y,gt_lc,gt_rc,gt_lfz,gt_rfz,est_x,est_y,est_z,est_yaw,est_cx,est_cy,est_cz,"
                  "est_xi_x,est_xi_y,est_lc,est_rc,est_lfz,est_rfz,est_zmp_x,est_zmp_y,ref_xi_x,"
                  "ref_xi_y,ref_cop_x,ref_cop_y,zmp_des_x,zmp_des_y,cmd_cx,cmd_cy,cmd_cz,tilt,"
-                 "gt_lsx,gt_lsy,gt_rsx,gt_rsy,est_lsx,est_lsy,est_rsx,est_rsy\n");
+                 "gt_lsx,gt_lsy,gt_rsx,gt_rsy,est_lsx,est_lsy,est_rsx,est_rsy,gt_lsz,gt_rsz,cmd_lsx,cmd_lsz,"
+                 "cmd_rsx,cmd_rsz,est_lsz,est_rsz,est_roll,est_pitch,gt_lyaw,gt_ryaw,est_lyaw,est_ryaw\n");
     long k = 0;
     while (runner.step()) {
       if (k++ % every != 0) continue;
@@ -91,7 +106,8 @@ int main(int argc, char** argv) {
           f,
           "%.4f,%d,%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,"
           "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f,%.5f,%.5f,%.5f,"
-          "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+          "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,"
+          "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
           g.t_s, static_cast<int>(adapter->mode()), static_cast<int>(w.state()), g.base_pos_m[0],
           g.base_pos_m[1], g.base_pos_m[2], g.yaw_rad, g.roll_rad, g.pitch_rad, g.com_m[0],
           g.com_m[1], g.com_m[2], g.dcm_m[0], g.dcm_m[1], g.left.in_contact, g.right.in_contact,
@@ -105,7 +121,12 @@ int main(int argc, char** argv) {
           g.left.sole_pos_m[0], g.left.sole_pos_m[1], g.right.sole_pos_m[0],
           g.right.sole_pos_m[1], e.feet[0].world_T_sole.translation().x(),
           e.feet[0].world_T_sole.translation().y(), e.feet[1].world_T_sole.translation().x(),
-          e.feet[1].world_T_sole.translation().y());
+          e.feet[1].world_T_sole.translation().y(), g.left.sole_pos_m[2], g.right.sole_pos_m[2],
+          w.target().world_T_sole[0].translation().x(), w.target().world_T_sole[0].translation().z(),
+          w.target().world_T_sole[1].translation().x(), w.target().world_T_sole[1].translation().z(),
+          e.feet[0].world_T_sole.translation().z(), e.feet[1].world_T_sole.translation().z(),
+          std::atan2(T.linear()(2, 1), T.linear()(2, 2)), -std::asin(T.linear()(2, 0)),
+          g.left.yaw_rad, g.right.yaw_rad, yaw_of(e.feet[0].world_T_sole), yaw_of(e.feet[1].world_T_sole));
     }
     std::fclose(f);
     const sim::ScenarioReport r = runner.report();

@@ -73,6 +73,14 @@ struct EstimatorFrames {
 struct StateEstimatorParams {
   double com_height_m = 0.50;            // z_c for omega (the walking controller's)
   double com_velocity_cutoff_hz = 20.0;  // low-pass on c_dot; <= 0: unfiltered
+  // Tilt: gyro integration corrected toward the "up" of a loaded flat foot with this time
+  // constant (<= 0: never; level ground assumed), else toward the AHRS's with the other.
+  double kinematic_tilt_time_s = 0.05;
+  double ahrs_tilt_time_s = 1.0;
+  double flat_foot_min_share = 0.2;      // of the weight, for a foot to count as resting flat
+  double flat_foot_cop_margin_m = 0.015;  // its CoP this far inside the sole edges (not rolling)
+  double foot_length_m = 0.22;
+  double foot_width_m = 0.11;
   FootWrenchParams contact{};
   EstimatorFrames frames{};
 };
@@ -135,6 +143,7 @@ class StateEstimator {
   std::array<int, 2> sole_frame_{};
   std::array<int, 2> sensor_frame_{};
   Eigen::Matrix3d pelvis_R_imu_ = Eigen::Matrix3d::Identity();
+  Eigen::Quaterniond attitude_ = Eigen::Quaterniond::Identity();  // world_R_pelvis, own yaw
   std::array<FootWrenchEstimator, 2> wrench_;
   Eigen::MatrixXd J_com_;
   std::array<Eigen::MatrixXd, 2> J_sole_;

@@ -16,8 +16,9 @@
 //      offset (cop_admittance)
 //   -> per-foot CoP damping: ankle roll/pitch offsets (cop_admittance)
 //   -> swing foot (swing_trajectory: minimum jerk, apex, constant-velocity lowering)
+//   -> pelvis attitude feedback (the IK's pelvis orientation leans against the measured error)
 //   -> whole-body reference (whole_body_reference): pelvis from the CoM by fixed-point iteration,
-//      leg IK, joint velocities, gravity/contact feed-forward torques
+//      leg IK, joint velocities, gravity/contact and swing-leg inertia feed-forward torques
 //   -> per-phase joint impedance (stance or swing gains, blended over gain_blend_s).
 // Stance feet are commanded where the estimator holds them (their anchors), so the legs move the
 // body over the feet rather than dragging the feet toward the plan.
@@ -66,6 +67,14 @@ struct WalkingControllerParams {
   // The LIPM command state is pulled toward the measured CoM with this time constant (0: never):
   // it keeps the command from running away from a robot that lags it.
   double com_command_pull_s = 0.2;
+  // Pelvis attitude feedback: the IK is given the desired pelvis orientation rotated further by
+  // kp e + ki integral(e) (e: rotation from the measured to the desired orientation), which
+  // stiffens the attitude against the joints' compliance (swing-leg reactions, weight shifts).
+  double pelvis_attitude_kp = 1.0;
+  double pelvis_attitude_ki_per_s = 2.0;
+  double pelvis_attitude_leak_s = 2.0;
+  double pelvis_attitude_max_rad = 0.15;
+  bool swing_inertia_feed_forward = true;
   LegGains stance_gains{{60.0, 400.0, 400.0, 400.0, 400.0, 150.0}, {1.0, 5.0, 5.0, 5.0, 5.0, 1.5}};
   LegGains swing_gains{{40.0, 150.0, 150.0, 150.0, 80.0, 30.0}, {1.0, 3.0, 3.0, 3.0, 2.0, 0.8}};
   StateEstimatorParams estimator{};
@@ -146,6 +155,8 @@ class WalkingController {
   const DcmPlanner& planner() const { return planner_; }
   const WalkingControllerParams& params() const { return params_; }
   const WalkingOutput& output() const { return out_; }
+  // The task-space targets of the last cycle (CoM, pelvis orientation, soles, contact forces).
+  const WholeBodyTarget& target() const { return target_; }
   WalkingStats stats() const;
   // Where the feet are (the estimator's anchors, or the commanded pose of a foot in the air).
   StanceFeet current_feet() const;
@@ -194,6 +205,7 @@ class WalkingController {
   std::array<double, 2> td_offset_yaw_{};
   std::array<double, 2> td_time_s_{};
   std::array<double, 2> swing_weight_{};  // 0 stance gains .. 1 swing gains
+  Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
   double init_t_s_ = 0.0;
   double init_com_height_m_ = 0.5;
   std::optional<Pose2> planned_final_base_;

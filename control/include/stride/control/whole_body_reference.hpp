@@ -16,6 +16,9 @@
 //   tau = g_j(q) - sum_feet (J_sole^T w_sole)_j: the stance legs carry the body's weight through
 //   the ground forces, a swing leg only holds up its own links (Featherstone, "Rigid Body
 //   Dynamics Algorithms", 2008, ch. 2 and 5: the joint-space statics with contact forces).
+//   For a swing leg, M_leg(q) qddot_des is added (its joint-space inertia from the links' point
+//   masses, J^T m J, plus the rotor inertia; velocity-product terms neglected): a fast swing
+//   otherwise lags its trajectory by tens of millimetres with position gains alone.
 //
 // Real-time contract: solve() is allocation free.
 #pragma once
@@ -46,11 +49,21 @@ struct WholeBodyTarget {
   std::array<Eigen::Matrix<double, 6, 1>, 2> sole_twist_world{
       Eigen::Matrix<double, 6, 1>::Zero(), Eigen::Matrix<double, 6, 1>::Zero()};  // [v; omega]
   std::array<ContactForce, 2> contact{};
+  // Legs whose inertia gets a feed-forward torque M_leg(q) qddot_des (the swing leg: a stance
+  // leg's acceleration is the body's, which the contact forces already account for).
+  std::array<bool, 2> inertial_feed_forward{false, false};
+  double dt_s = 0.0;  // since the last solve(), for qddot_des by differences; 0: no inertial term
 };
 
 struct WholeBodyParams {
   int com_iterations = 3;          // at most; stops earlier below the tolerance
   double com_tolerance_m = 1e-4;
+  // Reflected rotor inertia J_rotor N^2 per leg joint (hip yaw, hip roll, hip pitch, knee,
+  // ankle pitch, ankle roll): the URDF cannot carry it, and on high-ratio drives it is as large as
+  // the leg's own inertia. Defaults: stride_biped's AK70-10 (4.14e-3) and AK80-64 (0.2312).
+  std::array<double, 6> rotor_inertia_kgm2{4.14e-3, 0.2312, 0.2312, 0.2312, 0.2312, 4.14e-3};
+  double acceleration_cutoff_hz = 20.0;  // low-pass on qddot_des
+  double max_acceleration_radps2 = 200.0;
 };
 
 struct WholeBodySolution {
@@ -63,6 +76,7 @@ struct WholeBodySolution {
   int iterations = 0;
   std::array<IkStatus, 2> ik{IkStatus::kOk, IkStatus::kOk};
   std::array<bool, 2> velocity_ok{true, true};  // false: singular leg, its qdot is 0
+  Eigen::VectorXd ddq_radps2;  // filtered desired joint accelerations
 };
 
 class WholeBodyReference {
@@ -82,6 +96,9 @@ class WholeBodyReference {
 
  private:
   void leg_velocities(const WholeBodyTarget& t, const Eigen::Vector3d& v_pelvis);
+  // tau += M_leg(q) qddot for leg i: point masses of its links (J_com,i^T m_i J_com,i) plus the
+  // rotor inertia on the diagonal.
+  void add_leg_inertia(int leg);
 
   RobotModel model_;
   WholeBodyParams params_;
@@ -93,6 +110,8 @@ class WholeBodyReference {
   Eigen::MatrixXd J_;
   Eigen::MatrixXd J_com_;
   Eigen::VectorXd nu_;
+  Eigen::VectorXd dq_prev_;
+  bool have_prev_ = false;
   WholeBodySolution out_;
 };
 

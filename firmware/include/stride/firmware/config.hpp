@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "stride/firmware/control_config.hpp"
+#include "stride/firmware/dds_config.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 #include "stride/hal/bus_load.hpp"
 #include "stride/hal/can_robot_hal.hpp"
@@ -130,6 +131,7 @@ struct RobotConfig {
   RealtimeConfig realtime{};
   SupervisorSettings supervisor{};
   std::optional<ControlConfig> control;  // the walking controller's section (optional)
+  DdsConfig dds{};                       // telemetry and commands over Fast DDS (optional)
 
   std::int64_t period_ns() const;
   std::optional<std::size_t> joint_index(std::string_view name) const;

@@ -1,0 +1,572 @@
+// The supervisor's state machine and each of its faults, on scripted drives (no physics): what the
+// drives are sent in every state, what refuses an arm command (naming the joint, bus or sensor),
+// what faults and how fast, the command watchdog, and the shutdown sequence.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "alloc_counter.hpp"
+#include "stride/hal/mit_protocol.hpp"
+#include "supervisor_rig.hpp"
+
+namespace stride::firmware {
+namespace {
+
+using hal::DriveRequest;
+using test::SupervisorRig;
+
+void expect_all(const hal::RobotCommand& cmd, DriveRequest r, std::size_t n) {
+  for (std::size_t j = 0; j < n; ++j) EXPECT_EQ(cmd.joints[j].request, r) << "joint " << j;
+}
+
+void expect_damping(const SupervisorRig& rig) {
+  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) {
+    const hal::JointCommand& c = rig.command().joints[j];
+    EXPECT_EQ(c.request, DriveRequest::kCommand) << rig.robot.joints[j].name;
+    EXPECT_EQ(c.kp_Nm_per_rad, 0.0) << rig.robot.joints[j].name;
+    EXPECT_DOUBLE_EQ(c.kd_Nm_s_per_rad, rig.robot.supervisor.damping_kd_Nm_s_per_rad[j]);
+    EXPECT_EQ(c.tau_ff_Nm, 0.0);
+  }
+}
+
+const Finding& last_fault(const SupervisorRig& rig) {
+  return rig.supervisor->fault_history().back();
+}
+
+TEST(Supervisor, StartsDisarmedAndSendsNothing) {
+  SupervisorRig rig;
+  rig.cycles(100);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kDisarmed);
+  expect_all(rig.command(), DriveRequest::kNone, rig.robot.joints.size());
+  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) {
+    EXPECT_EQ(rig.drive(j).frames_received, 0u) << rig.robot.joints[j].name;
+  }
+  // ... but reads: the sensors are live.
+  EXPECT_TRUE(rig.state().imu.valid);
+  EXPECT_TRUE(rig.state().ft[0].valid);
+}
+
+TEST(Supervisor, ArmingProbesEnablesDriveByDriveRampsThenHandsOver) {
+  SupervisorRig rig;
+  rig.cycles(10);
+  ASSERT_TRUE(rig.submit(ArmCommand{}));
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kProbing);
+  // Probing: damping setpoints (a drive out of motor mode ignores them and answers).
+  expect_damping(rig);
+  ASSERT_TRUE(rig.until(SupervisorState::kEnabling, 10));
+  // Enabling: exactly one "enter motor mode" per cycle, in joint order; the others are damped.
+  const std::size_t n = rig.robot.joints.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    rig.cycle();
+    for (std::size_t j = 0; j < n; ++j) {
+      EXPECT_EQ(rig.command().joints[j].request,
+                j == k ? DriveRequest::kEnterMotorMode : DriveRequest::kCommand)
+          << "cycle " << k << " joint " << j;
+    }
+    EXPECT_EQ(rig.drive(k).last_special, hal::MitSpecial::kEnterMotorMode);
+  }
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kRamping);
+  // The ramp starts where the joints are (no jump) and ends at the posture.
+  const std::size_t knee = rig.joint("l_knee");
+  EXPECT_NEAR(rig.command().joints[knee].q_rad, 0.05, 1e-3);
+  EXPECT_DOUBLE_EQ(rig.command().joints[knee].kp_Nm_per_rad,
+                   rig.robot.joints[knee].gains.kp_Nm_per_rad);
+  ASSERT_TRUE(rig.until(SupervisorState::kActive));
+  EXPECT_NEAR(rig.command().joints[knee].q_rad, rig.robot.posture_hold.q_rad[knee], 1e-9);
+  const double ramp_s = rig.robot.supervisor.ramp_time_s;
+  const auto& h = rig.supervisor->state_history();
+  ASSERT_GE(h.size(), 4u);
+  EXPECT_NEAR(1e-9 * static_cast<double>(h.back().t_ns - h[h.size() - 2].t_ns), ramp_s, 0.01);
+  EXPECT_EQ(rig.supervisor->counters().arms_completed, 1u);
+}
+
+TEST(Supervisor, NeverArmsByItself) {
+  SupervisorRig rig;
+  rig.cycles(2000);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kDisarmed);
+}
+
+TEST(Supervisor, ArmingRefusesAJointOutsideItsLimitsNamingIt) {
+  SupervisorRig rig;
+  rig.set_q(rig.joint("r_knee"), -0.15);  // a knee cannot bend backwards: a calibration error
+  rig.cycles(5);
+  rig.submit(ArmCommand{});
+  rig.cycles(20);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kDisarmed);
+  ASSERT_EQ(rig.supervisor->arm_refusals().size(), 1u);
+  const Finding& f = rig.supervisor->arm_refusals().front();
+  EXPECT_EQ(f.issue, Issue::kOutOfLimits);
+  EXPECT_EQ(describe(f, rig.robot).rfind("r_knee: measured -0.150 rad", 0), 0u)
+      << describe(f, rig.robot);
+  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) {
+    EXPECT_EQ(rig.drive(j).last_special, hal::MitSpecial::kNone) << "motor mode entered";
+  }
+}
+
+TEST(Supervisor, ArmingRefusesImplausibleRepliesAsACalibrationProblem) {
+  SupervisorRig rig;
+  // Far outside the calibrated range (a wrong zero offset): the HAL rejects every reply.
+  rig.set_q(rig.joint("l_ankle_roll"), 2.0);
+  rig.submit(ArmCommand{});
+  rig.cycles(200);
+  ASSERT_EQ(rig.supervisor->arm_refusals().size(), 1u);
+  const Finding& f = rig.supervisor->arm_refusals().front();
+  EXPECT_EQ(f.issue, Issue::kImplausibleReplies);
+  EXPECT_EQ(rig.robot.joints[static_cast<std::size_t>(f.joint)].name, "l_ankle_roll");
+  EXPECT_NE(describe(f, rig.robot).find("zero_offset_rad"), std::string::npos);
+}
+
+TEST(Supervisor, ArmingRefusesASilentDrive) {
+  SupervisorRig rig;
+  rig.drive(rig.joint("l_hip_roll")).respond = false;
+  rig.submit(ArmCommand{});
+  rig.cycles(200);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kDisarmed);
+  ASSERT_EQ(rig.supervisor->arm_refusals().size(), 1u);
+  const Finding& f = rig.supervisor->arm_refusals().front();
+  EXPECT_EQ(f.issue, Issue::kNoReply);
+  EXPECT_EQ(describe(f, rig.robot), "l_hip_roll: no reply within 200 ms");
+}
+
+TEST(Supervisor, ArmingRefusesADownBusAndStaleSensors) {
+  {
+    SupervisorRig rig;
+    rig.wires[2]->set_down(true);
+    rig.submit(ArmCommand{});
+    rig.cycles(200);
+    ASSERT_EQ(rig.supervisor->arm_refusals().size(), 1u);
+    EXPECT_EQ(rig.supervisor->arm_refusals().front().issue, Issue::kBusError);
+    EXPECT_EQ(describe(rig.supervisor->arm_refusals().front(), rig.robot),
+              "bus right_hip (can2): down");
+  }
+  {
+    SupervisorRig rig;
+    rig.ft_on = false;
+    rig.submit(ArmCommand{});
+    rig.cycles(200);
+    ASSERT_EQ(rig.supervisor->arm_refusals().size(), 1u);
+    EXPECT_EQ(rig.supervisor->arm_refusals().front().issue, Issue::kFtStale);
+  }
+  {
+    SupervisorRig rig;
+    rig.drive(rig.joint("r_ankle_pitch")).error_code = 0x80;
+    rig.submit(ArmCommand{});
+    rig.cycles(50);
+    ASSERT_EQ(rig.supervisor->arm_refusals().size(), 1u);
+    EXPECT_EQ(rig.supervisor->arm_refusals().front().issue, Issue::kDriveError);
+  }
+}
+
+TEST(Supervisor, SilentDriveFaultsAfterTheThresholdAndEverythingIsDamped) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.cycles(50);
+  const std::size_t j = rig.joint("l_knee");
+  rig.drive(j).respond = false;
+  const std::uint32_t max = rig.robot.thresholds.joint_missed_reads_max;
+  int cycles = 0;
+  while (rig.supervisor->state() == SupervisorState::kActive && cycles < 100) {
+    rig.cycle();
+    ++cycles;
+  }
+  // The first read without its reply is the cycle after it fell silent; the fault comes on the
+  // read that makes it more than `max`.
+  EXPECT_EQ(cycles, static_cast<int>(max) + 2);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  EXPECT_EQ(last_fault(rig).issue, Issue::kJointSilent);
+  EXPECT_EQ(describe(last_fault(rig), rig.robot), "l_knee: no reply for 6 cycles (limit 5)");
+  expect_damping(rig);
+  // Stays damping (latched), and still reads and reports.
+  rig.drive(j).respond = true;
+  rig.cycles(200);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  expect_damping(rig);
+  // Cleared by arming again once the drive answers.
+  ASSERT_TRUE(rig.arm());
+  EXPECT_EQ(rig.supervisor->counters().arms_completed, 2u);
+}
+
+TEST(Supervisor, DriveErrorByteAndTemperatureFault) {
+  {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    rig.drive(rig.joint("r_hip_pitch")).error_code = 0x01;
+    rig.cycles(2);
+    EXPECT_EQ(last_fault(rig).issue, Issue::kDriveError);
+    EXPECT_EQ(describe(last_fault(rig), rig.robot), "r_hip_pitch: drive error code 0x01");
+  }
+  {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    rig.drive(rig.joint("l_knee")).temperature_raw = 40 + 95;  // 95 °C
+    rig.cycles(2);
+    EXPECT_EQ(last_fault(rig).issue, Issue::kOverTemperature);
+  }
+}
+
+TEST(Supervisor, StaleImuOrFtFaults) {
+  {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    rig.sensors_on = false;
+    rig.cycles(static_cast<int>(rig.robot.thresholds.imu_missed_reads_max) + 2);
+    ASSERT_FALSE(rig.supervisor->fault_history().empty());
+    EXPECT_EQ(last_fault(rig).issue, Issue::kImuStale);
+  }
+  {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    rig.ft_on = false;
+    rig.cycles(static_cast<int>(rig.robot.thresholds.ft_missed_reads_max) + 2);
+    ASSERT_FALSE(rig.supervisor->fault_history().empty());
+    EXPECT_EQ(last_fault(rig).issue, Issue::kFtStale);
+    EXPECT_EQ(describe(last_fault(rig), rig.robot).rfind("ft l_foot", 0), 0u);
+  }
+}
+
+TEST(Supervisor, GarbageIsCountedIgnoredOrFaultedNeverTrusted) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.cycles(20);
+  const std::size_t j = rig.joint("l_hip_yaw");  // drive 1 on bus 0
+  const hal::CanJointConfig& cj = rig.can.joints[j];
+  const double q_before = rig.state().joints[j].q_rad;
+  auto reply = [&](double q_joint, std::uint8_t len) {
+    hal::MitReply r;
+    r.drive_id = static_cast<std::uint8_t>(cj.drive_id);
+    r.p_rad = hal::drive_position_from_joint(cj, q_joint);
+    r.has_temperature = r.has_error = true;
+    r.temperature_raw = 70;
+    hal::CanFrame f = hal::mit_encode_reply(rig.can.buses[cj.bus].host_id, r, cj.ranges);
+    f.len = len;
+    return f;
+  };
+  // Unknown ids (another id, and a reply naming a drive that does not exist): counted, ignored.
+  hal::CanFrame unknown;
+  unknown.id = 0x123;
+  unknown.len = 8;
+  rig.port[cj.bus]->send({&unknown, 1});
+  hal::CanFrame ghost = reply(0.0, 8);
+  ghost.data[0] = 99;
+  rig.port[cj.bus]->send({&ghost, 1});
+  rig.cycle();
+  EXPECT_EQ(rig.state().buses[cj.bus].unknown_id_frames, 2u);
+  // One wrong length and one impossible position with the drive's valid id: rejected (counted),
+  // not applied, no fault yet.
+  const hal::CanFrame short_frame = reply(0.0, 3);
+  const hal::CanFrame spoof = reply(0.45, 8);  // 0.45 rad away within one cycle: impossible
+  rig.port[cj.bus]->send({&short_frame, 1});
+  rig.cycle();
+  rig.port[cj.bus]->send({&spoof, 1});
+  rig.cycle();
+  EXPECT_EQ(rig.state().joints[j].rejected_frames, 2u);
+  EXPECT_NEAR(rig.state().joints[j].q_rad, q_before, 1e-3);  // never trusted
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kActive);
+  // A burst of them: more than implausible_replies_max within the window is a fault.
+  for (int k = 0; k < 4; ++k) rig.port[cj.bus]->send({&spoof, 1});
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  EXPECT_EQ(last_fault(rig).issue, Issue::kImplausibleReplies);
+  EXPECT_EQ(rig.robot.joints[static_cast<std::size_t>(last_fault(rig).joint)].name, "l_hip_yaw");
+  EXPECT_NEAR(rig.state().joints[j].q_rad, q_before, 1e-3);
+}
+
+TEST(Supervisor, RejectionsLeakOutOfTheWindow) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  const std::size_t j = rig.joint("l_hip_yaw");
+  const hal::CanJointConfig& cj = rig.can.joints[j];
+  hal::CanFrame bad = rig.drives[cj.bus]->make_reply(rig.drive(j));
+  bad.len = 4;
+  // One malformed frame every 0.5 s for 5 s: 2 per second, below 3 per second: no fault.
+  for (int k = 0; k < 10; ++k) {
+    rig.port[cj.bus]->send({&bad, 1});
+    rig.cycles(250);
+  }
+  EXPECT_EQ(rig.state().joints[j].rejected_frames, 10u);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kActive);
+}
+
+TEST(Supervisor, JointLimitsFault) {
+  {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    const std::size_t j = rig.joint("l_hip_roll");
+    // Creep past the limit (0.8 rad + 0.1 margin) slowly enough to stay plausible.
+    for (double q = 0.0; q < 1.0 && rig.supervisor->state() == SupervisorState::kActive; q += 0.005) {
+      rig.set_q(j, q);
+      rig.cycle();
+    }
+    EXPECT_EQ(last_fault(rig).issue, Issue::kPositionLimit);
+    EXPECT_GT(last_fault(rig).value, 0.9);
+  }
+  {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    rig.drive(rig.joint("r_knee")).v_radps = -6.5;  // limit 5.7 rad/s (direction -1)
+    rig.cycles(4);
+    EXPECT_EQ(last_fault(rig).issue, Issue::kVelocityLimit);
+  }
+  {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    rig.drive(rig.joint("l_ankle_pitch")).tau_Nm = 130.0;  // limit 120 N m
+    rig.cycles(4);
+    EXPECT_EQ(last_fault(rig).issue, Issue::kTorqueLimit);
+  }
+}
+
+TEST(Supervisor, BusDownFaultsAndAReArmWaitsForIt) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.wires[1]->set_down(true);
+  rig.cycles(3);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  EXPECT_EQ(last_fault(rig).issue, Issue::kBusError);
+  EXPECT_EQ(describe(last_fault(rig), rig.robot), "bus left_lower (can1): down");
+  // While it is down, arming is refused naming the bus.
+  rig.submit(ArmCommand{});
+  rig.cycles(200);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  ASSERT_EQ(rig.supervisor->arm_refusals().size(), 1u);
+  EXPECT_EQ(rig.supervisor->arm_refusals().front().issue, Issue::kBusError);
+  // Back up: a clean re-arm.
+  rig.wires[1]->set_down(false);
+  rig.cycles(2);
+  ASSERT_TRUE(rig.arm());
+}
+
+TEST(Supervisor, DeadlineMissesFault) {
+  SupervisorRig rig;
+  CycleTiming timing;
+  rig.supervisor->attach_timing(&timing);
+  ASSERT_TRUE(rig.arm());
+  CycleSample late;
+  late.deadline_missed = true;
+  for (std::uint32_t k = 0; k + 1 < rig.robot.thresholds.deadline_misses_consecutive_max; ++k)
+    timing.record(late);
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kActive);  // not yet
+  timing.record(late);
+  rig.cycle();
+  EXPECT_EQ(last_fault(rig).issue, Issue::kDeadlineMisses);
+}
+
+TEST(Supervisor, InnerControllerFallNanAndGaps) {
+  {
+    SupervisorRig rig(true);
+    ASSERT_TRUE(rig.arm());
+    EXPECT_EQ(rig.scripted->engaged, 1);
+    rig.scripted->fall = true;
+    rig.cycle();
+    EXPECT_EQ(last_fault(rig).issue, Issue::kFall);
+    expect_damping(rig);  // in the very cycle the controller said so
+  }
+  {
+    SupervisorRig rig(true);
+    ASSERT_TRUE(rig.arm());
+    rig.scripted->nan_joint = 4;
+    rig.cycle();
+    EXPECT_EQ(last_fault(rig).issue, Issue::kNonFiniteCommand);
+    EXPECT_EQ(last_fault(rig).joint, 4);
+    expect_damping(rig);
+    EXPECT_EQ(rig.hal->tx_stats(4).refused_non_finite, 0u);  // the NaN never reached the HAL
+  }
+  {
+    SupervisorRig rig(true);
+    ASSERT_TRUE(rig.arm());
+    rig.scripted->estimate_ok = false;
+    rig.cycle();
+    EXPECT_EQ(last_fault(rig).issue, Issue::kNonFiniteEstimate);
+  }
+  {
+    SupervisorRig rig(true);
+    ASSERT_TRUE(rig.arm());
+    rig.scripted->gap_joint = 7;
+    rig.cycles(3);
+    EXPECT_EQ(rig.supervisor->state(), SupervisorState::kActive);
+    EXPECT_EQ(rig.command().joints[7].request, DriveRequest::kCommand);
+    EXPECT_EQ(rig.command().joints[7].kp_Nm_per_rad, 0.0);  // damped, not limp
+    EXPECT_EQ(rig.supervisor->counters().drive_gaps, 3u);
+  }
+}
+
+TEST(Supervisor, EStopDampsAtOnceAndDampIsNotAFault) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.submit(DampCommand{});
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kDamping);
+  EXPECT_TRUE(rig.supervisor->fault_history().empty());
+  expect_damping(rig);
+  ASSERT_TRUE(rig.arm());
+  rig.submit(EStopCommand{});
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  EXPECT_EQ(last_fault(rig).issue, Issue::kEStop);
+  expect_damping(rig);
+}
+
+TEST(Supervisor, EStopWhileDisarmedSendsNothing) {
+  SupervisorRig rig;
+  rig.submit(EStopCommand{});
+  rig.cycles(5);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kDisarmed);
+  expect_all(rig.command(), DriveRequest::kNone, rig.robot.joints.size());
+}
+
+TEST(Supervisor, CommandsAreProcessedInSubmissionOrder) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  // Within one cycle: e-stop, then arm: the robot ends arming again (the operator's order).
+  rig.submit(EStopCommand{});
+  rig.submit(ArmCommand{});
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kProbing);
+  // Arm, then e-stop: e-stopped.
+  SupervisorRig rig2;
+  ASSERT_TRUE(rig2.arm());
+  rig2.submit(DampCommand{});
+  rig2.cycle();
+  rig2.submit(ArmCommand{});
+  rig2.submit(EStopCommand{});
+  rig2.cycle();
+  EXPECT_EQ(rig2.supervisor->state(), SupervisorState::kFault);
+}
+
+TEST(Supervisor, WalkingCommandsOnlyWhenActiveAndForwarded) {
+  SupervisorRig rig(true);
+  rig.submit(WalkVelocityCommand{0.1, 0.0, 0.0, 0.0});
+  rig.cycle();
+  EXPECT_TRUE(rig.scripted->received.empty());
+  EXPECT_EQ(rig.supervisor->counters().commands_rejected, 1u);
+  ASSERT_TRUE(rig.arm());
+  rig.submit(GoalCommand{{1.0, 0.0, 0.0}});
+  rig.cycle();
+  ASSERT_EQ(rig.scripted->received.size(), 1u);
+  EXPECT_EQ(rig.scripted->received[0], CommandKind::kGoal);
+  // The inner controller's refusal is reported.
+  rig.scripted->refuse = true;
+  rig.submit(GoalCommand{{9.0, 0.0, 0.0}});
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->counters().commands_rejected, 2u);
+  // Posture hold takes no walking commands: rejected, not lost silently.
+  SupervisorRig hold;
+  ASSERT_TRUE(hold.arm());
+  hold.submit(WalkVelocityCommand{0.1, 0.0, 0.0, 0.0});
+  hold.cycle();
+  EXPECT_EQ(hold.supervisor->counters().commands_rejected, 1u);
+}
+
+TEST(Supervisor, WatchdogStandsWhenVelocityCommandsStop) {
+  SupervisorRig rig(true);
+  ASSERT_TRUE(rig.arm());
+  const double timeout = rig.robot.supervisor.command_timeout_s;
+  const double period = 1e-9 * static_cast<double>(rig.robot.period_ns());
+  // Renewed every 0.1 s for 2 s: no stop.
+  double stopped_at = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    rig.submit(WalkVelocityCommand{0.2, 0.0, 0.0, 0.0});
+    stopped_at = rig.t_s();  // the cycle that takes it
+    rig.cycles(static_cast<int>(0.1 / period));
+  }
+  EXPECT_EQ(rig.supervisor->counters().watchdog_stops, 0u);
+  // Then nothing: a stand command after the timeout, once.
+  while (rig.supervisor->counters().watchdog_stops == 0 && rig.t_s() < stopped_at + 2.0) rig.cycle();
+  EXPECT_EQ(rig.supervisor->counters().watchdog_stops, 1u);
+  EXPECT_NEAR(rig.t_s() - stopped_at, timeout, 3 * period);
+  EXPECT_EQ(rig.scripted->received.back(), CommandKind::kStand);
+  rig.cycles(500);
+  EXPECT_EQ(rig.supervisor->counters().watchdog_stops, 1u);
+  // A velocity with a duration, or a footstep plan, ends by itself: no watchdog.
+  rig.submit(WalkVelocityCommand{0.2, 0.0, 0.0, 3.0});
+  rig.cycles(1000);
+  EXPECT_EQ(rig.supervisor->counters().watchdog_stops, 1u);
+}
+
+TEST(Supervisor, ShutdownDampsUntilStillThenExitsMotorModeThenOff) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  const std::size_t j = rig.joint("l_knee");
+  rig.drive(j).v_radps = 0.5;  // still moving
+  rig.supervisor->request_shutdown();
+  rig.cycle();
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kShutdownDamping);
+  expect_damping(rig);
+  rig.cycles(200);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kShutdownDamping);  // not still yet
+  rig.drive(j).v_radps = 0.0;
+  const double still_from = rig.t_s();
+  ASSERT_TRUE(rig.until(SupervisorState::kShutdownExit, 1000));
+  EXPECT_NEAR(rig.t_s() - still_from, rig.robot.supervisor.still_time_s, 0.02);
+  for (int k = 0; k < Supervisor::kExitCycles; ++k) {
+    rig.cycle();
+    expect_all(rig.command(), DriveRequest::kExitMotorMode, rig.robot.joints.size());
+  }
+  EXPECT_TRUE(rig.supervisor->finished());
+  rig.cycle();
+  expect_all(rig.command(), DriveRequest::kNone, rig.robot.joints.size());
+  // No re-arming after that.
+  rig.submit(ArmCommand{});
+  rig.cycles(10);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kOff);
+}
+
+TEST(Supervisor, ShutdownTimesOutWhenJointsNeverSettle) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.drive(rig.joint("r_hip_yaw")).v_radps = 1.0;
+  rig.supervisor->request_shutdown();
+  const double t0 = rig.t_s();
+  ASSERT_TRUE(rig.until(SupervisorState::kOff, 5000));
+  EXPECT_NEAR(rig.t_s() - t0, rig.robot.supervisor.shutdown_timeout_s, 0.05);
+}
+
+TEST(Supervisor, ShutdownWhileDisarmedEndsAtOnceWithoutAFrame) {
+  SupervisorRig rig;
+  rig.cycles(5);
+  rig.supervisor->request_shutdown();
+  rig.cycle();
+  EXPECT_TRUE(rig.supervisor->finished());
+  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) EXPECT_EQ(rig.drive(j).frames_received, 0u);
+}
+
+TEST(Supervisor, CyclesAllocateNothing) {
+  SupervisorRig rig(true);
+  rig.cycles(5);
+  std::size_t allocations = 0;
+  {
+    test::AllocationCount count;
+    rig.submit(ArmCommand{});  // producer side may allocate; the counter covers it too
+    rig.until(SupervisorState::kActive);
+    rig.submit(WalkVelocityCommand{0.1, 0.0, 0.0, 0.0});
+    rig.cycles(400);  // watchdog stop on the way
+    rig.drive(rig.joint("l_knee")).respond = false;
+    rig.cycles(20);  // fault
+    rig.drive(rig.joint("l_knee")).respond = true;
+    rig.submit(ArmCommand{});
+    rig.until(SupervisorState::kActive);
+    rig.supervisor->request_shutdown();
+    rig.until(SupervisorState::kOff);
+    allocations = count.count();
+  }
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kOff);
+  EXPECT_EQ(rig.supervisor->counters().watchdog_stops, 1u);
+  EXPECT_EQ(rig.supervisor->counters().faults, 1u);
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST(Supervisor, RefusesAZeroDampingGain) {
+  RobotConfig c = test::shipped_robot();
+  c.supervisor.damping_kd_Nm_s_per_rad[3] = 0.0;
+  CommandBuffer commands;
+  InnerController inner = make_inner_controller("posture_hold", c);
+  EXPECT_THROW(Supervisor(c, *inner.controller, nullptr, nullptr, commands),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stride::firmware
