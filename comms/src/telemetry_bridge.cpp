@@ -257,6 +257,12 @@ struct TelemetryBridge::Impl {
       }
     }
     if (comms_status.rate_hz > 0.0) publish_status();  // the final counts
+    // Reliable readers (a recorder) get everything that was written before the writers go: wait,
+    // boundedly, for their acknowledgements.
+    for (Writer* w : {&robot_info, &joint_states, &imu, &estimator, &controller, &footsteps,
+                      &corrections, &cycle_timing, &faults, &supervisor, &comms_status}) {
+      w->writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    }
   }
 
   BridgeStats stats() const {

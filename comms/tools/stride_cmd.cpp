@@ -40,6 +40,7 @@ namespace {
 
 using namespace stride::comms;
 namespace msg = stride_msgs::msg;
+namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
 int usage(const char* why) {
@@ -71,11 +72,11 @@ struct Outgoing {
 
 // A writer for the command and the message it sends; `out.matched` says when the robot listens.
 template <class M, class PubSubType>
-std::pair<dds::DataWriter*, std::shared_ptr<M>> make(Participant& p, Outgoing& out,
+std::pair<fdds::DataWriter*, std::shared_ptr<M>> make(Participant& p, Outgoing& out,
                                                       const char* topic_name, QosClass qos) {
-  dds::DataWriter* w = &p.writer<PubSubType>(topic_name, qos, 1);
+  fdds::DataWriter* w = &p.writer<PubSubType>(topic_name, qos, 1);
   out.matched = [w] {
-    dds::PublicationMatchedStatus st;
+    fdds::PublicationMatchedStatus st;
     w->get_publication_matched_status(st);
     return st.current_count > 0;
   };
@@ -147,7 +148,7 @@ int main(int argc, char** argv) {
   try {
     Participant participant(tools::dds_config(dds_options), "stride-cmd");
     RobotClock clock(participant);
-    dds::DataReader& results = participant.reader<msg::CommandResultPubSubType>(
+    fdds::DataReader& results = participant.reader<msg::CommandResultPubSubType>(
         topic::kCommandResults, QosClass::kEvent, 100);
 
     Outgoing out;
@@ -249,7 +250,7 @@ int main(int argc, char** argv) {
     }
     // The results reader must be matched too, or the verdict could be missed.
     for (;;) {
-      dds::SubscriptionMatchedStatus st;
+      fdds::SubscriptionMatchedStatus st;
       results.get_subscription_matched_status(st);
       if (st.current_count > 0) break;
       if (Clock::now() > match_end) {
@@ -272,7 +273,7 @@ int main(int argc, char** argv) {
       bool answered = false;
       while (!answered && Clock::now() < end) {
         msg::CommandResult r;
-        dds::SampleInfo info;
+        fdds::SampleInfo info;
         while (results.take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data || r.command() != out.code ||
               to_ns(r.command_stamp()) != last_stamp) {

@@ -84,6 +84,8 @@ void StateEstimator::initialise(const std::array<Eigen::Isometry3d, 2>& pelvis_T
                 yaw_of(f.world_T_sole.linear())};
     f.anchor_z_m = f.world_T_sole.translation().z();
     f.anchored = !any || f.contact();
+    f.settled = f.anchored;
+    f.contact_since_s = 0.0;
   }
   s_.pelvis_velocity_mps.setZero();
   s_.com_velocity_mps.setZero();
@@ -178,14 +180,21 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
 
   // A foot that lost contact is no longer an anchor.
   for (int i = 0; i < 2; ++i) {
-    if (!s_.feet[i].contact()) s_.feet[i].anchored = false;
+    if (!s_.feet[i].contact()) {
+      s_.feet[i].anchored = false;
+      s_.feet[i].settled = false;
+    }
+  }
+  // An anchored foot that is still settling becomes a reference when it is the only one left.
+  if (!(s_.feet[0].anchored && s_.feet[0].settled) && !(s_.feet[1].anchored && s_.feet[1].settled)) {
+    for (auto& f : s_.feet) f.settled = f.anchored;
   }
 
-  // Load weights of the anchored feet.
+  // Load weights of the settled anchors.
   double w_sum = 0.0;
   for (int i = 0; i < 2; ++i) {
     FootEstimate& f = s_.feet[i];
-    f.weight = f.anchored ? std::max(f.wrench.fz_N, 1e-3) : 0.0;
+    f.weight = f.anchored && f.settled ? std::max(f.wrench.fz_N, 1e-3) : 0.0;
     w_sum += f.weight;
   }
   Eigen::Matrix3d world_R_pelvis;
@@ -219,15 +228,27 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
   s_.world_T_pelvis.linear() = world_R_pelvis;
   s_.world_T_pelvis.translation() = world_p_pelvis;
 
-  // Feet: kinematics; a foot that has just touched down is anchored where it is.
+  // Feet: kinematics. A foot that touches down is anchored where it is; while another foot still
+  // carries the robot, its anchor follows the kinematics until it has settled (loaded, or after
+  // settle_time_s): a landing foot still rolls, bounces and turns for a few tens of milliseconds,
+  // and freezing it at the first contact would freeze that error into the odometry.
+  const double weight_N = model_.total_mass() * gravity_mps2_;
   for (int i = 0; i < 2; ++i) {
     FootEstimate& f = s_.feet[i];
     f.world_T_sole = s_.world_T_pelvis * pelvis_T_sole[i];
-    if (f.contact() && !f.anchored) {
+    const bool touchdown = f.contact() && !f.anchored;
+    if (touchdown) {
+      f.anchored = true;
+      f.settled = false;
+      f.contact_since_s = in.t_s;
+    }
+    if (f.anchored && !f.settled) {
       f.anchor = {f.world_T_sole.translation().x(), f.world_T_sole.translation().y(),
                   yaw_of(f.world_T_sole.linear())};
       f.anchor_z_m = f.world_T_sole.translation().z();
-      f.anchored = true;
+      // The only foot on the ground is the reference at once.
+      f.settled = w_sum <= 0.0 || f.wrench.fz_N >= params_.settle_load_share * weight_N ||
+                  in.t_s - f.contact_since_s >= params_.settle_time_s;
     }
     const Eigen::Vector3d cop(f.wrench.cop_sole_m.x(), f.wrench.cop_sole_m.y(), 0.0);
     f.cop_world_m = (f.world_T_sole * cop).head<2>();

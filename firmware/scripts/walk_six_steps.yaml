@@ -1,5 +1,5 @@
 # From the gantry: arm (probe, motor mode drive by drive, 2 s ramp to the standing posture), wait
-# for the rig to release the robot (the HIL scenario releases it at 5 s), walk six steps of 0.1 m
+# for the rig to release the robot (the HIL scenario releases it at 6 s), walk six steps of 0.1 m
 # (world frame: the robot starts at the origin facing +x, feet at y = +-0.10 m), stand, shut down.
 #   stride --config ../robots/stride_biped/robot_hil.yaml --controller walking --script walk_six_steps.yaml
 commands:

@@ -425,29 +425,32 @@ TEST(Faults, SilentDriveStopsAnsweringAndGoesLimp) {
   EXPECT_TRUE(l.runner->core().state().joints[knee ^ 1].fresh);  // the others still answer
 }
 
-TEST(Performance, LockstepPeriodsAllocateNothing) {
-  // Everything a busy scenario does per period: firmware cycle, drives, sensors, localization
-  // in flight, a push, the ground-truth CSV.
+TEST(Performance, SimulatorPeriodsAllocateNothing) {
+  // Everything a busy scenario makes the simulator do per period: drives with latency, sensors,
+  // a push, localization in flight, the ground-truth CSV. The firmware's cycle runs in between,
+  // outside the count (its own allocation test is tests/firmware/alloc_test.cpp).
   LockstepOptions o;
   o.ground_truth_csv = std::string(::testing::TempDir()) + "alloc.csv";
-  RecordingSink sink;
-  sink.got.reserve(1000);
   Lockstep l(test::scenario(R"(
 duration_s: 2.0
 pushes: [{t_s: 0.5, body: torso, force_N: [30, 0, 0], duration_s: 0.5}]
 localization: {rate_hz: 50, noise_m: 0.01, latency_s: 0.05}
 drives: {default: {latency_steps: 2}}
 )"),
-             &sink, o);
+             nullptr, o);
   for (int i = 0; i < 100; ++i) l.runner->step();  // warm-up: stdio buffers, first frames
-  std::size_t allocations = 0;
-  {
+  Simulator& sim = l.runner->simulator();
+  std::size_t allocations = 0, estimates = 0;
+  for (int i = 0; i < 500; ++i) {
+    l.runner->core().run_once(sim.now_ns());
     stride::test::AllocationCount count;
-    for (int i = 0; i < 500; ++i) l.runner->step();
-    allocations = count.count();
+    sim.step_period();
+    while (sim.poll_localization()) ++estimates;
+    allocations += count.count();
   }
   EXPECT_EQ(allocations, 0u);
-  EXPECT_GT(sink.got.size(), 20u);
+  EXPECT_GT(estimates, 20u);
+  EXPECT_TRUE(l.runner->core().state().joints[0].fresh);  // the firmware ran, replies came
 }
 
 TEST(Perturbations, PushMovesTheRobot) {

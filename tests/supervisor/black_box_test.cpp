@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -52,19 +53,28 @@ TEST(BlackBox, SnapshotsWhileWritingAreNeverTorn) {
   std::thread writer([&] {
     hal::RobotState st;
     hal::RobotCommand cmd;
+    // At about 20 kHz: a cycle rate, which the ring's margin is sized for (a free-running writer
+    // would overwrite every record before a reader could copy it).
+    auto next = std::chrono::steady_clock::now();
     for (std::uint64_t k = 0; !stop.load(); ++k) {
       fill(st, cmd, k);
       bb.record(static_cast<std::int64_t>(k), 0, 0, {}, st, cmd);
+      next += std::chrono::microseconds(50);
+      while (std::chrono::steady_clock::now() < next) {
+      }
     }
   });
   std::size_t copied = 0;
   for (int i = 0; i < 300; ++i) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
     const auto snap = bb.snapshot();
     for (std::size_t r = 0; r < snap.size(); ++r) {
       const BlackBoxRecord& rec = snap[r];
       const float q = static_cast<float>(static_cast<double>(rec.cycle % 1000) * 1e-3);
       for (std::size_t j = 0; j < 12; ++j) ASSERT_EQ(rec.q_rad[j], q) << "torn record";
-      if (r > 0) ASSERT_GT(rec.cycle, snap[r - 1].cycle);
+      if (r > 0) {
+        ASSERT_GT(rec.cycle, snap[r - 1].cycle);
+      }
     }
     copied += snap.size();
   }

@@ -21,13 +21,13 @@ expect() {  # expect STATUS REGEX -- ARGS...
 # A copy of robot.yaml with the URDF path made absolute, then broken in one place.
 base="$work/robot.yaml"
 sed "s|^urdf: robot.urdf|urdf: $robot_dir/robot.urdf|" "$robot_dir/robot.yaml" >"$base"
-sed 's/^  ramp_time_s: 2.0$/  ramp_time_s: -1.0/' "$base" >"$work/bad_ramp.yaml"
+sed 's/^  arm_probe_timeout_s: 0.2$/  arm_probe_timeout_s: -0.2/' "$base" >"$work/bad_probe.yaml"
 sed 's/^    l_knee: 5.0$/    l_knee: 9.0/' "$base" >"$work/bad_kd.yaml"
 sed 's/^  tilt_max_rad: 0.8$/  tilt_max_rad: 0.8\n  tilt_mx_rad: 0.8/' "$base" >"$work/bad_key.yaml"
 sed 's/^loop_rate_hz: 500$/loop_rate_hz: 2000/' "$base" >"$work/bad_load.yaml"
 printf 'commands:\n  - {t_s: 1, cmd: arm}\n  - {t_s: 2, cmd: walk_velocity, args: {vx_mps: fast}}\n' >"$work/bad_script.yaml"
 
-expect 2 "supervisor\.ramp_time_s: must be in \[0\.1, 60\]" -- --config "$work/bad_ramp.yaml"
+expect 2 "bad_probe\.yaml:[0-9]+: supervisor\.arm_probe_timeout_s: must be > 0" -- --config "$work/bad_probe.yaml"
 expect 2 "supervisor\.damping_kd\.l_knee: must be in \(0, 5\]" -- --config "$work/bad_kd.yaml"
 expect 2 "supervisor\.tilt_mx_rad" -- --config "$work/bad_key.yaml"
 expect 2 "buses\[0\].*budget" -- --config "$work/bad_load.yaml"

@@ -204,8 +204,14 @@ FootstepPlanCommand six_steps() {
   return p;
 }
 
-TEST(SupervisorLockstep, WalkingControllerWalksSixStepsFromTheGantry) {
-  SupervisedRun r(test::scenario(gantry(16.0)), "walking");
+class SupervisorWalking : public ::testing::TestWithParam<const char*> {};
+
+// At robot.yaml's 500 Hz and at the HIL rig's 250 Hz (robot_hil.yaml), the rate the vcan demo runs.
+INSTANTIATE_TEST_SUITE_P(Rates, SupervisorWalking, ::testing::Values("robot.yaml", "robot_hil.yaml"));
+
+TEST_P(SupervisorWalking, WalkingControllerWalksSixStepsFromTheGantry) {
+  SupervisedRun r(test::scenario(gantry(16.0, std::string("robot: ") + GetParam() + "\n")),
+                  "walking");
   ASSERT_NE(r.inner.sink, nullptr);
   ASSERT_NE(r.inner.hooks, nullptr);
   arm_and_stand(r);

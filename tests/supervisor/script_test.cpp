@@ -83,7 +83,7 @@ INSTANTIATE_TEST_SUITE_P(
             "commands[0].args.vx"},
         Bad{"commands:\n  - {t_s: 1, cmd: goal}\n", "commands[0]: missing key 'args'"},
         Bad{"commands:\n  - {t_s: 1, cmd: goal, args: {x_m: 1, y_m: 0}}\n",
-            "commands[0].args: missing key 'yaw_rad'"},
+            "commands[0].args.yaw_rad: missing key"},
         Bad{"commands:\n  - {t_s: 1, cmd: footsteps, args: {steps: [{side: up, x_m: 0, y_m: 0, "
             "yaw_rad: 0}]}}\n",
             "commands[0].args.steps[0].side: must be left or right"},
@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(
             "commands[0].repeat_s: the script would submit more than"},
         Bad{"commands:\n  - {t_s: 1, cmd: shutdown, repeat_s: 1, until_s: 3}\n",
             "commands[0].repeat_s: shutdown cannot repeat"},
-        Bad{"command:\n  - {t_s: 1, cmd: arm}\n", "missing key 'commands'"},
+        Bad{"command:\n  - {t_s: 1, cmd: arm}\n", "commands: missing key"},
         Bad{"commands:\n  - {t_s: 1, cmd: localization, args: {x_m: 0, y_m: 0, yaw_rad: 0, "
             "covariance: [1, 2]}}\n",
             "commands[0].args.covariance: must have 9 numbers"}));

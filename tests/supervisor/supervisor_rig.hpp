@@ -30,6 +30,7 @@ class ScriptedInner final : public firmware::Controller,
                             public firmware::CommandSink,
                             public firmware::SupervisedController {
  public:
+  ScriptedInner() { received.reserve(1024); }  // so that the allocation test counts only ours
   void step(std::int64_t, const hal::RobotState& st, hal::RobotCommand& cmd) override {
     ++steps;
     for (std::size_t j = 0; j < cmd.num_joints; ++j) {

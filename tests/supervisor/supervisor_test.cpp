@@ -425,7 +425,12 @@ TEST(Supervisor, CommandsAreProcessedInSubmissionOrder) {
   rig.submit(EStopCommand{});
   rig.submit(ArmCommand{});
   rig.cycle();
-  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kProbing);
+  const auto& h = rig.supervisor->state_history();
+  // Fault, then probing, then (in the same cycle: every drive has just answered) enabling.
+  ASSERT_GE(h.size(), 3u);
+  EXPECT_EQ(h[h.size() - 3].to, SupervisorState::kFault);
+  EXPECT_EQ(h[h.size() - 2].to, SupervisorState::kProbing);
+  EXPECT_EQ(h.back().to, SupervisorState::kEnabling);
   // Arm, then e-stop: e-stopped.
   SupervisorRig rig2;
   ASSERT_TRUE(rig2.arm());
@@ -540,7 +545,7 @@ TEST(Supervisor, CyclesAllocateNothing) {
   std::size_t allocations = 0;
   {
     test::AllocationCount count;
-    rig.submit(ArmCommand{});  // producer side may allocate; the counter covers it too
+    rig.submit(ArmCommand{});  // the producer side is counted too: it allocates nothing either
     rig.until(SupervisorState::kActive);
     rig.submit(WalkVelocityCommand{0.1, 0.0, 0.0, 0.0});
     rig.cycles(400);  // watchdog stop on the way

@@ -75,7 +75,8 @@ int main(int argc, char** argv) {
   }
   try {
     using namespace stride;
-    const sim::Scenario scenario = sim::load_scenario(argv[1]);
+    sim::Scenario scenario = sim::load_scenario(argv[1]);
+    if (const char* seed = std::getenv("PROBE_SEED")) scenario.seed = std::strtoull(seed, nullptr, 10);
     const firmware::RobotConfig robot = firmware::load_robot_config(scenario.robot_config_path);
     firmware::ControlConfig control = robot.control.value_or(firmware::ControlConfig{});
     for (int i = first_kv; i < argc; ++i) {
@@ -93,7 +94,8 @@ int main(int argc, char** argv) {
                  "est_xi_x,est_xi_y,est_lc,est_rc,est_lfz,est_rfz,est_zmp_x,est_zmp_y,ref_xi_x,"
                  "ref_xi_y,ref_cop_x,ref_cop_y,zmp_des_x,zmp_des_y,cmd_cx,cmd_cy,cmd_cz,tilt,"
                  "gt_lsx,gt_lsy,gt_rsx,gt_rsy,est_lsx,est_lsy,est_rsx,est_rsy,gt_lsz,gt_rsz,cmd_lsx,cmd_lsz,"
-                 "cmd_rsx,cmd_rsz,est_lsz,est_rsz,est_roll,est_pitch,gt_lyaw,gt_ryaw,est_lyaw,est_ryaw\n");
+                 "cmd_rsx,cmd_rsz,est_lsz,est_rsz,est_roll,est_pitch,gt_lyaw,gt_ryaw,est_lyaw,est_ryaw,yaw_corr,l_anch,l_settled,r_anch,r_settled,l_w,r_w,"
+                 "vpx,vpy,l_anchor_yaw,r_anchor_yaw\n");
     long k = 0;
     while (runner.step()) {
       if (k++ % every != 0) continue;
@@ -107,7 +109,8 @@ int main(int argc, char** argv) {
           "%.4f,%d,%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,"
           "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f,%.5f,%.5f,%.5f,"
           "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,"
-          "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+          "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,"
+          "%.5f,%d,%d,%d,%d,%.3f,%.3f,%.4f,%.4f,%.5f,%.5f\n",
           g.t_s, static_cast<int>(adapter->mode()), static_cast<int>(w.state()), g.base_pos_m[0],
           g.base_pos_m[1], g.base_pos_m[2], g.yaw_rad, g.roll_rad, g.pitch_rad, g.com_m[0],
           g.com_m[1], g.com_m[2], g.dcm_m[0], g.dcm_m[1], g.left.in_contact, g.right.in_contact,
@@ -126,7 +129,10 @@ int main(int argc, char** argv) {
           w.target().world_T_sole[1].translation().x(), w.target().world_T_sole[1].translation().z(),
           e.feet[0].world_T_sole.translation().z(), e.feet[1].world_T_sole.translation().z(),
           std::atan2(T.linear()(2, 1), T.linear()(2, 2)), -std::asin(T.linear()(2, 0)),
-          g.left.yaw_rad, g.right.yaw_rad, yaw_of(e.feet[0].world_T_sole), yaw_of(e.feet[1].world_T_sole));
+          g.left.yaw_rad, g.right.yaw_rad, yaw_of(e.feet[0].world_T_sole), yaw_of(e.feet[1].world_T_sole),
+          e.yaw_correction_rad, e.feet[0].anchored, e.feet[0].settled, e.feet[1].anchored,
+          e.feet[1].settled, e.feet[0].weight, e.feet[1].weight, e.pelvis_velocity_mps.x(),
+          e.pelvis_velocity_mps.y(), e.feet[0].anchor.yaw_rad, e.feet[1].anchor.yaw_rad);
     }
     std::fclose(f);
     const sim::ScenarioReport r = runner.report();

@@ -81,6 +81,10 @@ struct StateEstimatorParams {
   double flat_foot_cop_margin_m = 0.015;  // its CoP this far inside the sole edges (not rolling)
   double foot_length_m = 0.22;
   double foot_width_m = 0.11;
+  // A landing foot's anchor follows the kinematics until it carries this share of the weight or
+  // has been in contact this long.
+  double settle_load_share = 0.4;
+  double settle_time_s = 0.1;
   FootWrenchParams contact{};
   EstimatorFrames frames{};
 };
@@ -90,6 +94,8 @@ struct FootEstimate {
   Pose2 anchor{};  // held world pose (x, y, yaw) while in contact
   double anchor_z_m = 0.0;
   bool anchored = false;  // in contact and its anchor is set
+  bool settled = false;   // its anchor is held (not still following a landing)
+  double contact_since_s = 0.0;
   double weight = 0.0;    // share in the base estimate, [0, 1]
   FootWrench wrench{};
   Eigen::Vector2d cop_world_m = Eigen::Vector2d::Zero();

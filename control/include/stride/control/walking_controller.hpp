@@ -52,8 +52,8 @@ namespace stride::control {
 
 // Impedance of one leg's joints: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll.
 struct LegGains {
-  std::array<double, 6> kp_Nm_per_rad{60.0, 400.0, 400.0, 400.0, 400.0, 150.0};
-  std::array<double, 6> kd_Nm_s_per_rad{1.0, 5.0, 5.0, 5.0, 5.0, 1.5};
+  std::array<double, 6> kp_Nm_per_rad{200.0, 400.0, 400.0, 400.0, 400.0, 150.0};
+  std::array<double, 6> kd_Nm_s_per_rad{2.0, 5.0, 5.0, 5.0, 5.0, 1.5};
 };
 
 struct WalkingControllerParams {
@@ -75,8 +75,8 @@ struct WalkingControllerParams {
   double pelvis_attitude_leak_s = 2.0;
   double pelvis_attitude_max_rad = 0.15;
   bool swing_inertia_feed_forward = true;
-  LegGains stance_gains{{60.0, 400.0, 400.0, 400.0, 400.0, 150.0}, {1.0, 5.0, 5.0, 5.0, 5.0, 1.5}};
-  LegGains swing_gains{{40.0, 150.0, 150.0, 150.0, 80.0, 30.0}, {1.0, 3.0, 3.0, 3.0, 2.0, 0.8}};
+  LegGains stance_gains{{200.0, 400.0, 400.0, 400.0, 400.0, 150.0}, {2.0, 5.0, 5.0, 5.0, 5.0, 1.5}};
+  LegGains swing_gains{{150.0, 150.0, 150.0, 150.0, 80.0, 30.0}, {1.5, 3.0, 3.0, 3.0, 2.0, 0.8}};
   StateEstimatorParams estimator{};
   FallDetectorParams fall{};
   GaitParams gait{};
@@ -205,6 +205,7 @@ class WalkingController {
   std::array<double, 2> td_offset_yaw_{};
   std::array<double, 2> td_time_s_{};
   std::array<double, 2> swing_weight_{};  // 0 stance gains .. 1 swing gains
+  std::array<bool, 2> landing_{};  // touched down by the heel-strike timeout, not yet in contact
   Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
   double init_t_s_ = 0.0;
   double init_com_height_m_ = 0.5;
