@@ -54,7 +54,7 @@ struct CommandListener::Impl {
     results = &participant.writer<msg::CommandResultPubSubType>(topic::kCommandResults,
                                                                   QosClass::kEvent, 0);
     add<msg::ArmCommand, msg::ArmCommandPubSubType>(topic::kArm, QosClass::kCommand);
-    add<msg::ModeCommand, msg::ModeCommandPubSubType>(topic::kMode, QosClass::kCommand);
+    add<msg::ModeCommand, msg::ModeCommandPubSubType>(topic::kMode, QosClass::kCommand, 16);
     add<msg::WalkVelocityCommand, msg::WalkVelocityCommandPubSubType>(topic::kWalkVelocity,
                                                                       QosClass::kCommand);
     add<msg::GoalCommand, msg::GoalCommandPubSubType>(topic::kGoal, QosClass::kCommand);
@@ -76,9 +76,11 @@ struct CommandListener::Impl {
   }
 
   // A reader and the function that drains it into handle().
+  // depth: the reader's own history. Keep-last 1 (the newest command wins) except for modes:
+  // an e-stop followed at once by another mode must not be replaced before it is read.
   template <class M, class PubSubType>
-  void add(const char* name, QosClass qos) {
-    dds::DataReader* r = &participant.reader<PubSubType>(name, qos, 1);
+  void add(const char* name, QosClass qos, int depth = 1) {
+    dds::DataReader* r = &participant.reader<PubSubType>(name, qos, depth);
     r->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
     waitset.attach_condition(r->get_statuscondition());
     readers.push_back(r);

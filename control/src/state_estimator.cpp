@@ -64,6 +64,7 @@ void StateEstimator::initialise(const std::array<Eigen::Isometry3d, 2>& pelvis_T
                                 const Eigen::Matrix3d& world_R_pelvis_imu) {
   // The IMU's yaw is the truth at start (the robot boots facing +x of its world).
   s_.yaw_correction_rad = 0.0;
+  yaw_rate_correction_ = 0.0;
   const Eigen::Matrix3d& R = world_R_pelvis_imu;
   const bool any = s_.feet[0].contact() || s_.feet[1].contact();
   double z_sum = 0.0;
@@ -190,11 +191,20 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
     for (auto& f : s_.feet) f.settled = f.anchored;
   }
 
-  // Load weights of the settled anchors.
+  // Weights of the settled anchors: by load, except that once a landing foot has settled it is
+  // the only reference: the foot it takes over from is unloading and about to lift, and in
+  // double support such a foot twists and slides on the ground (the two legs of a
+  // position-controlled robot fight), which would drag the estimate.
   double w_sum = 0.0;
+  const bool both = s_.feet[0].anchored && s_.feet[0].settled && s_.feet[1].anchored &&
+                    s_.feet[1].settled;
+  const int newer = s_.feet[0].contact_since_s > s_.feet[1].contact_since_s   ? 0
+                    : s_.feet[1].contact_since_s > s_.feet[0].contact_since_s ? 1
+                                                                              : -1;
   for (int i = 0; i < 2; ++i) {
     FootEstimate& f = s_.feet[i];
     f.weight = f.anchored && f.settled ? std::max(f.wrench.fz_N, 1e-3) : 0.0;
+    if (both && newer >= 0 && i != newer && params_.prefer_newest_anchor) f.weight = 0.0;
     w_sum += f.weight;
   }
   Eigen::Matrix3d world_R_pelvis;
@@ -211,7 +221,29 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
       sx += f.weight * std::cos(d);
       sy += f.weight * std::sin(d);
     }
-    s_.yaw_correction_rad = std::atan2(sy, sx);
+    // The anchors say where yaw is in the long run; the gyro (integrated in the attitude) says
+    // how it changes: a stance foot that twists on the ground while lightly loaded (the two feet
+    // of a position-controlled robot fight in double support) would otherwise drag the yaw.
+    // The gyro's yaw bias turns the anchors' correction into a ramp, which a proportional loop
+    // follows with a lag of bias * tau; every new anchor would copy that lag and it would ratchet
+    // up step by step. So the bias is learnt (the integral of a critically damped PI loop,
+    // ki = kp^2 / 4) while the robot stands still on both feet, where the anchors are exact,
+    // and held while it walks, where slipping feet would teach it noise.
+    const double anchor_correction = std::atan2(sy, sx);
+    const double tau = params_.yaw_anchor_time_s;
+    if (tau > 0.0 && dt > 0.0) {
+      const double e = wrap_angle(anchor_correction - s_.yaw_correction_rad);
+      const double kp = 1.0 / tau;
+      const double share = params_.flat_foot_min_share * model_.total_mass() * gravity_mps2_;
+      const bool still = s_.feet[0].settled && s_.feet[1].settled &&
+                         s_.feet[0].wrench.fz_N > share && s_.feet[1].wrench.fz_N > share &&
+                         omega_pelvis.norm() < params_.still_rate_radps;
+      if (still) yaw_rate_correction_ += 0.25 * kp * kp * e * dt;
+      s_.yaw_correction_rad =
+          wrap_angle(s_.yaw_correction_rad + std::min(kp * dt, 1.0) * e + yaw_rate_correction_ * dt);
+    } else {
+      s_.yaw_correction_rad = anchor_correction;
+    }
     world_R_pelvis = rot_z(s_.yaw_correction_rad) * world_R_pelvis_imu;
     world_p_pelvis.setZero();
     for (int i = 0; i < 2; ++i) {

@@ -135,7 +135,11 @@ void RtLoop::run() {
     if (supervisor_.finished()) break;
 
     wake += period_ns_;
-    const std::int64_t now = monotonic_now_ns();
+    // When the cycle ended, from what the core measured: one clock read less per cycle (a system
+    // call of 40-150 us inside user-mode Linux, where clock_gettime has no vDSO).
+    const std::int64_t now = r.timing.wake_latency_ns >= 0
+                                 ? wake - period_ns_ + r.timing.wake_latency_ns + r.timing.compute_ns
+                                 : monotonic_now_ns();
     if (now - wake >= period_ns_) {
       // More than a whole period lost (a stall): skip the periods that are gone and stay on the
       // grid; at most one cycle then runs late, at once. A smaller overrun just runs the next

@@ -51,8 +51,10 @@ ModelPtr compile_mjcf_text(const std::string& xml) {
   std::memcpy(vfs->filedata[idx], xml.data(), xml.size());
   char err[1024] = {};
   ModelPtr m(mj_loadXML(kVfsModelName, vfs.get(), err, sizeof err));
-  if (!m)
+  if (!m) {
+    mj_freeLastXML();
     throw std::runtime_error(std::string("MuJoCo cannot compile the model with a floor: ") + err);
+  }
   return m;
 }
 
@@ -61,6 +63,7 @@ std::string urdf_to_mjcf(const std::string& urdf_path, ModelPtr& urdf_model) {
   char err[1024] = {};
   urdf_model.reset(mj_loadXML(urdf_path.c_str(), nullptr, err, sizeof err));
   if (!urdf_model) {
+    mj_freeLastXML();
     throw std::runtime_error("MuJoCo cannot load '" + urdf_path + "': " + err);
   }
   // mj_saveLastXML writes to a file only; a private temporary file, removed at once.
@@ -77,6 +80,7 @@ std::string urdf_to_mjcf(const std::string& urdf_path, ModelPtr& urdf_model) {
     xml = read_file(tmp_path);
   } catch (...) {
     std::remove(tmp_path.c_str());
+    mj_freeLastXML();
     throw;
   }
   std::remove(tmp_path.c_str());
@@ -106,6 +110,8 @@ SimModel::SimModel(const std::string& urdf_path, const SimConfig& config,
   ModelPtr urdf_model;
   const std::string mjcf = add_floor(urdf_to_mjcf(urdf_path, urdf_model));
   ModelPtr full = compile_mjcf_text(mjcf);
+  // mj_loadXML keeps the parsed model of its last call for mj_saveLastXML; nothing needs it now.
+  mj_freeLastXML();
 
   // The round trip must not have changed the robot: same bodies (by name), same masses, same
   // joints, one more geom.
@@ -123,7 +129,18 @@ SimModel::SimModel(const std::string& urdf_path, const SimConfig& config,
   }
   m_ = full.release();
   d_ = mj_makeData(m_);
+  try {
+    setup(urdf_path, config, mismatch, terrain);
+  } catch (...) {
+    // A throwing constructor runs no destructor: release MuJoCo's buffers here.
+    mj_deleteData(d_);
+    mj_deleteModel(m_);
+    throw;
+  }
+}
 
+void SimModel::setup(const std::string& urdf_path, const SimConfig& config,
+                     const ModelMismatch& mismatch, const TerrainParams& terrain) {
   for (std::string_view name : kSensorBodies) (void)body_id(name);  // throws when merged away
   pelvis_ = body_id("pelvis");
   floor_geom_ = mj_name2id(m_, mjOBJ_GEOM, kFloorName);

@@ -1,7 +1,9 @@
 // stride-sim: runs a scenario against the simulated robot.
 //
 //   stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]
-//       lockstep: firmware cycle core + posture-hold controller in-process, as fast as possible.
+//              [--controller walking|posture-hold]
+//       lockstep: firmware cycle core + a controller in-process, as fast as possible. The
+//       default controller is the walking controller (firmware WalkingControllerAdapter).
 //   stride-sim vcan --scenario FILE.yaml --report OUT.json [--buses vcan0,vcan1] [--csv PATH]
 //       the simulated robot alone on SocketCAN interfaces, in real time; the firmware is another
 //       process. SIGINT/SIGTERM end the run early; the report is still written.
@@ -22,6 +24,7 @@
 #include "stride/sim/report.hpp"
 #include "stride/sim/scenario.hpp"
 #include "stride/sim/vcan_runner.hpp"
+#include "stride/sim/walking_controller_factory.hpp"
 
 namespace {
 
@@ -33,6 +36,7 @@ int usage(const char* why) {
   if (why) std::fprintf(stderr, "stride-sim: %s\n", why);
   std::fprintf(stderr,
                "usage: stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]\n"
+               "                  [--controller walking|posture-hold]\n"
                "       stride-sim vcan --scenario FILE.yaml --report OUT.json "
                "[--buses vcan0,vcan1] [--csv PATH | --no-csv]\n");
   return 2;
@@ -63,7 +67,7 @@ int main(int argc, char** argv) {
   if (mode != "scenario" && mode != "vcan")
     return usage("the first argument must be scenario or vcan");
 
-  std::string scenario_path, report_path, csv_path, buses;
+  std::string scenario_path, report_path, csv_path, buses, controller = "walking";
   bool no_csv = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -84,6 +88,12 @@ int main(int argc, char** argv) {
       const char* v = next("--csv");
       if (!v) return usage("--csv needs a path");
       csv_path = v;
+    } else if (a == "--controller" && mode == "scenario") {
+      const char* v = next("--controller");
+      if (!v || (std::string(v) != "walking" && std::string(v) != "posture-hold")) {
+        return usage("--controller needs walking or posture-hold");
+      }
+      controller = v;
     } else if (a == "--no-csv") {
       no_csv = true;
     } else if (a == "--buses" && mode == "vcan") {
@@ -107,7 +117,13 @@ int main(int argc, char** argv) {
     if (mode == "scenario") {
       stride::sim::LockstepOptions o;
       o.ground_truth_csv = csv_path;
-      report = stride::sim::run_lockstep(scenario, stride::sim::make_posture_hold, o);
+      report = stride::sim::run_lockstep(scenario,
+                                         controller == "walking"
+                                             ? stride::sim::ControllerFactory(
+                                                   stride::sim::make_walking_controller)
+                                             : stride::sim::ControllerFactory(
+                                                   stride::sim::make_posture_hold),
+                                         o);
     } else {
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);

@@ -29,7 +29,7 @@ std::string error_of(const std::string& yaml) {
 }
 
 TEST(DdsConfig, AbsentSectionIsLoopbackOnlyOnDomainZeroAtFullRate) {
-  const DdsConfig c = parse("other: 1\n");
+  const DdsConfig c = parse("{}\n");
   EXPECT_EQ(c.domain_id, 0u);
   ASSERT_EQ(c.interfaces.size(), 1u);
   EXPECT_EQ(c.interfaces[0], "127.0.0.1");

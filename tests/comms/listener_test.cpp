@@ -107,35 +107,31 @@ TEST_F(ListenerTest, ValidCommandsReachTheBufferInvalidOnesOnlyTheirReason) {
   ASSERT_EQ(got.size(), 1u);
   EXPECT_DOUBLE_EQ(std::get<firmware::WalkVelocityCommand>(got[0]).vx_mps, 0.2);
 
-  // NaN: refused, nothing reaches the buffer.
+  // Each refused with its reason, and nothing reaches the buffer. One at a time: commands are
+  // keep-last 1, so a second command written before the first is read replaces it.
+  auto refused = [&](const char* what) {
+    const std::vector<msg::CommandResult> x = results(1);
+    ASSERT_EQ(x.size(), 1u) << what;
+    EXPECT_FALSE(x[0].accepted()) << what;
+    EXPECT_NE(x[0].reason().find(what), std::string::npos) << x[0].reason();
+    EXPECT_EQ(polled().size(), 0u) << what;
+  };
   to_msg(firmware::WalkVelocityCommand{std::nan(""), 0.0, 0.0, 3.0},
          firmware::monotonic_now_ns(), w);
   walk.write(&w);
-  // Stale: stamped 2 s ago.
+  refused("non-finite");
   to_msg(firmware::WalkVelocityCommand{0.1, 0.0, 0.0, 3.0},
-         firmware::monotonic_now_ns() - 2'000'000'000, w);
+         firmware::monotonic_now_ns() - 2'000'000'000, w);  // stamped 2 s ago
   walk.write(&w);
-  // Unknown mode, and WALK (not a firmware mode).
+  refused("stale");
   msg::ModeCommand m;
   set_header(m.header(), firmware::monotonic_now_ns(), "");
   m.mode(9);
   mode.write(&m);
-  m.mode(msg::ModeCommand_Constants::WALK);
+  refused("unknown mode");
+  m.mode(msg::ModeCommand_Constants::WALK);  // not a firmware mode
   mode.write(&m);
-  r = results(4);
-  ASSERT_EQ(r.size(), 4u);
-  for (const msg::CommandResult& x : r) {
-    EXPECT_FALSE(x.accepted());
-    EXPECT_FALSE(x.reason().empty());
-  }
-  EXPECT_EQ(polled().size(), 0u);
-  // Reasons say what was wrong (the two topics' results may interleave).
-  std::string all;
-  for (const msg::CommandResult& x : r) all += x.reason() + "|";
-  EXPECT_NE(all.find("non-finite"), std::string::npos) << all;
-  EXPECT_NE(all.find("stale"), std::string::npos) << all;
-  EXPECT_NE(all.find("unknown mode"), std::string::npos) << all;
-  EXPECT_NE(all.find("walk mode"), std::string::npos) << all;
+  refused("walk mode");
 
   // An e-stop is never refused for its stamp.
   set_header(m.header(), 1, "");
@@ -148,8 +144,21 @@ TEST_F(ListenerTest, ValidCommandsReachTheBufferInvalidOnesOnlyTheirReason) {
   ASSERT_EQ(got.size(), 1u);
   EXPECT_TRUE(std::holds_alternative<firmware::EStopCommand>(got[0]));
 
+  // An e-stop followed at once by another mode is not replaced before it is read.
+  set_header(m.header(), firmware::monotonic_now_ns(), "");
+  m.mode(msg::ModeCommand_Constants::ESTOP);
+  mode.write(&m);
+  m.mode(msg::ModeCommand_Constants::STAND);
+  mode.write(&m);
+  r = results(2);
+  ASSERT_EQ(r.size(), 2u);
+  got = polled();
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_TRUE(std::holds_alternative<firmware::EStopCommand>(got[0]));
+  EXPECT_TRUE(std::holds_alternative<firmware::StandCommand>(got[1]));
+
   const ListenerStats st = listener.stats();
-  EXPECT_EQ(st.total_received, 6u);
+  EXPECT_EQ(st.total_received, 8u);
   EXPECT_EQ(st.total_rejected, 4u);
   listener.stop();
 }

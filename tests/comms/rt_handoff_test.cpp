@@ -129,8 +129,8 @@ TEST(RtHandoff, AStalledPublisherMakesTheRingDropNeverThePushWait) {
   EXPECT_LE(st.high_water, st.capacity);
 }
 
-// A reliable reader that takes 5 ms per sample: the writer's keep-last history absorbs it; the
-// publisher does not wait for the reader, so neither does the real-time side.
+// A reliable reader that takes 5 ms per sample, so slow that it stalls the publisher: the
+// real-time side does not notice.
 class SlowReader : public dds::DataReaderListener {
  public:
   void on_data_available(dds::DataReader* reader) override {
@@ -170,7 +170,9 @@ TEST(RtHandoff, ASlowReliableSubscriberDoesNotReachTheRealTimeSide) {
   EXPECT_EQ(run.allocations, 0u);
   EXPECT_LT(run.push_max_ns, kPushBoundNs);
   EXPECT_GT(slow.taken.load(), 0u);
-  EXPECT_LT(slow.taken.load(), 1000u);  // it really was too slow
+  // It really held the publisher up (in one process Fast DDS hands samples to the reader, and
+  // calls its listener, on the writer's thread: 5 ms per sample against a 2 ms period).
+  EXPECT_GT(st.latency_max_ns, 100'000'000);
   EXPECT_EQ(st.pushed + st.dropped, 1000u);
   EXPECT_EQ(st.processed, st.pushed);
 }

@@ -50,6 +50,8 @@ bool apply(stride::firmware::ControlConfig& c, const std::string& kv) {
   else if (k == "recentre") w.standing_recentre_s = v;
   else if (k == "inward") w.planner.cop_inward_shift_m = v;
   else if (k == "pull") w.com_command_pull_s = v;
+  else if (k == "yaw_tau") w.estimator.yaw_anchor_time_s = v;
+  else if (k == "newest") w.estimator.prefer_newest_anchor = v != 0.0;
   else if (k == "att_kp") w.pelvis_attitude_kp = v;
   else if (k == "att_ki") w.pelvis_attitude_ki_per_s = v;
   else if (k == "inertia_ff") w.swing_inertia_feed_forward = v != 0.0;

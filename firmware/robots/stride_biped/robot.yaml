@@ -263,3 +263,64 @@ supervisor:
     r_knee: 5.0
     r_ankle_pitch: 5.0
     r_ankle_roll: 1.0
+
+# The walking controller (firmware/include/stride/firmware/control_config.hpp; parsed by
+# firmware/src/control_config.cpp; the modules are in control/). Optional section: without it the
+# controller's built-in defaults (the same values as here) apply. Keys marked (optional) may be
+# left out; everything else in the section is required.
+#   com_height_m            LIPM CoM height z_c above the ground: omega = sqrt(g / z_c)
+#   startup_blend_s         (optional, 1.0) posture hold -> walking controller blend
+#   damping_kd_Nm_s_per_rad (optional, 2.0) Damp / EStop / fall: kp 0, this kd
+#   standing_recentre_s, gain_blend_s, touchdown_blend_s, joint_limit_margin_rad (optional)
+#   gait                    step_duration_s, double_support_s (default timing of velocity and
+#                           goal walking, and of footstep plans that give none), step_height_m;
+#                           (optional) nominal_width_m, planning_fraction, initial_transfer_s,
+#                           final_transfer_s, goal_path (turn_walk_turn | direct)
+#   planner                 (optional) cop_inward_shift_m (ESCHER: 0.02)
+#   swing                   (optional) apex_fraction, lowering_height_m, lowering_speed_mps,
+#                           max_overtravel_m
+#   stabilizer              kp_per_s, ki_per_s2 (ESCHER: 3, 1); (optional) integral_limit_m_s,
+#                           integral_leak_time_s, support_margin_m
+#   admittance              (optional) ankle CoP damping and CoM admittance (cop_admittance.hpp)
+#   estimator               (optional) contact_on_N, contact_off_N, com_velocity_cutoff_hz,
+#                           touchdown_force_N (the state machine's)
+#   fall                    max_tilt_rad, max_dcm_distance_m; (optional) min_duration_s
+#   stepping_limits         (optional) stepping_limits.hpp's SteppingLimitsParams, key by key
+#   gains                   stance, swing: {hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch,
+#                           ankle_roll}: {kp, kd} for both legs, within the drives' MIT ranges
+# Stance gains are stiff (the legs carry a 30 kg inverted pendulum whose gravity stiffness
+# m g z_c is ~150 N·m/rad; the feed-forward carries the static torque); the swing leg is softer
+# and gets an inertia feed-forward. Hip yaw is stiff enough that the swing leg's reaction does
+# not twist the pelvis. Tuned in lockstep simulation (tests/walking_scenarios).
+control:
+  com_height_m: 0.50
+  startup_blend_s: 1.0
+  damping_kd_Nm_s_per_rad: 2.0
+  gait:
+    step_duration_s: 0.8
+    double_support_s: 0.2
+    step_height_m: 0.05
+    nominal_width_m: 0.20
+    initial_transfer_s: 0.6
+    final_transfer_s: 0.6
+    goal_path: turn_walk_turn
+  planner: {cop_inward_shift_m: 0.02}
+  swing: {lowering_height_m: 0.0, lowering_speed_mps: 0.1, max_overtravel_m: 0.02}
+  stabilizer: {kp_per_s: 3.0, ki_per_s2: 1.0, integral_limit_m_s: 0.05, support_margin_m: 0.01}
+  estimator: {contact_on_N: 45.0, contact_off_N: 18.0, com_velocity_cutoff_hz: 20.0}
+  fall: {max_tilt_rad: 0.6, max_dcm_distance_m: 0.25}
+  gains:
+    stance:
+      hip_yaw: {kp: 200.0, kd: 2.0}
+      hip_roll: {kp: 400.0, kd: 5.0}
+      hip_pitch: {kp: 400.0, kd: 5.0}
+      knee: {kp: 400.0, kd: 5.0}
+      ankle_pitch: {kp: 400.0, kd: 5.0}
+      ankle_roll: {kp: 150.0, kd: 1.5}
+    swing:
+      hip_yaw: {kp: 150.0, kd: 1.5}
+      hip_roll: {kp: 150.0, kd: 3.0}
+      hip_pitch: {kp: 150.0, kd: 3.0}
+      knee: {kp: 150.0, kd: 3.0}
+      ankle_pitch: {kp: 80.0, kd: 2.0}
+      ankle_roll: {kp: 30.0, kd: 0.8}

@@ -85,6 +85,11 @@ struct StateEstimatorParams {
   // has been in contact this long.
   double settle_load_share = 0.4;
   double settle_time_s = 0.1;
+  // Yaw follows the gyro, pulled toward the feet anchors' yaw with this time constant (0: the
+  // anchors' yaw directly).
+  double yaw_anchor_time_s = 0.3;
+  bool prefer_newest_anchor = true;  // see StateEstimator::update
+  double still_rate_radps = 0.05;    // standing still (gyro bias learning) below this rate
   FootWrenchParams contact{};
   EstimatorFrames frames{};
 };
@@ -150,6 +155,7 @@ class StateEstimator {
   std::array<int, 2> sensor_frame_{};
   Eigen::Matrix3d pelvis_R_imu_ = Eigen::Matrix3d::Identity();
   Eigen::Quaterniond attitude_ = Eigen::Quaterniond::Identity();  // world_R_pelvis, own yaw
+  double yaw_rate_correction_ = 0.0;  // rad/s: the gyro's yaw bias, learnt from the anchors
   std::array<FootWrenchEstimator, 2> wrench_;
   Eigen::MatrixXd J_com_;
   std::array<Eigen::MatrixXd, 2> J_sole_;

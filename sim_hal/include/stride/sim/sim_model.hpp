@@ -98,6 +98,8 @@ class SimModel {
   double urdf_mass_kg() const { return urdf_mass_kg_; }
 
  private:
+  void setup(const std::string& urdf_path, const SimConfig& config, const ModelMismatch& mismatch,
+             const TerrainParams& terrain);
   void apply_sim_config(const SimConfig& config);
   void apply_terrain(const SimConfig& config, const TerrainParams& terrain);
   void apply_mismatch(const ModelMismatch& mismatch);

@@ -1,0 +1,179 @@
+// Two (and more) processes on loopback: a stand-in robot (comms_test_robot: bridge + listener +
+// the firmware's command buffer, a 500 Hz "real-time" thread), stride-record recording it,
+// stride-cmd commanding it, stride-echo watching it. Checks that the recording has every sample
+// the robot published (sequence numbers without a gap, row counts equal to the robot's own
+// count), that accepted commands reached the robot's buffer and refused ones did not, with their
+// reasons. The same binary runs inside toolchain/vcan-run (user-mode Linux) as the vcan test.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Proc {
+  int rc = -1;
+  std::string out;
+};
+
+// Runs a shell command, returns its exit status and what it printed (stdout and stderr).
+Proc run(const std::string& cmd) {
+  Proc r;
+  std::FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string bin(const char* name) { return std::string(STRIDE_COMMS_BIN_DIR) + "/" + name; }
+
+std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<std::map<std::string, std::string>> rows;
+  std::string line;
+  std::vector<std::string> header;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::string cur;
+    bool quoted = false;
+    for (char c : s) {
+      if (c == '"') {
+        quoted = !quoted;
+      } else if (c == ',' && !quoted) {
+        out.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    out.push_back(cur);
+    return out;
+  };
+  if (!std::getline(f, line)) return rows;
+  header = split(line);
+  while (std::getline(f, line)) {
+    const std::vector<std::string> v = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < header.size() && i < v.size(); ++i) row[header[i]] = v[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::uint64_t stat_of(const std::string& out, const std::string& key) {
+  const std::size_t at = out.find(key + "=");
+  if (at == std::string::npos) return ~0ull;
+  return std::strtoull(out.c_str() + at + key.size() + 1, nullptr, 10);
+}
+
+TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
+  const std::string domain = std::to_string(100 + getpid() % 100);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("stride_two_process_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string dds = " --domain " + domain;
+
+  // The recorder first: it must not miss the start. It stops 3 s after the last sample.
+  auto recorder = std::async(std::launch::async, [&] {
+    return run(bin("stride-record") + dds + " --out " + dir.string() +
+               " --idle-exit 3 --duration 60 --fail-on-gap");
+  });
+  auto robot = std::async(std::launch::async, [&] {
+    return run(bin("comms_test_robot") + dds + " --duration 8");
+  });
+
+  // Commands, once the robot publishes (stride-cmd waits for its telemetry up to --timeout).
+  const std::string cmd = bin("stride-cmd") + dds + " --timeout 10 ";
+  const Proc walk = run(cmd + "walk_velocity 0.1 0 0 2");
+  EXPECT_EQ(walk.rc, 0) << walk.out;
+  EXPECT_NE(walk.out.find("accepted"), std::string::npos) << walk.out;
+  const Proc bad_mode = run(cmd + "mode 7");
+  EXPECT_EQ(bad_mode.rc, 1) << bad_mode.out;
+  EXPECT_NE(bad_mode.out.find("unknown mode"), std::string::npos) << bad_mode.out;
+  const Proc stale = run(cmd + "--stamp-age 5 goal 1 0 0");
+  EXPECT_EQ(stale.rc, 1) << stale.out;
+  EXPECT_NE(stale.out.find("stale"), std::string::npos) << stale.out;
+  const Proc nan = run(cmd + "walk_velocity nan 0 0 1");
+  EXPECT_EQ(nan.rc, 1) << nan.out;
+  const Proc loc = run(cmd + "--repeat 20 --for 0.5 localization 0.5 0.2 0.1");
+  EXPECT_EQ(loc.rc, 0) << loc.out;
+  const Proc estop = run(cmd + "estop");
+  EXPECT_EQ(estop.rc, 0) << estop.out;
+  const Proc echo = run(bin("stride-echo") + dds + " /stride/estimator --count 2 --timeout 10");
+  EXPECT_EQ(echo.rc, 0) << echo.out;
+  EXPECT_NE(echo.out.find("--- rt/stride/estimator seq"), std::string::npos) << echo.out;
+  EXPECT_NE(echo.out.find("com_m.x:"), std::string::npos) << echo.out;
+
+  const Proc r = robot.get();
+  ASSERT_EQ(r.rc, 0) << r.out;
+  // What reached the robot's command buffer: the accepted ones only.
+  EXPECT_NE(r.out.find("command walk_velocity 0.100 0.000 0.000 2.000"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("command localization 0.500 0.200 0.100"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("command estop"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("command goal"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("command walk_velocity nan"), std::string::npos) << r.out;
+  const std::uint64_t pushed = stat_of(r.out, "pushed");
+  const std::uint64_t processed = stat_of(r.out, "processed");
+  const std::uint64_t dropped = stat_of(r.out, "dropped");
+  ASSERT_NE(pushed, ~0ull) << r.out;
+  EXPECT_EQ(processed, pushed);
+
+  const Proc rec = recorder.get();
+  EXPECT_EQ(rec.rc, 0) << rec.out;  // --fail-on-gap: 3 when a sequence gap was seen
+
+  // Nothing that reached the publisher is missing from the recording.
+  std::map<std::string, std::map<std::string, std::string>> summary;
+  for (auto& row : read_csv((dir / "summary.csv").string())) summary[row["topic"]] = row;
+  ASSERT_TRUE(summary.count("estimator")) << rec.out;
+  EXPECT_EQ(summary["estimator"]["samples"], std::to_string(pushed)) << rec.out;
+  EXPECT_EQ(summary["estimator"]["gaps"], "0");
+  EXPECT_EQ(summary["estimator"]["first_seq"], "1");  // the recorder saw the very first one
+  EXPECT_EQ(summary["joint_states"]["samples"], std::to_string(pushed));
+  if (dropped == 0) {
+    EXPECT_EQ(summary["supervisor"]["samples"], std::to_string((pushed + 9) / 10));
+  }
+  EXPECT_EQ(summary["faults"]["samples"], "1");
+  EXPECT_EQ(summary["robot_info"]["samples"], "1");
+  EXPECT_GE(std::stoull(summary["command_results"]["samples"]), 5u);
+  for (const auto& [topic, row] : summary) EXPECT_EQ(row.at("lost"), "0") << topic;
+
+  const auto est = read_csv((dir / "estimator.csv").string());
+  ASSERT_EQ(est.size(), pushed);
+  long long last_stamp = -1;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const long long stamp = std::stoll(est[i].at("stamp_ns"));
+    EXPECT_GT(stamp, last_stamp);
+    last_stamp = stamp;
+    EXPECT_EQ(est[i].at("seq"), std::to_string(i + 1));
+  }
+  // The ring drops, if any (a loaded single-CPU machine), are published: the last status says so.
+  const auto status = read_csv((dir / "comms_status.csv").string());
+  ASSERT_FALSE(status.empty());
+  EXPECT_EQ(status.back().at("ring_drops"), std::to_string(dropped));
+  const auto results = read_csv((dir / "command_results.csv").string());
+  bool saw_unknown = false;
+  for (const auto& row : results) {
+    if (row.at("reason").find("unknown mode") != std::string::npos) saw_unknown = true;
+  }
+  EXPECT_TRUE(saw_unknown);
+  std::printf("robot pushed %llu snapshots (%llu dropped by the ring); recorded %s estimator "
+              "samples, 0 gaps\n",
+              static_cast<unsigned long long>(pushed), static_cast<unsigned long long>(dropped),
+              summary["estimator"]["samples"].c_str());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
