@@ -27,7 +27,13 @@ Participant::Participant(const firmware::DdsConfig& config, const std::string& n
   // Builtin transports would listen on every interface; the configured ones only.
   qos.transport().use_builtin_transports = false;
   if (config.shared_memory) {
-    qos.transport().user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+    auto shm = std::make_shared<SharedMemTransportDescriptor>();
+    // The default 512 KB segment holds about 100 joint-state samples in flight: a reader that
+    // falls behind for a moment (a loaded single-CPU machine) would make the writer drop. 8 MB is
+    // seconds of telemetry at 500 Hz.
+    shm->segment_size(8 * 1024 * 1024);
+    shm->port_queue_capacity(4096);
+    qos.transport().user_transports.push_back(shm);
   }
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
   for (const std::string& address : config.interfaces) udp->interfaceWhiteList.push_back(address);
@@ -86,9 +92,14 @@ dds::DataWriterQos writer_qos(QosClass qos, int depth) {
   switch (qos) {
     case QosClass::kTelemetry:
       q.history().depth = std::max(depth, 1);
+      // Transient local: a recorder that joins late (discovery takes seconds on a slow machine)
+      // still gets the history's worth of samples from before; live readers ask for volatile
+      // and get only what comes after.
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
       break;
     case QosClass::kEvent:
       q.history().depth = std::max(depth, kEventDepth);
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
       break;
     case QosClass::kLatched:
     case QosClass::kPlan:
@@ -99,6 +110,10 @@ dds::DataWriterQos writer_qos(QosClass qos, int depth) {
       q.history().depth = 1;
       break;
   }
+  // A sample lost on the way (a full receive queue) is repaired after the reader's NACK, which
+  // the writer's heartbeat prompts: every 3 s by default, by when a 1 s history has long dropped
+  // it. 50 ms repairs within the history.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 50'000'000);
   // Keep-last: a full history replaces its oldest sample; write() never waits for a reader.
   q.resource_limits().max_samples = q.history().depth;
   q.resource_limits().max_samples_per_instance = q.history().depth;
@@ -116,7 +131,9 @@ dds::DataReaderQos reader_qos(QosClass qos, int depth, bool best_effort) {
     case QosClass::kTelemetry:
     case QosClass::kEvent:
       if (depth <= 0) {
+        // A recorder: everything, including what the writer still holds from before it joined.
         q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+        q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
       } else {
         q.history().depth = depth;
       }

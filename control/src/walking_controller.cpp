@@ -165,6 +165,7 @@ void WalkingController::initialise(double t_s) {
     last_sole_yaw_[i] = pose2_of(e.feet[i].world_T_sole).yaw_rad;
     td_time_s_[i] = -1e9;
     swing_weight_[i] = 0.0;
+    landing_[i] = false;
   }
   queue_.clear();
   queue_.set_start(current_feet());
@@ -378,6 +379,7 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     const Pose2 landed = pose2_of(e.feet[i].world_T_sole);
     queue_.pop(&landed);
     ++stats_.steps_taken;
+    landing_[i] = !e.feet[i].anchored;
     if (e.feet[i].anchored) {
       td_offset_p_[i] =
           last_sole_p_[i] - Eigen::Vector3d(e.feet[i].anchor.x_m, e.feet[i].anchor.y_m,
@@ -422,7 +424,16 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
 
   std::array<Pose2, 2> stance_pose;
   std::array<double, 2> stance_z{};
-  for (int i = 0; i < 2; ++i) stance_pose[i] = stance_target(i, t, &stance_z[i]);
+  for (int i = 0; i < 2; ++i) {
+    stance_pose[i] = stance_target(i, t, &stance_z[i]);
+    // A foot whose step ended by the heel-strike timeout, still in the air: keep lowering it at
+    // the swing's lowering speed until it touches, down to the overtravel below the other foot.
+    if (landing_[i] && e.feet[i].anchored) landing_[i] = false;
+    if (landing_[i] && e.feet[1 - i].anchored) {
+      stance_z[i] = std::max(stance_z[i] - params_.swing.lowering_speed_mps * dt,
+                             e.feet[1 - i].anchor_z_m - params_.swing.max_overtravel_m);
+    }
+  }
 
   StabilizerInput si;
   si.dt_s = dt;

@@ -65,6 +65,7 @@ void LockstepRunner::deliver_commands(std::int64_t now_ns) {
       ++loc_delivered_;
     } else {
       ++loc_rejected_;
+      if (!loc_first_rejection_) loc_first_rejection_ = reason ? reason : "rejected";
     }
   }
   if (walk_ && !walk_sent_ && sink_ &&
@@ -106,6 +107,7 @@ ScenarioReport LockstepRunner::report() const {
   r.walk_command_rejected = walk_rejected_;
   r.localization_delivered = loc_delivered_;
   r.localization_rejected = loc_rejected_;
+  r.localization_first_rejection = loc_first_rejection_;
   const auto& timing = core_->timing();
   if (timing.cycles() > 0) {
     const firmware::TimingStats st = timing.compute_stats();

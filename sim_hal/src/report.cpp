@@ -104,6 +104,7 @@ std::string report_to_json(const ScenarioReport& r, bool with_timing) {
   w.key("delivered").value(r.localization_delivered);
   w.key("rejected").value(r.localization_rejected);
   w.key("outliers").value(r.localization_outliers);
+  w.key("first_rejection").value(r.localization_first_rejection);
   w.end_object();
   w.key("bus").begin_object();
   w.key("physics_steps").value(r.physics_steps);

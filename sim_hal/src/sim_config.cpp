@@ -146,6 +146,7 @@ SimConfig load_sim_config(const std::string& path) {
         t->get_or("touchdown_force_N", c.contact_force_touchdown_N, greater_than(0.0));
     c.contact_force_liftoff_N =
         t->get_or("liftoff_force_N", c.contact_force_liftoff_N, at_least(0.0));
+    c.min_swing_s = t->get_or("min_swing_s", c.min_swing_s, in_range(0.0, 5.0));
     if (c.contact_force_liftoff_N >= c.contact_force_touchdown_N) {
       throw t->error("liftoff_force_N", "must be below touchdown_force_N (hysteresis)");
     }

@@ -295,6 +295,10 @@ void Simulator::set_initial_state(const Scenario& scenario, const SimulatorSetup
   touchdown_N_ = scenario.sim.contact_force_touchdown_N;
   liftoff_N_ = scenario.sim.contact_force_liftoff_N;
   fall_height_m_ = scenario.sim.fall_pelvis_height_m;
+  min_swing_ns_ = to_ns(scenario.sim.min_swing_s);
+  // Feet hanging clear of the floor at the start are in a swing already.
+  air_since_ns_[0] = initial_truth_.left.in_contact ? -1 : 0;
+  air_since_ns_[1] = initial_truth_.right.in_contact ? -1 : 0;
 }
 
 void Simulator::settle_standing(double duration_s, const std::vector<double>& q_ref,
@@ -449,8 +453,16 @@ void Simulator::after_period() {
   summary_.gantry_catches = gantry_->catches();
 
   if (have_truth_) {
-    const bool l_down = s.left.in_contact && !prev_truth_.left.in_contact;
-    const bool r_down = s.right.in_contact && !prev_truth_.right.in_contact;
+    // A touchdown ends a swing: the foot must have been unloaded for min_swing_s, so that a
+    // bounce at heel strike or a wobble at lift-off is not counted (nor drifted) as a step.
+    const std::int64_t t = to_ns(s.t_s);
+    auto touchdown = [&](const FootTruth& now, const FootTruth& before, std::int64_t& air_since) {
+      if (before.in_contact && !now.in_contact) air_since = t;
+      return now.in_contact && !before.in_contact && air_since >= 0 &&
+             t - air_since >= min_swing_ns_;
+    };
+    const bool l_down = touchdown(s.left, prev_truth_.left, air_since_ns_[0]);
+    const bool r_down = touchdown(s.right, prev_truth_.right, air_since_ns_[1]);
     summary_.touchdowns += (l_down ? 1 : 0) + (r_down ? 1 : 0);
     const bool drifting =
         drift_.per_step_m[0] != 0.0 || drift_.per_step_m[1] != 0.0 || drift_.per_step_rad != 0.0;

@@ -48,7 +48,9 @@ set_tests_properties(comms_two_process PROPERTIES LABELS unit TIMEOUT 180)
 
 if(NOT STRIDE_SANITIZE)
   # The same inside the vcan runner: user-mode Linux, one CPU, lo and a tmpfs /dev/shm.
+  # with_shm: the runner's user-mode Linux has no /dev/shm directory to mount its tmpfs on.
   add_test(NAME comms_two_process_vcan
-    COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 1 -- $<TARGET_FILE:test_comms_two_process>)
+    COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 1 -- env STRIDE_TEST_ROBOT_RATE_HZ=100
+            ${CMAKE_CURRENT_SOURCE_DIR}/with_shm $<TARGET_FILE:test_comms_two_process>)
   set_tests_properties(comms_two_process_vcan PROPERTIES LABELS vcan TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

@@ -4,11 +4,13 @@
 // commands that come in over DDS go through the CommandListener into the firmware's
 // CommandBuffer, which the "real-time" thread polls like the supervisor does, printing each one:
 //   command <kind> [fields]
-// Exits after --duration S (or SIGTERM), printing the bridge's counters:
+// Exits after --duration S, SIGTERM, or once --stop-file PATH exists, printing the bridge's
+// counters:
 //   stats pushed=N dropped=N processed=N
 //
-//   comms_test_robot --domain N [--duration S] [--rate HZ]
+//   comms_test_robot --domain N [--duration S] [--rate HZ] [--stop-file PATH]
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cinttypes>
@@ -55,11 +57,13 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   long domain = -1;
   double duration_s = 5.0, rate_hz = 500.0;
+  std::string stop_file;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--domain") domain = std::strtol(argv[i + 1], nullptr, 10);
     if (a == "--duration") duration_s = std::strtod(argv[i + 1], nullptr);
     if (a == "--rate") rate_hz = std::strtod(argv[i + 1], nullptr);
+    if (a == "--stop-file") stop_file = argv[i + 1];
   }
   if (domain < 0) {
     std::fprintf(stderr, "usage: comms_test_robot --domain N [--duration S] [--rate HZ]\n");
@@ -93,6 +97,11 @@ int main(int argc, char** argv) {
   std::thread rt([&] {
     std::int64_t wake = t0;
     for (std::uint64_t k = 0; k < cycles && !g_stop.load(); ++k) {
+      // Not real-time code: a file check ten times a second is fine for a test stand-in.
+      if (!stop_file.empty() && k % static_cast<std::uint64_t>(rate_hz / 10 + 1) == 0 &&
+          access(stop_file.c_str(), F_OK) == 0) {
+        break;
+      }
       wake += period;
       firmware::sleep_until_ns(wake);
       const double t = 1e-9 * static_cast<double>(wake - t0);

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +17,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -78,20 +81,31 @@ std::uint64_t stat_of(const std::string& out, const std::string& key) {
   return std::strtoull(out.c_str() + at + key.size() + 1, nullptr, 10);
 }
 
+double env_or(const char* name, double fallback) {
+  const char* v = std::getenv(name);
+  return v ? std::strtod(v, nullptr) : fallback;
+}
+
+// STRIDE_TEST_ROBOT_RATE_HZ (default 500): the stand-in robot's cycle rate. Inside user-mode
+// Linux (one slow CPU, ~1 s to start a process) the vcan test runs it at 100 Hz.
 TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
+  const double rate_hz = env_or("STRIDE_TEST_ROBOT_RATE_HZ", 500.0);
   const std::string domain = std::to_string(100 + getpid() % 100);
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("stride_two_process_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string stop_file = (dir / "stop").string();
   const std::string dds = " --domain " + domain;
 
   // The recorder first: it must not miss the start. It stops 3 s after the last sample.
   auto recorder = std::async(std::launch::async, [&] {
-    return run(bin("stride-record") + dds + " --out " + dir.string() +
-               " --idle-exit 3 --duration 60 --fail-on-gap");
+    return run(bin("stride-record") + dds + " --out " + (dir / "rec").string() +
+               " --idle-exit 3 --duration 200 --fail-on-gap");
   });
   auto robot = std::async(std::launch::async, [&] {
-    return run(bin("comms_test_robot") + dds + " --duration 8");
+    return run(bin("comms_test_robot") + dds + " --duration 150 --rate " +
+               std::to_string(rate_hz) + " --stop-file " + stop_file);
   });
 
   // Commands, once the robot publishes (stride-cmd waits for its telemetry up to --timeout).
@@ -116,6 +130,9 @@ TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
   EXPECT_NE(echo.out.find("--- rt/stride/estimator seq"), std::string::npos) << echo.out;
   EXPECT_NE(echo.out.find("com_m.x:"), std::string::npos) << echo.out;
 
+  // Some more seconds of telemetry, then the robot stops.
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  std::ofstream(stop_file) << "stop\n";
   const Proc r = robot.get();
   ASSERT_EQ(r.rc, 0) << r.out;
   // What reached the robot's command buffer: the accepted ones only.
@@ -136,21 +153,22 @@ TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
 
   // Nothing that reached the publisher is missing from the recording.
   std::map<std::string, std::map<std::string, std::string>> summary;
-  for (auto& row : read_csv((dir / "summary.csv").string())) summary[row["topic"]] = row;
+  for (auto& row : read_csv((dir / "rec" / "summary.csv").string())) summary[row["topic"]] = row;
   ASSERT_TRUE(summary.count("estimator")) << rec.out;
   EXPECT_EQ(summary["estimator"]["samples"], std::to_string(pushed)) << rec.out;
   EXPECT_EQ(summary["estimator"]["gaps"], "0");
   EXPECT_EQ(summary["estimator"]["first_seq"], "1");  // the recorder saw the very first one
   EXPECT_EQ(summary["joint_states"]["samples"], std::to_string(pushed));
   if (dropped == 0) {
-    EXPECT_EQ(summary["supervisor"]["samples"], std::to_string((pushed + 9) / 10));
+    const std::uint64_t every = std::max<std::uint64_t>(1, std::llround(rate_hz / 50.0));
+    EXPECT_EQ(summary["supervisor"]["samples"], std::to_string((pushed + every - 1) / every));
   }
   EXPECT_EQ(summary["faults"]["samples"], "1");
   EXPECT_EQ(summary["robot_info"]["samples"], "1");
   EXPECT_GE(std::stoull(summary["command_results"]["samples"]), 5u);
   for (const auto& [topic, row] : summary) EXPECT_EQ(row.at("lost"), "0") << topic;
 
-  const auto est = read_csv((dir / "estimator.csv").string());
+  const auto est = read_csv((dir / "rec" / "estimator.csv").string());
   ASSERT_EQ(est.size(), pushed);
   long long last_stamp = -1;
   for (std::size_t i = 0; i < est.size(); ++i) {
@@ -160,10 +178,10 @@ TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
     EXPECT_EQ(est[i].at("seq"), std::to_string(i + 1));
   }
   // The ring drops, if any (a loaded single-CPU machine), are published: the last status says so.
-  const auto status = read_csv((dir / "comms_status.csv").string());
+  const auto status = read_csv((dir / "rec" / "comms_status.csv").string());
   ASSERT_FALSE(status.empty());
   EXPECT_EQ(status.back().at("ring_drops"), std::to_string(dropped));
-  const auto results = read_csv((dir / "command_results.csv").string());
+  const auto results = read_csv((dir / "rec" / "command_results.csv").string());
   bool saw_unknown = false;
   for (const auto& row : results) {
     if (row.at("reason").find("unknown mode") != std::string::npos) saw_unknown = true;

@@ -116,6 +116,7 @@ ground_truth:
   fall_pelvis_height_m: 0.30  # standing ≈ 0.58 m; below 0.30 m the robot is down
   touchdown_force_N: 40.0     # a foot carrying more than ~13 % of the weight is in contact
   liftoff_force_N: 10.0
+  min_swing_s: 0.1            # unloaded at least this long before a touchdown counts as a step
 
 standing:
   # `standing` start: the drives hold the posture with these gains from t = 0 until the

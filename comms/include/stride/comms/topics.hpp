@@ -3,11 +3,13 @@
 // tools share.
 //
 // QoS classes (qos_for() in participant.hpp turns them into Fast DDS QoS):
-//   kTelemetry  RELIABLE, KEEP_LAST(depth from dds.history_s), VOLATILE: a recorder that keeps up
-//               loses nothing; one that stalls makes the writer drop its oldest samples (the
-//               recorder sees the gap in the sequence numbers), never blocks the publisher.
-//   kEvent      RELIABLE, KEEP_LAST(256), VOLATILE: rare, every one matters (faults, corrections,
-//               command results, footstep queue changes).
+//   kTelemetry  RELIABLE, KEEP_LAST(depth from dds.history_s), TRANSIENT_LOCAL writers: a
+//               recorder that keeps up loses nothing, and one that joins late still gets the
+//               history; one that stalls makes the writer drop its oldest samples (the recorder
+//               sees the gap in the sequence numbers), never blocks the publisher. Live readers
+//               (stride-echo, dashboards) ask for VOLATILE and get what comes next.
+//   kEvent      RELIABLE, KEEP_LAST(256), TRANSIENT_LOCAL writers: rare, every one matters (faults,
+//               corrections, command results, footstep queue changes).
 //   kLatched    RELIABLE, KEEP_LAST(1), TRANSIENT_LOCAL: state a late joiner needs (robot info).
 //   kCommand    RELIABLE, KEEP_LAST(1), VOLATILE: only the newest command counts.
 //   kPlan       RELIABLE, KEEP_LAST(1), TRANSIENT_LOCAL: footstep plans (a listener that starts

@@ -23,8 +23,10 @@
 namespace stride::control {
 
 struct FootWrenchParams {
-  double contact_on_N = 45.0;   // ~15 % of stride_biped's weight
-  double contact_off_N = 18.0;  // ~6 %
+  // Wide hysteresis: a landing foot bounces (its load dips to ~15 N for a few milliseconds), and
+  // the first touch of a foot can flick 40-50 N for a cycle before it really lands.
+  double contact_on_N = 50.0;   // ~17 % of stride_biped's weight
+  double contact_off_N = 12.0;  // ~4 %
   // Below this normal force the CoP is meaningless (the division amplifies noise): it is then
   // reported at the sole centre and flagged invalid.
   double min_cop_force_N = 10.0;

@@ -72,7 +72,7 @@ struct EstimatorFrames {
 
 struct StateEstimatorParams {
   double com_height_m = 0.50;            // z_c for omega (the walking controller's)
-  double com_velocity_cutoff_hz = 20.0;  // low-pass on c_dot; <= 0: unfiltered
+  double com_velocity_cutoff_hz = 10.0;  // low-pass on c_dot; <= 0: unfiltered
   // Tilt: gyro integration corrected toward the "up" of a loaded flat foot with this time
   // constant (<= 0: never; level ground assumed), else toward the AHRS's with the other.
   double kinematic_tilt_time_s = 0.05;

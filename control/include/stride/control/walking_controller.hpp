@@ -205,6 +205,7 @@ class WalkingController {
   std::array<double, 2> td_offset_yaw_{};
   std::array<double, 2> td_time_s_{};
   std::array<double, 2> swing_weight_{};  // 0 stance gains .. 1 swing gains
+  std::array<bool, 2> landing_{};  // step ended by the heel-strike timeout, not yet in contact
   Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
   double init_t_s_ = 0.0;
   double init_com_height_m_ = 0.5;

@@ -87,6 +87,7 @@ class LockstepRunner {
   bool walk_sent_ = false;
   std::optional<std::string> walk_rejected_;
   std::uint64_t loc_delivered_ = 0, loc_rejected_ = 0;
+  std::optional<std::string> loc_first_rejection_;
   double wall_s_ = 0.0;
   std::string csv_path_;
 };

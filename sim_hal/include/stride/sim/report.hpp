@@ -45,6 +45,7 @@ struct ScenarioReport {
   std::uint64_t localization_delivered = 0;
   std::uint64_t localization_rejected = 0;
   std::uint64_t localization_outliers = 0;
+  std::optional<std::string> localization_first_rejection;  // the sink's reason, first time
 
   // Bus traffic as the simulated devices saw it.
   std::uint64_t physics_steps = 0;

@@ -98,6 +98,7 @@ struct SimConfig {
   double fall_pelvis_height_m = 0.30;       // below: fell
   double contact_force_touchdown_N = 40.0;  // foot loaded above this: in contact (touchdown)
   double contact_force_liftoff_N = 10.0;    // foot unloaded below this: in the air
+  double min_swing_s = 0.1;  // a touchdown counts as a step after at least this long unloaded
   // The drives' hold gains at t = 0 in a `standing` start, until the firmware's first command.
   double standing_hold_kp = 300.0;
   double standing_hold_kd = 3.0;

@@ -16,6 +16,7 @@
 // period (kinematics and contact forces of that instant). Per-step work allocates nothing.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -168,6 +169,8 @@ class Simulator {
   double touchdown_N_ = 40.0;
   double liftoff_N_ = 10.0;
   double fall_height_m_ = 0.3;
+  std::int64_t min_swing_ns_ = 0;
+  std::array<std::int64_t, 2> air_since_ns_{-1, -1};  // left, right: unloaded since; −1 loaded
 
   std::vector<DriveSlot> drives_;
   std::optional<ImuSlot> imu_;

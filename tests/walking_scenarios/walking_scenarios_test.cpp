@@ -1,0 +1,171 @@
+// Closed-loop walking scenarios (label `scenario`): the walking controller through the firmware's
+// cycle core and CAN HAL, in lockstep with the MuJoCo simulator, judged by the simulator's ground
+// truth (the report: fell, final_base against the plan, pelvis height), never by the controller's
+// own belief. The estimator is checked against the ground truth while walking with a model
+// mismatch.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "walking_scenario_util.hpp"
+
+namespace stride::walking_test {
+namespace {
+
+constexpr double kFinalPositionTol_m = 0.03;
+constexpr double kFinalYawTol_rad = 0.05;
+
+void expect_walked_to_plan(const sim::ScenarioReport& r, std::uint64_t min_steps) {
+  print(r);
+  EXPECT_FALSE(r.fell) << "fell at " << r.fell_at_s.value_or(-1.0) << " s";
+  EXPECT_TRUE(r.walk_command_delivered) << r.walk_command_rejected.value_or("");
+  ASSERT_TRUE(r.controller.steps_taken.has_value());
+  EXPECT_GE(*r.controller.steps_taken, min_steps);
+  ASSERT_TRUE(r.final_error_m.has_value()) << "no planned_final_base in the report";
+  EXPECT_LT(*r.final_error_m, kFinalPositionTol_m);
+  ASSERT_TRUE(r.final_yaw_error_rad.has_value());
+  EXPECT_LT(std::abs(*r.final_yaw_error_rad), kFinalYawTol_rad);
+  ASSERT_TRUE(r.controller.dcm_error_rms_m.has_value());
+  EXPECT_LT(*r.controller.dcm_error_rms_m, 0.05);
+  EXPECT_EQ(r.controller.faults.value_or(0), 0u);
+  EXPECT_GT(r.min_pelvis_height_m, 0.45);
+}
+
+TEST(WalkingScenario, StandsThirtySecondsWithoutComDrift) {
+  WalkRun run(load("stand_30s"));
+  // The first seconds are the start-up: the blend from the posture hold (which sags without
+  // gravity feed-forward) and the CoM moving over the feet centre. Drift is measured after it.
+  std::array<double, 3> com_at_3s{};
+  double drift = 0.0;
+  const sim::ScenarioReport r = run.run([&](WalkRun& w) {
+    const sim::GroundTruthSample& g = w.truth();
+    if (g.t_s < 3.0) {
+      com_at_3s = g.com_m;
+      return;
+    }
+    drift = std::max(drift, std::hypot(g.com_m[0] - com_at_3s[0], g.com_m[1] - com_at_3s[1]));
+  });
+  print(r);
+  std::printf("[ scenario ] stand: CoM drift from 3 s to 30 s %.5f m\n", drift);
+  EXPECT_FALSE(r.fell);
+  EXPECT_LT(drift, 0.01);
+  EXPECT_EQ(r.controller.steps_taken.value_or(0), 0u);
+  EXPECT_EQ(run.adapter->mode(), firmware::WalkingControllerAdapter::Mode::kWalking);
+}
+
+TEST(WalkingScenario, EscherWalkEightStepsOfFifteenCentimetres) {
+  WalkRun run(load("escher_walk"));
+  expect_walked_to_plan(run.run(), 8);
+}
+
+TEST(WalkingScenario, BriskWalkSixteenStepsOfTwentyCentimetres) {
+  WalkRun run(load("brisk_walk"));
+  expect_walked_to_plan(run.run(), 16);
+}
+
+TEST(WalkingScenario, TurnsNinetyDegreesInPlace) {
+  WalkRun run(load("turn_in_place"));
+  const sim::ScenarioReport r = run.run();
+  expect_walked_to_plan(r, 4);
+  EXPECT_NEAR(r.final_base.yaw_rad, 1.5707963, kFinalYawTol_rad);
+}
+
+TEST(WalkingScenario, SideStepsHalfAMetre) {
+  WalkRun run(load("sideways"));
+  const sim::ScenarioReport r = run.run();
+  expect_walked_to_plan(r, 8);
+  EXPECT_NEAR(r.final_base.y_m, 0.5, kFinalPositionTol_m);
+  EXPECT_NEAR(r.final_base.yaw_rad, 0.0, kFinalYawTol_rad);
+}
+
+TEST(WalkingScenario, WalksToAGoalTwoMetresAway) {
+  WalkRun run(load("goal_2m"));
+  const sim::ScenarioReport r = run.run();
+  expect_walked_to_plan(r, 8);
+  EXPECT_NEAR(r.final_base.x_m, 2.0, kFinalPositionTol_m);
+  EXPECT_NEAR(r.final_base.y_m, 0.5, kFinalPositionTol_m);
+}
+
+TEST(WalkingScenario, BriskWalkWithModelMismatch) {
+  WalkRun run(load("brisk_walk_mismatch"));
+  expect_walked_to_plan(run.run(), 16);
+}
+
+// The estimate against the ground truth while walking briskly with the model mismatch: CoM and
+// DCM relative to the stance foot (what the stabilizer acts on: the world position drifts with
+// the odometry by design), and the contact state.
+TEST(WalkingScenario, EstimatorAgreesWithGroundTruthWhileWalkingWithMismatch) {
+  WalkRun run(load("brisk_walk_mismatch"));
+  struct Sample {
+    double t;
+    bool gt[2];
+    bool est[2];
+  };
+  std::vector<Sample> samples;
+  samples.reserve(10000);
+  double com_err_max = 0.0, dcm_err_max = 0.0, com_err_sum = 0.0, dcm_err_sum = 0.0;
+  int n = 0;
+  const sim::ScenarioReport r = run.run([&](WalkRun& w) {
+    const sim::GroundTruthSample& g = w.truth();
+    const control::EstimatedState& e = w.walking().estimate();
+    if (!e.valid) return;
+    samples.push_back({g.t_s, {g.left.in_contact, g.right.in_contact},
+                       {e.feet[0].contact(), e.feet[1].contact()}});
+    if (g.t_s < 0.5) return;
+    // The stance foot: the one the ground truth has in contact (the left one in double support).
+    const int s = g.left.in_contact ? 0 : (g.right.in_contact ? 1 : -1);
+    if (s < 0) return;
+    const sim::FootTruth& ft = s == 0 ? g.left : g.right;
+    const Eigen::Vector3d p_est = e.feet[s].world_T_sole.translation();
+    const Eigen::Vector2d com_true(g.com_m[0] - ft.sole_pos_m[0], g.com_m[1] - ft.sole_pos_m[1]);
+    const Eigen::Vector2d com_est = e.com_m.head<2>() - p_est.head<2>();
+    const Eigen::Vector2d dcm_true(g.dcm_m[0] - ft.sole_pos_m[0], g.dcm_m[1] - ft.sole_pos_m[1]);
+    const Eigen::Vector2d dcm_est = e.dcm_m - p_est.head<2>();
+    const double ce = (com_est - com_true).norm();
+    const double de = (dcm_est - dcm_true).norm();
+    com_err_max = std::max(com_err_max, ce);
+    dcm_err_max = std::max(dcm_err_max, de);
+    com_err_sum += ce;
+    dcm_err_sum += de;
+    ++n;
+  });
+  ASSERT_FALSE(r.fell);
+  ASSERT_GT(n, 1000);
+
+  // Contact: disagreements farther than 20 ms from any ground-truth transition of that foot.
+  constexpr double kWindow_s = 0.020;
+  std::vector<double> transitions[2];
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    for (int f = 0; f < 2; ++f) {
+      if (samples[k].gt[f] != samples[k - 1].gt[f]) transitions[f].push_back(samples[k].t);
+    }
+  }
+  std::size_t disagree = 0, disagree_outside = 0;
+  for (const Sample& s : samples) {
+    for (int f = 0; f < 2; ++f) {
+      if (s.gt[f] == s.est[f]) continue;
+      ++disagree;
+      bool near = false;
+      for (double tt : transitions[f]) near = near || std::abs(tt - s.t) <= kWindow_s;
+      if (!near) {
+        ++disagree_outside;
+        std::printf("[ scenario ] contact disagreement at %.3f s, foot %d: truth %d estimate %d\n",
+                    s.t, f, s.gt[f], s.est[f]);
+      }
+    }
+  }
+  std::printf(
+      "[ scenario ] estimator vs ground truth (brisk walk, mismatch): CoM rel. stance foot max "
+      "%.4f m mean %.4f m; DCM max %.4f m mean %.4f m; contact disagreements %zu of %zu foot "
+      "samples, %zu outside 20 ms of a transition\n",
+      com_err_max, com_err_sum / n, dcm_err_max, dcm_err_sum / n, disagree, 2 * samples.size(),
+      disagree_outside);
+  EXPECT_LT(com_err_max, 0.01);
+  EXPECT_LT(dcm_err_max, 0.02);
+  EXPECT_EQ(disagree_outside, 0u);
+}
+
+}  // namespace
+}  // namespace stride::walking_test
