@@ -42,6 +42,8 @@ target_link_libraries(stride_comms_msgs PUBLIC fastrtps fastcdr)
 add_library(stride_comms STATIC
   src/command_listener.cpp
   src/conversions.cpp
+  src/firmware_telemetry.cpp
+  src/localization_publisher.cpp
   src/participant.cpp
   src/robot_clock.cpp
   src/snapshot_fill.cpp

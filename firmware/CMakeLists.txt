@@ -39,5 +39,5 @@ stride_target(stride_firmware_runtime)
 
 # stride --config robot.yaml [--script FILE] ...: the firmware (src/main.cpp has the usage).
 add_executable(stride src/main.cpp)
-target_link_libraries(stride PRIVATE stride_firmware_runtime)
+target_link_libraries(stride PRIVATE stride_firmware_runtime stride_comms)
 stride_target(stride)

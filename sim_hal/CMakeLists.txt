@@ -34,5 +34,5 @@ target_compile_definitions(stride_sim PRIVATE STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS
 stride_target(stride_sim)
 
 add_executable(stride-sim tools/stride_sim.cpp)
-target_link_libraries(stride-sim PRIVATE stride_sim)
+target_link_libraries(stride-sim PRIVATE stride_sim stride_comms)
 stride_target(stride-sim)

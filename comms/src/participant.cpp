@@ -6,8 +6,10 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <cstdlib>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 namespace stride::comms {
 
@@ -20,8 +22,9 @@ constexpr int kEventDepth = 256;
 
 }  // namespace
 
-Participant::Participant(const firmware::DdsConfig& config, const std::string& name)
-    : domain_id_(config.domain_id) {
+Participant::Participant(const firmware::DdsConfig& configured, const std::string& name)
+    : domain_id_(with_environment(configured).domain_id) {
+  const firmware::DdsConfig config = with_environment(configured);
   dds::DomainParticipantQos qos;
   qos.name(name);
   // Builtin transports would listen on every interface; the configured ones only.
@@ -33,6 +36,11 @@ Participant::Participant(const firmware::DdsConfig& config, const std::string& n
     // seconds of telemetry at 500 Hz.
     shm->segment_size(8 * 1024 * 1024);
     shm->port_queue_capacity(4096);
+    // A listening port whose process has not read it for this long is taken for dead and never
+    // written to again. 1 s (the default) is too short for a starved single-CPU machine (the
+    // vcan runner's user-mode Linux while other processes start); a process that really died
+    // is cleaned up later, that is all.
+    shm->healthy_check_timeout_ms(10'000);
     qos.transport().user_transports.push_back(shm);
   }
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
@@ -111,9 +119,9 @@ dds::DataWriterQos writer_qos(QosClass qos, int depth) {
       break;
   }
   // A sample lost on the way (a full receive queue) is repaired after the reader's NACK, which
-  // the writer's heartbeat prompts: every 3 s by default, by when a 1 s history has long dropped
-  // it. 50 ms repairs within the history.
-  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 50'000'000);
+  // the writer's heartbeat prompts: every 3 s by default, by when a 2 s history has dropped it.
+  // 100 ms repairs well within the history.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
   // Keep-last: a full history replaces its oldest sample; write() never waits for a reader.
   q.resource_limits().max_samples = q.history().depth;
   q.resource_limits().max_samples_per_instance = q.history().depth;
@@ -134,6 +142,12 @@ dds::DataReaderQos reader_qos(QosClass qos, int depth, bool best_effort) {
         // A recorder: everything, including what the writer still holds from before it joined.
         q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
         q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+        // The defaults hold 400 samples per topic: less than a second at 500 Hz for a recorder
+        // busy writing its files. Samples past the limit wait unacknowledged in the writer's
+        // history, which is bounded too; room for a minute here (allocated as it fills).
+        q.resource_limits().max_samples = 50'000;
+        q.resource_limits().max_samples_per_instance = 50'000;
+        q.resource_limits().max_instances = 1;
       } else {
         q.history().depth = depth;
       }
@@ -148,6 +162,25 @@ dds::DataReaderQos reader_qos(QosClass qos, int depth, bool best_effort) {
       break;
   }
   return q;
+}
+
+firmware::DdsConfig with_environment(firmware::DdsConfig config) {
+  if (const char* d = std::getenv("STRIDE_DDS_DOMAIN")) {
+    char* end = nullptr;
+    const long v = std::strtol(d, &end, 10);
+    if (end == d || *end != '\0' || v < 0 || v > 232) {
+      throw std::runtime_error(std::string("STRIDE_DDS_DOMAIN must be 0..232 (got '") + d + "')");
+    }
+    config.domain_id = static_cast<std::uint32_t>(v);
+  }
+  if (const char* s = std::getenv("STRIDE_DDS_SHM")) {
+    const std::string v = s;
+    if (v != "0" && v != "1") {
+      throw std::runtime_error("STRIDE_DDS_SHM must be 0 or 1 (got '" + v + "')");
+    }
+    config.shared_memory = v == "1";
+  }
+  return config;
 }
 
 std::uint32_t test_domain_id() { return 100 + static_cast<std::uint32_t>(getpid()) % 100; }

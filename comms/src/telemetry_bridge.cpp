@@ -62,6 +62,10 @@ struct TelemetryBridge::Impl {
   Impl(Participant& p, const firmware::DdsConfig& c, TelemetryBridgeOptions o)
       : participant(p), config(c), options(std::move(o)), ring(c.ring_capacity) {
     const double hz = options.loop_rate_hz;
+    if (options.idle_sleep.count() <= 0) {
+      options.idle_sleep = std::chrono::microseconds(
+          static_cast<long>(1e6 / std::max(hz, 1.0)));
+    }
     auto periodic = [&](Writer& w, const firmware::TopicRate& r) {
       w.rate_hz = r.rate_hz > 0.0 ? r.rate_hz : (r.decimation > 0 ? hz / r.decimation : 0.0);
       w.decimation = r.decimation;
@@ -223,6 +227,7 @@ struct TelemetryBridge::Impl {
       ts.rate_hz(t.rate_hz);
       ts.published(t.published);
       ts.write_failures(t.write_failures);
+      ts.subscribers(t.subscribers);
       m.topics().push_back(ts);
     }
     write(comms_status, m);
@@ -261,7 +266,9 @@ struct TelemetryBridge::Impl {
     // boundedly, for their acknowledgements.
     for (Writer* w : {&robot_info, &joint_states, &imu, &estimator, &controller, &footsteps,
                       &corrections, &cycle_timing, &faults, &supervisor, &comms_status}) {
-      w->writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+      const auto ms = options.ack_timeout.count();
+      w->writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+          static_cast<std::int32_t>(ms / 1000), static_cast<std::uint32_t>(ms % 1000) * 1'000'000));
     }
   }
 
@@ -278,8 +285,11 @@ struct TelemetryBridge::Impl {
     st.latency_max_ns = latency_max_ns.load(std::memory_order_relaxed);
     for (const Writer* w : {&robot_info, &joint_states, &imu, &estimator, &controller, &footsteps,
                             &corrections, &cycle_timing, &faults, &supervisor, &comms_status}) {
+      dds::PublicationMatchedStatus ms;
+      w->writer->get_publication_matched_status(ms);
       st.topics.push_back({w->name, w->rate_hz, w->published.load(std::memory_order_relaxed),
-                           w->failures.load(std::memory_order_relaxed)});
+                           w->failures.load(std::memory_order_relaxed),
+                           static_cast<std::uint32_t>(std::max(ms.current_count, 0))});
     }
     return st;
   }
@@ -368,6 +378,25 @@ bool TelemetryBridge::wait_idle(std::chrono::milliseconds timeout) {
 }
 
 BridgeStats TelemetryBridge::stats() const { return impl_->stats(); }
+
+std::size_t TelemetryBridge::backlog() const noexcept {
+  return static_cast<std::size_t>(impl_->ring.pushed() - impl_->processed.load(std::memory_order_acquire));
+}
+
+bool TelemetryBridge::wait_for_subscribers(std::uint32_t n,
+                                           std::chrono::milliseconds timeout) const {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    bool all = true;
+    for (const TopicStats& t : impl_->stats().topics) {
+      // The status topic is only written at its own rate; every other topic counts.
+      if (t.topic != topic::kCommsStatus && t.subscribers < n) all = false;
+    }
+    if (all) return true;
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
 
 std::optional<control::StanceFeet> TelemetryBridge::standing_feet() const {
   const std::lock_guard<std::mutex> lock(impl_->feet_mutex);

@@ -252,6 +252,7 @@ void rows(const msg::CommsStatus& m, RowWriter& w) {
     w.col(p + "rate_hz", t.rate_hz());
     w.col(p + "published", t.published());
     w.col(p + "write_failures", t.write_failures());
+    w.col(p + "subscribers", t.subscribers());
   }
   w.end_row();
 }

@@ -148,8 +148,11 @@ int main(int argc, char** argv) {
   try {
     Participant participant(tools::dds_config(dds_options), "stride-cmd");
     RobotClock clock(participant);
+    // Transient local (depth 0: everything the robot's results writer holds): the robot may
+    // answer before its writer has discovered this reader, which a volatile reader would miss.
+    // Old verdicts are told apart by the command's stamp.
     fdds::DataReader& results = participant.reader<msg::CommandResultPubSubType>(
-        topic::kCommandResults, QosClass::kEvent, 100);
+        topic::kCommandResults, QosClass::kEvent, 0);
 
     Outgoing out;
     namespace k = msg::CommandResult_Constants;

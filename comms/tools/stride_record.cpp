@@ -211,7 +211,10 @@ int main(int argc, char** argv) {
     auto last_sample = start;
     bool any = false;
     auto last_flush = start;
-    while (!g_stop) {
+    for (bool last_pass = false;; ) {
+      // After a stop request, one more pass: what the readers already hold (and have
+      // acknowledged to the writers) goes into the files too.
+      if (g_stop) last_pass = true;
       std::size_t n = 0;
       for (Recording& r : recs) {
         n += r.tap->drain([&](const SampleMeta& meta, const EmitRows& emit) {
@@ -232,21 +235,24 @@ int main(int argc, char** argv) {
           emit(*r.csv);
         });
       }
+      if (last_pass) break;
       const auto now = std::chrono::steady_clock::now();
       if (n > 0) {
         any = true;
         last_sample = now;
       }
-      if (duration_s > 0.0 && now - start >= std::chrono::duration<double>(duration_s)) break;
+      if (duration_s > 0.0 && now - start >= std::chrono::duration<double>(duration_s)) {
+        g_stop = 1;
+      }
       if (idle_exit_s > 0.0 && any &&
           now - last_sample >= std::chrono::duration<double>(idle_exit_s)) {
-        break;
+        g_stop = 1;
       }
       if (now - last_flush > std::chrono::seconds(1)) {
         for (Recording& r : recs) r.csv->flush();
         last_flush = now;
       }
-      if (n == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (n == 0 && !g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
 
     std::FILE* sum = std::fopen((out + "/summary.csv").c_str(), "w");

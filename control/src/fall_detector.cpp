@@ -31,8 +31,7 @@ const FallStatus& FallDetector::update(double dt_s, double tilt_rad, const Eigen
   status_.dcm_distance_m = support.empty() ? 0.0 : support.signed_distance(dcm_m);
   // A non-finite estimate is treated as the worst case: nothing can be trusted any more.
   const bool tilted = !(std::abs(tilt_rad) <= params_.max_tilt_rad);
-  const bool outside =
-      !support.empty() && !(status_.dcm_distance_m <= params_.max_dcm_distance_m);
+  const bool outside = !support.empty() && !(status_.dcm_distance_m <= params_.max_dcm_distance_m);
   tilt_time_s_ = tilted ? tilt_time_s_ + dt : 0.0;
   dcm_time_s_ = outside ? dcm_time_s_ + dt : 0.0;
   if (!status_.falling) {

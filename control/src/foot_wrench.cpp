@@ -1,5 +1,6 @@
 #include "stride/control/foot_wrench.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stride::control {
@@ -16,6 +17,7 @@ FootWrenchEstimator::FootWrenchEstimator(const FootWrenchParams& params,
 void FootWrenchEstimator::reset(bool contact) {
   out_ = {};
   out_.contact = contact;
+  below_off_ = 0;
 }
 
 const FootWrench& FootWrenchEstimator::update(const Eigen::Vector3d& force_sensor_N,
@@ -34,7 +36,8 @@ const FootWrench& FootWrenchEstimator::update(const Eigen::Vector3d& force_senso
     return out_;
   }
   // The foot's weight in the sensor frame, and its moment about the sensor origin.
-  const Eigen::Vector3d weight_s = world_R_sensor.transpose() * (foot_mass_kg_ * gravity_world_mps2);
+  const Eigen::Vector3d weight_s =
+      world_R_sensor.transpose() * (foot_mass_kg_ * gravity_world_mps2);
   const Eigen::Vector3d f_ground_s = force_sensor_N - weight_s;
   const Eigen::Vector3d tau_ground_s = torque_sensor_Nm - sensor_p_com_.cross(weight_s);
   // To the sole frame: rotate, then move the moment's reference point to the sole origin.
@@ -50,8 +53,9 @@ const FootWrench& FootWrenchEstimator::update(const Eigen::Vector3d& force_senso
     out_.cop_sole_m.setZero();
     out_.cop_valid = false;
   }
+  below_off_ = out_.fz_N < params_.contact_off_N ? below_off_ + 1 : 0;
   if (out_.contact) {
-    if (out_.fz_N < params_.contact_off_N) out_.contact = false;
+    if (below_off_ >= std::max(params_.contact_off_samples, 1)) out_.contact = false;
   } else if (out_.fz_N > params_.contact_on_N) {
     out_.contact = true;
   }

@@ -123,7 +123,8 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
   } else {
     const double angle = omega_pelvis.norm() * dt;
     if (angle > 0.0) {
-      attitude_ = attitude_ * Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega_pelvis.normalized()));
+      attitude_ =
+          attitude_ * Eigen::Quaterniond(Eigen::AngleAxisd(angle, omega_pelvis.normalized()));
     }
   }
   attitude_.normalize();
@@ -187,7 +188,8 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
     }
   }
   // An anchored foot that is still settling becomes a reference when it is the only one left.
-  if (!(s_.feet[0].anchored && s_.feet[0].settled) && !(s_.feet[1].anchored && s_.feet[1].settled)) {
+  if (!(s_.feet[0].anchored && s_.feet[0].settled) &&
+      !(s_.feet[1].anchored && s_.feet[1].settled)) {
     for (auto& f : s_.feet) f.settled = f.anchored;
   }
 
@@ -196,8 +198,8 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
   // double support such a foot twists and slides on the ground (the two legs of a
   // position-controlled robot fight), which would drag the estimate.
   double w_sum = 0.0;
-  const bool both = s_.feet[0].anchored && s_.feet[0].settled && s_.feet[1].anchored &&
-                    s_.feet[1].settled;
+  const bool both =
+      s_.feet[0].anchored && s_.feet[0].settled && s_.feet[1].anchored && s_.feet[1].settled;
   const int newer = s_.feet[0].contact_since_s > s_.feet[1].contact_since_s   ? 0
                     : s_.feet[1].contact_since_s > s_.feet[0].contact_since_s ? 1
                                                                               : -1;
@@ -239,8 +241,8 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
                          s_.feet[0].wrench.fz_N > share && s_.feet[1].wrench.fz_N > share &&
                          omega_pelvis.norm() < params_.still_rate_radps;
       if (still) yaw_rate_correction_ += 0.25 * kp * kp * e * dt;
-      s_.yaw_correction_rad =
-          wrap_angle(s_.yaw_correction_rad + std::min(kp * dt, 1.0) * e + yaw_rate_correction_ * dt);
+      s_.yaw_correction_rad = wrap_angle(s_.yaw_correction_rad + std::min(kp * dt, 1.0) * e +
+                                         yaw_rate_correction_ * dt);
     } else {
       s_.yaw_correction_rad = anchor_correction;
     }
@@ -301,8 +303,7 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
       if (f.weight <= 0.0) continue;
       model_.frame_jacobian(sole_frame_[i], J_sole_[i]);
       const Eigen::Vector3d sole_rate_joints =
-          world_R_pelvis *
-          (J_sole_[i].topRows<3>().rightCols(model_.num_joints()) * in.dq_radps);
+          world_R_pelvis * (J_sole_[i].topRows<3>().rightCols(model_.num_joints()) * in.dq_radps);
       const Eigen::Vector3d r = f.world_T_sole.translation() - world_p_pelvis;
       v += f.weight * (-omega.cross(r) - sole_rate_joints);
     }

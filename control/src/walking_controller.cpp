@@ -52,6 +52,29 @@ double min_jerk(double x) {
   return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
 }
 
+// d/dx of min_jerk.
+double min_jerk_rate(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return 30.0 * x * x * (1.0 - x) * (1.0 - x);
+}
+
+// The toe line: the sole's front edge, half a foot length ahead of the sole centre.
+Eigen::Vector3d toe_point(const Eigen::Vector3d& p, double yaw, double half_length_m) {
+  return p + Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                 Eigen::Vector3d(half_length_m, 0.0, 0.0);
+}
+
+// The flat sole pose (p, yaw) pitched by `pitch` (heel up) about its toe line, which stays put.
+Eigen::Isometry3d on_toe(const Eigen::Vector3d& p, double yaw, double pitch, double half_length_m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
+                   .toRotationMatrix();
+  T.translation() =
+      toe_point(p, yaw, half_length_m) + T.linear() * Eigen::Vector3d(-half_length_m, 0.0, 0.0);
+  return T;
+}
+
 }  // namespace
 
 const char* validate(const WalkingControllerParams& p) {
@@ -65,6 +88,15 @@ const char* validate(const WalkingControllerParams& p) {
     return "joint_limit_margin_rad must be >= 0";
   }
   if (!gains_ok(p.stance_gains)) return "stance gains must be finite and >= 0";
+  if (!(std::isfinite(p.toe_off.limit_margin_rad) && p.toe_off.limit_margin_rad >= 0.0 &&
+        p.toe_off.limit_margin_rad < 0.5)) {
+    return "toe_off.limit_margin_rad must be in [0, 0.5) rad";
+  }
+  if (!(std::isfinite(p.toe_off.max_pitch_rad) && p.toe_off.max_pitch_rad > 0.0 &&
+        p.toe_off.max_pitch_rad <= 1.0)) {
+    return "toe_off.max_pitch_rad must be in (0, 1] rad";
+  }
+  if (!finite_positive(p.toe_off.release_s)) return "toe_off.release_s must be > 0";
   if (!gains_ok(p.swing_gains)) return "swing gains must be finite and >= 0";
   if (const char* e = validate(p.limits); e[0] != '\0') return e;
   if (!finite_positive(p.gait.default_timing.single_support_s) ||
@@ -94,8 +126,7 @@ const char* validate(const WalkingControllerParams& p) {
   return "";
 }
 
-WalkingController::WalkingController(const RobotModel& model,
-                                     const WalkingControllerParams& params)
+WalkingController::WalkingController(const RobotModel& model, const WalkingControllerParams& params)
     : params_(consistent(params, model)),
       n_(model.num_joints()),
       mass_kg_(model.total_mass()),
@@ -181,13 +212,14 @@ void WalkingController::initialise(double t_s) {
   com_cmd_ = e.com_m.head<2>();
   com_cmd_vel_.setZero();
   init_t_s_ = t_s;
-  init_com_height_m_ =
-      e.com_m.z() - 0.5 * (e.feet[0].world_T_sole.translation().z() +
-                           e.feet[1].world_T_sole.translation().z());
+  init_com_height_m_ = e.com_m.z() - 0.5 * (e.feet[0].world_T_sole.translation().z() +
+                                            e.feet[1].world_T_sole.translation().z());
   stabilizer_.reset();
   admittance_.reset();
   whole_body_.reset();
   attitude_integral_.setZero();
+  toe_off_ = false;
+  toe_release_s_ = 0.0;
   stop_requested_ = false;
   replan_requested_ = false;
   last_t_s_ = t_s;
@@ -260,6 +292,64 @@ Pose2 WalkingController::stance_target(int i, double t_s, double* z_m) const {
   return p;
 }
 
+bool WalkingController::trailing_leg_at_limit(Side side, double t_end_s, double pitch_rad) const {
+  std::array<Pose2, 2> pose;
+  std::array<double, 2> z{};
+  for (int k = 0; k < 2; ++k) pose[k] = stance_target(k, t_end_s, &z[k]);
+  // Both feet carry the robot at the end of the double support: the CoM is at the walking height
+  // above their mean, over the planned CoM; the pelvis is placed from it as the whole-body
+  // reference would (its last CoM offset), with the last commanded orientation.
+  const Eigen::Vector2d c = planner_.at(t_end_s).com_m;
+  const Eigen::Matrix3d& R = target_.world_R_pelvis;
+  Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
+  world_T_pelvis.linear() = R;
+  world_T_pelvis.translation() =
+      Eigen::Vector3d(c.x(), c.y(), 0.5 * (z[0] + z[1]) + params_.com_height_m) -
+      R * whole_body_.pelvis_p_com();
+  const int i = static_cast<int>(side);
+  const Eigen::Isometry3d world_T_sole =
+      on_toe(Eigen::Vector3d(pose[i].x_m, pose[i].y_m, z[i]), pose[i].yaw_rad, pitch_rad,
+             0.5 * params_.limits.foot_length_m);
+  const LegIk& leg = whole_body_.leg(side);
+  LegIk::LegJoints q;
+  const IkStatus st = leg.solve(world_T_pelvis.inverse() * world_T_sole, q);
+  if (st == IkStatus::kInvalidTarget || reach_clamped(st)) return true;
+  // The IK clamps into the limits, so a joint that would pass one sits on it: within the margin.
+  const double m = params_.toe_off.limit_margin_rad;
+  for (const int k : {3, 4}) {  // knee, ankle pitch
+    if (q[k] < leg.lower_rad()[k] + m || q[k] > leg.upper_rad()[k] - m) return true;
+  }
+  return false;
+}
+
+double WalkingController::toe_off_pitch(Side side, double t_end_s) const {
+  double lo = 0.0, hi = params_.toe_off.max_pitch_rad;
+  if (trailing_leg_at_limit(side, t_end_s, hi)) return hi;
+  // Bisection to ~1e-4 rad: the heel lifts no more than the limits need.
+  for (int k = 0; k < 12; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (trailing_leg_at_limit(side, t_end_s, mid) ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+double WalkingController::toe_pitch(int i, double t_s, double* rate_radps) const {
+  *rate_radps = 0.0;
+  if (i != toe_foot_) return 0.0;
+  if (toe_off_) {
+    const double T = std::max(toe_t1_s_ - toe_t0_s_, 1e-3);
+    const double x = (t_s - toe_t0_s_) / T;
+    if (x < 1.0) *rate_radps = toe_pitch_end_rad_ * min_jerk_rate(x) / T;
+    return toe_pitch_end_rad_ * min_jerk(x);
+  }
+  if (toe_release_s_ > 0.0 && t_s < toe_release_t0_s_ + toe_release_s_) {
+    const double x = (t_s - toe_release_t0_s_) / toe_release_s_;
+    *rate_radps = -toe_release_pitch_rad_ * min_jerk_rate(x) / toe_release_s_;
+    return toe_release_pitch_rad_ * (1.0 - min_jerk(x));
+  }
+  return 0.0;
+}
+
 QueueResult WalkingController::accept(const QueueResult& r) {
   if (!r.ok()) return r;
   planned_final_base_ = predicted_final_base();
@@ -330,8 +420,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   for (int i = 0; i < 2; ++i) {
     const FootEstimate& f = e.feet[i];
     if (!f.anchored || swinging(static_cast<Side>(i))) continue;
-    const double gap = (last_sole_p_[i] - Eigen::Vector3d(f.anchor.x_m, f.anchor.y_m,
-                                                          f.anchor_z_m)).norm();
+    const double gap =
+        (last_sole_p_[i] - Eigen::Vector3d(f.anchor.x_m, f.anchor.y_m, f.anchor_z_m)).norm();
     if (t - td_time_s_[i] > params_.touchdown_blend_s && gap > 0.02) {
       // Far from the last command: re-anchored after a lift, blend from the command.
       td_offset_p_[i] = last_sole_p_[i] - Eigen::Vector3d(f.anchor.x_m, f.anchor.y_m, f.anchor_z_m);
@@ -345,13 +435,12 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   int loaded = 0;
   for (int i = 0; i < 2; ++i) {
     if (!e.feet[i].contact()) continue;
-    soles[loaded++] = ConvexPolygon::rectangle(pose2_of(e.feet[i].world_T_sole),
-                                               params_.limits.foot_length_m,
-                                               params_.limits.foot_width_m);
+    soles[loaded++] =
+        ConvexPolygon::rectangle(pose2_of(e.feet[i].world_T_sole), params_.limits.foot_length_m,
+                                 params_.limits.foot_width_m);
   }
-  const ConvexPolygon contact_polygon =
-      loaded == 2 ? ConvexPolygon::hull(soles[0], soles[1])
-                  : (loaded == 1 ? soles[0] : ConvexPolygon{});
+  const ConvexPolygon contact_polygon = loaded == 2 ? ConvexPolygon::hull(soles[0], soles[1])
+                                                    : (loaded == 1 ? soles[0] : ConvexPolygon{});
   out_.fall = fall_.update(dt, e.tilt_rad, e.dcm_m, contact_polygon);
 
   // State machine.
@@ -364,6 +453,11 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   if (before == WalkingState::kSingleSupport || before == WalkingState::kHeelStrike) {
     fi.swing_foot_fz_N = e.foot(swing_side_).wrench.fz_N;
   }
+  // Toe-off: would the trailing (next swing) leg hit a knee or ankle limit at liftoff?
+  if (before == WalkingState::kDoubleSupport && params_.toe_off.enabled && queue_.size() > 0 &&
+      !stop_requested_ && std::isfinite(fsm_.phase_end_s())) {
+    fi.toe_off_required = trailing_leg_at_limit(queue_.front().side, fsm_.phase_end_s(), 0.0);
+  }
   fi.fall_detected = out_.fall.falling;
   fi.stop_requested = stop_requested_;
   fi.fault_reset = fault_reset_requested_;
@@ -373,7 +467,28 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   if (fo.events.fault) ++stats_.faults;
   if (fo.transitioned && fo.previous == WalkingState::kFault) initialise(t);
   if (fo.events.started) replan(t, fo);
+  if (fo.transitioned && fo.state == WalkingState::kToeOff) {
+    // The heel rises over the rest of the double support to the pitch the liftoff pose needs.
+    toe_foot_ = static_cast<int>(queue_.front().side);
+    toe_t0_s_ = t;
+    toe_t1_s_ = fo.phase_end_s;
+    toe_pitch_end_rad_ = toe_off_pitch(queue_.front().side, fo.phase_end_s);
+    toe_release_s_ = 0.0;
+    toe_off_ = true;
+    ++stats_.toe_offs;
+  }
   if (fo.events.liftoff) start_swing(t);
+  if (toe_off_ && fo.state != WalkingState::kToeOff) {
+    // Liftoff (or a stop / fault): the foot goes back flat from where it is, still about its toe
+    // (in a swing the toe then follows the swing trajectory, so it never dips below it).
+    double rate = 0.0;
+    toe_release_pitch_rad_ = toe_pitch(toe_foot_, t, &rate);
+    toe_release_t0_s_ = t;
+    toe_release_s_ = fo.events.liftoff
+                         ? std::min(params_.toe_off.release_s, 0.5 * swing_.duration_s())
+                         : params_.toe_off.release_s;
+    toe_off_ = false;
+  }
   if (fo.events.touchdown) {
     const int i = static_cast<int>(swing_side_);
     const Pose2 landed = pose2_of(e.feet[i].world_T_sole);
@@ -382,8 +497,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     landing_[i] = !e.feet[i].anchored;
     if (e.feet[i].anchored) {
       td_offset_p_[i] =
-          last_sole_p_[i] - Eigen::Vector3d(e.feet[i].anchor.x_m, e.feet[i].anchor.y_m,
-                                            e.feet[i].anchor_z_m);
+          last_sole_p_[i] -
+          Eigen::Vector3d(e.feet[i].anchor.x_m, e.feet[i].anchor.y_m, e.feet[i].anchor_z_m);
       td_offset_yaw_[i] = wrap_angle(last_sole_yaw_[i] - e.feet[i].anchor.yaw_rad);
       td_time_s_[i] = t;
     }
@@ -411,8 +526,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   // Reference and DCM tracking.
   const DcmReference ref = planner_.at(t);
   out_.reference = ref;
-  const bool single = fo.state == WalkingState::kSingleSupport ||
-                      fo.state == WalkingState::kHeelStrike;
+  const bool single =
+      fo.state == WalkingState::kSingleSupport || fo.state == WalkingState::kHeelStrike;
   std::array<bool, 2> support{true, true};
   if (single) support[static_cast<int>(swing_side_)] = false;
   if (is_walking(fo.state) || fo.state == WalkingState::kStopping) {
@@ -435,6 +550,15 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     }
   }
 
+  // Toe pitch of each foot (0 but in toe-off and while the swing returns the foot flat).
+  std::array<double, 2> pitch{}, pitch_rate{};
+  std::array<bool, 2> on_toe_support{};
+  for (int i = 0; i < 2; ++i) {
+    pitch[i] = toe_pitch(i, t, &pitch_rate[i]);
+    on_toe_support[i] = support[i] && pitch[i] > 0.0;
+  }
+  const double half_foot_m = 0.5 * params_.limits.foot_length_m;
+
   StabilizerInput si;
   si.dt_s = dt;
   si.omega_radps = planner_.omega();
@@ -456,8 +580,9 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   ai.right_desired = {st.feet.right.cop_sole_m, st.feet.right.fz_N};
   ai.left_measured = {e.feet[0].wrench.cop_sole_m, e.feet[0].wrench.fz_N};
   ai.right_measured = {e.feet[1].wrench.cop_sole_m, e.feet[1].wrench.fz_N};
-  ai.left_contact = support[0] && e.feet[0].contact();
-  ai.right_contact = support[1] && e.feet[1].contact();
+  // A foot on its toe has no CoP authority left: its ankle damping lets go.
+  ai.left_contact = support[0] && e.feet[0].contact() && !on_toe_support[0];
+  ai.right_contact = support[1] && e.feet[1].contact() && !on_toe_support[1];
   ai.zmp_desired_m = st.zmp_m;
   ai.zmp_measured_m = e.zmp_m;
   ai.zmp_valid = e.zmp_valid;
@@ -503,12 +628,33 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
       v = sm.velocity_mps;
       yaw[i] = sm.yaw_rad;
       yaw_rate[i] = sm.yaw_rate_radps;
+      // Heel-strike without a lowering segment in the swing: the foot arrived at the nominal
+      // touchdown height at rest and is not loaded yet (the stance leg sags, the ground is
+      // higher): go on down at the lowering speed until it is, at most the overtravel.
+      if (fo.state == WalkingState::kHeelStrike && !sm.lowering) {
+        const double down = std::min(params_.swing.lowering_speed_mps * (t - fo.phase_start_s),
+                                     params_.swing.max_overtravel_m);
+        p.z() -= down;
+        if (down < params_.swing.max_overtravel_m) v.z() = -params_.swing.lowering_speed_mps;
+      }
     } else {
       p << stance_pose[i].x_m, stance_pose[i].y_m, stance_z[i];
       yaw[i] = stance_pose[i].yaw_rad;
     }
-    target_.world_T_sole[i] = pose3(p, yaw[i]);
-    target_.sole_twist_world[i] << v, 0.0, 0.0, yaw_rate[i];
+    if (pitch[i] != 0.0 || pitch_rate[i] != 0.0) {
+      // Pitched about the toe line: the sole centre turns about the toe.
+      target_.world_T_sole[i] = on_toe(p, yaw[i], pitch[i], half_foot_m);
+      const Eigen::Vector3d w =
+          pitch_rate[i] * (Eigen::AngleAxisd(yaw[i], Eigen::Vector3d::UnitZ()) *
+                           Eigen::Vector3d::UnitY());
+      const Eigen::Vector3d lever =
+          target_.world_T_sole[i].translation() - toe_point(p, yaw[i], half_foot_m);
+      target_.sole_twist_world[i] << v + w.cross(lever), w + Eigen::Vector3d(0.0, 0.0, yaw_rate[i]);
+    } else {
+      target_.world_T_sole[i] = pose3(p, yaw[i]);
+      target_.sole_twist_world[i] << v, 0.0, 0.0, yaw_rate[i];
+    }
+    // The flat pose: the re-anchoring check and a later liftoff compare against it.
     last_sole_p_[i] = p;
     last_sole_yaw_[i] = yaw[i];
   }
@@ -527,8 +673,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
         attitude_integral_.norm() * params_.pelvis_attitude_ki_per_s > lim) {
       attitude_integral_ *= lim / (attitude_integral_.norm() * params_.pelvis_attitude_ki_per_s);
     }
-    Eigen::Vector3d corr = params_.pelvis_attitude_kp * err +
-                           params_.pelvis_attitude_ki_per_s * attitude_integral_;
+    Eigen::Vector3d corr =
+        params_.pelvis_attitude_kp * err + params_.pelvis_attitude_ki_per_s * attitude_integral_;
     if (corr.norm() > lim) corr *= lim / corr.norm();
     target_.world_R_pelvis =
         (corr.norm() > 0.0 ? Eigen::AngleAxisd(corr.norm(), corr.normalized()).toRotationMatrix()
@@ -545,6 +691,12 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     c.active = support[i] && split[i]->share > 0.0;
     c.force_world_N << split[i]->share * mass_kg_ * com_acc, split[i]->fz_N;
     c.cop_world_m << split[i]->cop_m, stance_z[i];
+    if (on_toe_support[i]) {
+      // Only the toe line touches: the foot's share of the load acts there.
+      c.cop_world_m = toe_point(Eigen::Vector3d(stance_pose[i].x_m, stance_pose[i].y_m,
+                                                stance_z[i]),
+                                stance_pose[i].yaw_rad, half_foot_m);
+    }
   }
 
   target_.dt_s = dt;

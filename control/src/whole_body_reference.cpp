@@ -24,7 +24,10 @@ WholeBodyReference::WholeBodyReference(const RobotModel& model, const WholeBodyP
 }
 
 void WholeBodyReference::reset() {
-  model_.update(Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(model_.num_joints()));
+  // q = 0 through a member (sized at construction): reset() runs in the cycle when walking
+  // (re)starts, and Zero(n) would allocate a temporary.
+  dq_prev_.setZero();
+  model_.update(Eigen::Isometry3d::Identity(), dq_prev_);
   pelvis_p_com_ = model_.com_world();
   warm_ = false;
   have_prev_ = false;
@@ -56,8 +59,7 @@ void WholeBodyReference::add_leg_inertia(int leg) {
   for (int k = 0; k < 6; ++k) out_.tau_ff_Nm[idx[k]] += tau[k];
 }
 
-void WholeBodyReference::leg_velocities(const WholeBodyTarget& t,
-                                        const Eigen::Vector3d& v_pelvis) {
+void WholeBodyReference::leg_velocities(const WholeBodyTarget& t, const Eigen::Vector3d& v_pelvis) {
   const Eigen::Matrix3d& R = out_.world_T_pelvis.linear();
   const Eigen::Vector3d& p = out_.world_T_pelvis.translation();
   const Eigen::Vector3d& w = t.pelvis_angular_velocity_radps;
@@ -121,10 +123,10 @@ const WholeBodySolution& WholeBodyReference::solve(const WholeBodyTarget& t) {
 
   // Desired joint accelerations by differences of the desired velocities, low-passed.
   if (have_prev_ && t.dt_s > 0.0) {
-    const double a = params_.acceleration_cutoff_hz > 0.0
-                         ? t.dt_s / (t.dt_s + 1.0 / (6.283185307179586 *
-                                                     params_.acceleration_cutoff_hz))
-                         : 1.0;
+    const double a =
+        params_.acceleration_cutoff_hz > 0.0
+            ? t.dt_s / (t.dt_s + 1.0 / (6.283185307179586 * params_.acceleration_cutoff_hz))
+            : 1.0;
     const double lim = params_.max_acceleration_radps2;
     for (int j = 0; j < n; ++j) {
       const double raw = std::clamp((out_.dq_radps[j] - dq_prev_[j]) / t.dt_s, -lim, lim);

@@ -98,14 +98,16 @@ bool BlackBox::write_csv(const std::string& path, const std::vector<BlackBoxReco
   }
   const std::size_t n = std::min(config.joints.size(), hal::kMaxJoints);
   std::fprintf(f, "t_s,cycle,state,fault,deadline_missed,compute_us,wake_latency_us");
-  static const char* kJointCols[] = {"q_rad",    "dq_radps", "tau_Nm", "q_cmd_rad", "dq_cmd_radps",
-                                     "kp_cmd",   "kd_cmd",   "tau_ff_cmd_Nm", "request",
-                                     "missed_reads"};
+  static const char* kJointCols[] = {"q_rad",        "dq_radps",    "tau_Nm", "q_cmd_rad",
+                                     "dq_cmd_radps", "kp_cmd",      "kd_cmd", "tau_ff_cmd_Nm",
+                                     "request",      "missed_reads"};
   for (std::size_t j = 0; j < n; ++j) {
-    for (const char* col : kJointCols) std::fprintf(f, ",%s_%s", config.joints[j].name.c_str(), col);
+    for (const char* col : kJointCols)
+      std::fprintf(f, ",%s_%s", config.joints[j].name.c_str(), col);
   }
-  std::fprintf(f, ",imu_qw,imu_qx,imu_qy,imu_qz,gyro_x_radps,gyro_y_radps,gyro_z_radps,"
-                  "accel_x_mps2,accel_y_mps2,accel_z_mps2");
+  std::fprintf(f,
+               ",imu_qw,imu_qx,imu_qy,imu_qz,gyro_x_radps,gyro_y_radps,gyro_z_radps,"
+               "accel_x_mps2,accel_y_mps2,accel_z_mps2");
   for (const FtSensorConfig& ft : config.ft_sensors) std::fprintf(f, ",%s_fz_N", ft.name.c_str());
   for (const BusConfig& b : config.buses) std::fprintf(f, ",bus_%s_state", b.name.c_str());
   std::fprintf(f, "\n");

@@ -28,14 +28,22 @@ CommandKind kind_of(const Command& command) noexcept {
 
 const char* to_string(CommandKind kind) noexcept {
   switch (kind) {
-    case CommandKind::kArm: return "arm";
-    case CommandKind::kStand: return "stand";
-    case CommandKind::kDamp: return "damp";
-    case CommandKind::kEStop: return "estop";
-    case CommandKind::kWalkVelocity: return "walk_velocity";
-    case CommandKind::kGoal: return "goal";
-    case CommandKind::kFootsteps: return "footsteps";
-    case CommandKind::kLocalization: return "localization";
+    case CommandKind::kArm:
+      return "arm";
+    case CommandKind::kStand:
+      return "stand";
+    case CommandKind::kDamp:
+      return "damp";
+    case CommandKind::kEStop:
+      return "estop";
+    case CommandKind::kWalkVelocity:
+      return "walk_velocity";
+    case CommandKind::kGoal:
+      return "goal";
+    case CommandKind::kFootsteps:
+      return "footsteps";
+    case CommandKind::kLocalization:
+      return "localization";
   }
   return "?";
 }

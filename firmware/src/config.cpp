@@ -171,7 +171,8 @@ RealtimeConfig parse_realtime(const YamlReader& r) {
 // them by joint name (a partial map is fine: unlike a posture, every joint has a usable default).
 SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const RobotConfig& c) {
   SupervisorSettings s;
-  for (const JointConfig& j : c.joints) s.damping_kd_Nm_s_per_rad.push_back(j.gains.kd_Nm_s_per_rad);
+  for (const JointConfig& j : c.joints)
+    s.damping_kd_Nm_s_per_rad.push_back(j.gains.kd_Nm_s_per_rad);
   if (!r) return s;
   const auto positive = greater_than(0.0);
   const auto non_negative = at_least(0.0);

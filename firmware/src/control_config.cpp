@@ -9,8 +9,8 @@ namespace stride::firmware {
 namespace {
 
 // Leg joint roles in LegGains order; a role applies to "l_<role>" and "r_<role>".
-constexpr std::array<const char*, 6> kRoles = {"hip_yaw",  "hip_roll",    "hip_pitch",
-                                               "knee",     "ankle_pitch", "ankle_roll"};
+constexpr std::array<const char*, 6> kRoles = {"hip_yaw", "hip_roll",    "hip_pitch",
+                                               "knee",    "ankle_pitch", "ankle_roll"};
 
 const JointConfig* find_joint(const std::vector<JointConfig>& joints, const std::string& name) {
   for (const JointConfig& j : joints) {
@@ -49,6 +49,8 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
   c.startup_blend_s = r.get_or<double>("startup_blend_s", c.startup_blend_s, in_range(0.01, 10.0));
   c.damping_kd_Nm_s_per_rad =
       r.get_or<double>("damping_kd_Nm_s_per_rad", c.damping_kd_Nm_s_per_rad, non_negative);
+  c.open_velocity_horizon_s = r.get_or<double>("open_velocity_horizon_s",
+                                               c.open_velocity_horizon_s, in_range(0.5, 30.0));
   w.standing_recentre_s =
       r.get_or<double>("standing_recentre_s", w.standing_recentre_s, in_range(0.1, 10.0));
   w.gain_blend_s = r.get_or<double>("gain_blend_s", w.gain_blend_s, in_range(0.001, 1.0));
@@ -84,6 +86,19 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
       throw g.error("goal_path", "must be turn_walk_turn or direct (got '" + path + "')");
     }
   }
+  if (auto t = r.optional_map("toe_off")) {
+    control::ToeOffParams& p = w.toe_off;
+    p.enabled = t->get_or<bool>("enabled", p.enabled);
+    // Below joint_limit_margin_rad the commands would be clamped before toe-off is asked for.
+    p.limit_margin_rad = t->get_or<double>("limit_margin_rad", p.limit_margin_rad,
+                                           in_range(w.joint_limit_margin_rad, 0.3));
+    p.max_pitch_rad = t->get_or<double>("max_pitch_rad", p.max_pitch_rad, in_range(0.01, 1.0));
+    p.release_s = t->get_or<double>("release_s", p.release_s, in_range(0.01, 1.0));
+    if (!(p.release_s < 0.5 * w.gait.default_timing.single_support_s)) {
+      throw t->error("release_s", "must be shorter than half the single support (got " +
+                                      yaml_detail::format_number(p.release_s) + ")");
+    }
+  }
   if (auto p = r.optional_map("planner")) {
     w.planner.cop_inward_shift_m =
         p->get_or<double>("cop_inward_shift_m", w.planner.cop_inward_shift_m, in_range(0.0, 0.05));
@@ -102,10 +117,10 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
     const YamlReader s = r.map("stabilizer");
     w.stabilizer.kp_per_s = s.get<double>("kp_per_s", in_range(0.0, 50.0));
     w.stabilizer.ki_per_s2 = s.get<double>("ki_per_s2", in_range(0.0, 50.0));
-    w.stabilizer.integral_limit_m_s = s.get_or<double>(
-        "integral_limit_m_s", w.stabilizer.integral_limit_m_s, in_range(0.0, 1.0));
-    w.stabilizer.integral_leak_time_s = s.get_or<double>(
-        "integral_leak_time_s", w.stabilizer.integral_leak_time_s, non_negative);
+    w.stabilizer.integral_limit_m_s =
+        s.get_or<double>("integral_limit_m_s", w.stabilizer.integral_limit_m_s, in_range(0.0, 1.0));
+    w.stabilizer.integral_leak_time_s =
+        s.get_or<double>("integral_leak_time_s", w.stabilizer.integral_leak_time_s, non_negative);
     w.stabilizer.support_margin_m =
         s.get_or<double>("support_margin_m", w.stabilizer.support_margin_m, in_range(0.0, 0.05));
   }

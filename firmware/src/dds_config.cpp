@@ -44,6 +44,7 @@ DdsConfig default_dds_config(double loop_rate_hz) {
 DdsConfig parse_dds_config(const std::optional<YamlReader>& r, double loop_rate_hz) {
   DdsConfig d = default_dds_config(loop_rate_hz);
   if (!r) return d;
+  d.enabled = r->get_or<bool>("enabled", d.enabled);
   d.domain_id = r->get_or<std::uint32_t>("domain_id", d.domain_id, at_most<std::uint32_t>(232));
   if (auto ifs = r->optional_seq("interfaces")) {
     if (ifs->size() == 0) {

@@ -25,10 +25,12 @@ class SupervisedWalking final : public Controller, public CommandSink, public Su
   explicit SupervisedWalking(const RobotConfig& robot)
       : adapter_(robot, robot.control.value_or(ControlConfig{}), startup_config(robot)) {}
 
-  void step(std::int64_t now_ns, const hal::RobotState& state, hal::RobotCommand& command) override {
+  void step(std::int64_t now_ns, const hal::RobotState& state,
+            hal::RobotCommand& command) override {
     adapter_.step(now_ns, state, command);
   }
   void fill_report(ControllerReport& report) const override { adapter_.fill_report(report); }
+  const WalkingControllerAdapter& adapter() const { return adapter_; }
   bool submit(std::int64_t now_ns, const Command& command, const char** reason) override {
     return adapter_.submit(now_ns, command, reason);
   }
@@ -38,8 +40,8 @@ class SupervisedWalking final : public Controller, public CommandSink, public Su
   bool estimate_finite() const override {
     const control::EstimatedState& e = adapter_.walking().estimate();
     if (!e.valid) return true;  // nothing estimated yet
-    return finite(e.world_T_pelvis.translation()) && finite(e.com_m) && finite(e.com_velocity_mps) &&
-           e.dcm_m.allFinite() && std::isfinite(e.tilt_rad);
+    return finite(e.world_T_pelvis.translation()) && finite(e.com_m) &&
+           finite(e.com_velocity_mps) && e.dcm_m.allFinite() && std::isfinite(e.tilt_rad);
   }
   void engage(std::int64_t now_ns, const hal::RobotState& /*state*/) override {
     adapter_.submit(now_ns, Command{DampCommand{}}, nullptr);
@@ -78,7 +80,11 @@ InnerController make_inner_controller(std::string_view name, const RobotConfig& 
     return wrap_inner_controller("posture_hold", std::make_unique<PostureHold>(p));
   }
   if (name == "walking") {
-    return wrap_inner_controller("walking", std::make_unique<SupervisedWalking>(config));
+    auto walking = std::make_unique<SupervisedWalking>(config);
+    const WalkingControllerAdapter* adapter = &walking->adapter();
+    InnerController c = wrap_inner_controller("walking", std::move(walking));
+    c.walking = adapter;
+    return c;
   }
   std::string known;
   for (const std::string& n : inner_controller_names()) known += (known.empty() ? "" : ", ") + n;

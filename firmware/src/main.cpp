@@ -28,8 +28,13 @@
 #include <string_view>
 #include <vector>
 
+#include "stride/comms/command_listener.hpp"
+#include "stride/comms/firmware_telemetry.hpp"
+#include "stride/comms/participant.hpp"
+#include "stride/comms/telemetry_bridge.hpp"
 #include "stride/firmware/black_box.hpp"
 #include "stride/firmware/command_buffer.hpp"
+#include "stride/firmware/command_validation.hpp"
 #include "stride/firmware/config.hpp"
 #include "stride/firmware/cycle_core.hpp"
 #include "stride/firmware/inner_controller.hpp"
@@ -240,8 +245,7 @@ std::string run_report(const RunContext& c) {
   j.begin_object("timing");
   j.value("cycles", ls.cycles);
   j.value("period_us", 1e-3 * static_cast<double>(cfg.period_ns()));
-  j.value("measured_rate_hz",
-          span_s > 0.0 ? static_cast<double>(ls.cycles - 1) / span_s : 0.0);
+  j.value("measured_rate_hz", span_s > 0.0 ? static_cast<double>(ls.cycles - 1) / span_s : 0.0);
   j.value("deadline_misses", timing.deadline_misses());
   j.value("max_consecutive_misses", static_cast<std::uint64_t>(timing.max_consecutive_misses()));
   j.value("skipped_periods", ls.skipped_periods);
@@ -414,17 +418,16 @@ int run(const Options& o) {
   CommandBuffer commands;
   std::unique_ptr<Supervisor> supervisor;
   try {
-    supervisor = std::make_unique<Supervisor>(config, *inner.controller, inner.sink, inner.hooks,
-                                              commands);
+    supervisor =
+        std::make_unique<Supervisor>(config, *inner.controller, inner.sink, inner.hooks, commands);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "stride: %s: %s\n", o.config.c_str(), e.what());
     return 2;
   }
   std::printf("stride: %s", summary(config).c_str());
   std::printf("stride: controller %s%s%s; script %s (%zu commands)\n", inner.name.c_str(),
-              inner.sink ? ", takes walking commands" : "",
-              inner.hooks ? ", reports falls" : "", o.script.empty() ? "none" : o.script.c_str(),
-              script.entries.size());
+              inner.sink ? ", takes walking commands" : "", inner.hooks ? ", reports falls" : "",
+              o.script.empty() ? "none" : o.script.c_str(), script.entries.size());
   if (o.check) return 0;
 
   // ---- Buses, HAL, cycle.
@@ -454,6 +457,33 @@ int run(const Options& o) {
   std::atomic<bool> stop{false};
   RtLoop loop(core, *supervisor, &black_box, config.period_ns(), stop);
 
+  // Telemetry out and commands in over Fast DDS (the config's dds: section; loopback only unless
+  // it names other interfaces). The real-time thread only pushes into the bridge's ring.
+  std::unique_ptr<comms::Participant> dds;
+  std::unique_ptr<comms::TelemetryBridge> telemetry;
+  std::unique_ptr<comms::CommandListener> listener;
+  std::unique_ptr<comms::FirmwareTelemetry> telemetry_feed;
+  try {
+    if (config.dds.enabled) {
+      dds = std::make_unique<comms::Participant>(config.dds, "stride");
+      comms::TelemetryBridgeOptions bo = comms::bridge_options(config);
+      bo.describe_fault = [&config](const comms::FaultSnapshot& f) {
+        return comms::describe_fault(f, config);
+      };
+      telemetry = std::make_unique<comms::TelemetryBridge>(*dds, config.dds, bo);
+      comms::CommandListenerOptions lo;
+      lo.standing_feet = [t = telemetry.get()] { return t->standing_feet(); };
+      listener =
+          std::make_unique<comms::CommandListener>(*dds, commands, command_limits(config), lo);
+      telemetry_feed =
+          std::make_unique<comms::FirmwareTelemetry>(*telemetry, core, *supervisor, inner.walking);
+      loop.set_observer(telemetry_feed.get());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stride: dds: %s\n", e.what());
+    return 1;
+  }
+
   RunContext ctx;
   ctx.options = &o;
   ctx.config = &config;
@@ -482,7 +512,7 @@ int run(const Options& o) {
   lock_memory(ctx.realtime);
 
   // Signals go to this thread only: the others start with them blocked.
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
@@ -498,6 +528,8 @@ int run(const Options& o) {
     commands.submit(monotonic_now_ns(), Command{ArmCommand{}}, &reason);
   }
   reporter.start();
+  if (telemetry) telemetry->start();
+  if (listener) listener->start();
   std::unique_ptr<RtThread> rt;
   try {
     rt = std::make_unique<RtThread>(config.realtime.priority, config.realtime.cpu,
@@ -551,7 +583,8 @@ int run(const Options& o) {
         reporter.log("script: " + e.path + " " + e.name + " refused: " + reason);
       }
     }
-    std::int64_t wake = now + 10'000'000;
+    // Next script command, or 20 ms for the stop conditions (signal, --duration).
+    std::int64_t wake = now + 20'000'000;
     if (next < timeline.size()) {
       const auto due = origin + static_cast<std::int64_t>(timeline[next].t_s * 1e9);
       if (due < wake) wake = due;
@@ -559,6 +592,8 @@ int run(const Options& o) {
     sleep_until_ns(wake);
   }
   rt->join();
+  if (listener) listener->stop();
+  if (telemetry) telemetry->stop();  // publishes what the last cycles pushed
   if (ctx.exit_reason.empty()) ctx.exit_reason = "finished";
   reporter.stop();
   reporter.dump("exit");
@@ -566,9 +601,8 @@ int run(const Options& o) {
   std::printf("stride: exit (%s), final state %s, %" PRIu64 " faults\n", ctx.exit_reason.c_str(),
               to_string(supervisor->state()), supervisor->counters().faults);
   for (const Finding& f : supervisor->fault_history()) {
-    std::printf("  fault at %.3f s: %s: %s\n",
-                1e-9 * static_cast<double>(f.t_ns - origin), to_string(f.issue),
-                describe(f, config).c_str());
+    std::printf("  fault at %.3f s: %s: %s\n", 1e-9 * static_cast<double>(f.t_ns - origin),
+                to_string(f.issue), describe(f, config).c_str());
   }
   const RtLoopStats ls = loop.stats();
   const double span_s = 1e-9 * static_cast<double>(ls.last_wake_ns - ls.first_wake_ns);

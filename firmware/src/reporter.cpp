@@ -9,7 +9,10 @@ namespace stride::firmware {
 
 Reporter::Reporter(Supervisor& supervisor, const RobotConfig& config, const BlackBox* black_box,
                    ReporterOptions options)
-    : supervisor_(supervisor), config_(config), black_box_(black_box), options_(std::move(options)) {}
+    : supervisor_(supervisor),
+      config_(config),
+      black_box_(black_box),
+      options_(std::move(options)) {}
 
 Reporter::~Reporter() { stop(); }
 
@@ -96,8 +99,8 @@ void Reporter::handle(const SupervisorEvent& e) {
       note_command(t, to_string(e.command), true, e.reason ? e.reason : "");
       break;
     case EventType::kCommandRejected:
-      line += std::string("command ") + to_string(e.command) + " rejected: " +
-              (e.reason ? e.reason : "?");
+      line += std::string("command ") + to_string(e.command) +
+              " rejected: " + (e.reason ? e.reason : "?");
       note_command(t, to_string(e.command), false, e.reason ? e.reason : "");
       break;
     case EventType::kWatchdogStop: {
@@ -109,12 +112,13 @@ void Reporter::handle(const SupervisorEvent& e) {
     }
     case EventType::kBusState: {
       const auto b = static_cast<std::size_t>(e.finding.device);
-      const std::string name =
-          b < config_.buses.size() ? config_.buses[b].name + " (" + config_.buses[b].interface + ")"
+      const std::string name = b < config_.buses.size()
+                                   ? config_.buses[b].name + " (" + config_.buses[b].interface + ")"
                                    : "?";
       line += "bus " + name + ": " +
               hal::to_string(static_cast<hal::CanBusState>(static_cast<int>(e.finding.limit))) +
-              " -> " + hal::to_string(static_cast<hal::CanBusState>(static_cast<int>(e.finding.value)));
+              " -> " +
+              hal::to_string(static_cast<hal::CanBusState>(static_cast<int>(e.finding.value)));
       break;
     }
     case EventType::kDriveGap: {
@@ -153,7 +157,9 @@ void Reporter::loop() {
       next_status = now + static_cast<std::int64_t>(options_.status_period_s * 1e9);
       log(options_.status());
     }
-    sleep_until_ns(now + 10'000'000);
+    // 20 Hz is plenty for a log and a post-fault dump, and cheap where every wake-up costs
+    // (inside user-mode Linux each system call is tens of microseconds).
+    sleep_until_ns(now + 50'000'000);
   }
   // Faults whose post-fault delay had not passed yet when the run ended: the exit dump covers them.
   pending_dumps_.clear();

@@ -59,7 +59,9 @@ RtThread::RtThread(int priority, int cpu, std::function<void()> body) : body_(st
 
   bool fifo = true;
   bool pin = cpu >= 0 && cpu < CPU_SETSIZE;
-  if (cpu >= CPU_SETSIZE) report_.warnings.push_back("realtime.cpu " + std::to_string(cpu) + ": out of range, not pinned");
+  if (cpu >= CPU_SETSIZE)
+    report_.warnings.push_back("realtime.cpu " + std::to_string(cpu) +
+                               ": out of range, not pinned");
   int rc = try_create(fifo, pin);
   if (rc != 0 && pin) {
     // EINVAL: that CPU does not exist here (or is not in our cpuset).
@@ -103,8 +105,8 @@ void* RtThread::trampoline(void* self) {
   return nullptr;
 }
 
-RtLoop::RtLoop(CycleCore& core, Supervisor& supervisor, BlackBox* black_box,
-               std::int64_t period_ns, const std::atomic<bool>& stop)
+RtLoop::RtLoop(CycleCore& core, Supervisor& supervisor, BlackBox* black_box, std::int64_t period_ns,
+               const std::atomic<bool>& stop)
     : core_(core),
       supervisor_(supervisor),
       black_box_(black_box),
@@ -130,6 +132,7 @@ void RtLoop::run() {
                          static_cast<std::uint8_t>(supervisor_.active_issue()), r.timing,
                          core_.state(), core_.command());
     }
+    if (observer_) observer_->after_cycle(wake, r);
     cycles_.fetch_add(1, std::memory_order_relaxed);
     last_wake_ns_.store(wake, std::memory_order_relaxed);
     if (supervisor_.finished()) break;
@@ -137,9 +140,10 @@ void RtLoop::run() {
     wake += period_ns_;
     // When the cycle ended, from what the core measured: one clock read less per cycle (a system
     // call of 40-150 us inside user-mode Linux, where clock_gettime has no vDSO).
-    const std::int64_t now = r.timing.wake_latency_ns >= 0
-                                 ? wake - period_ns_ + r.timing.wake_latency_ns + r.timing.compute_ns
-                                 : monotonic_now_ns();
+    const std::int64_t now =
+        r.timing.wake_latency_ns >= 0
+            ? wake - period_ns_ + r.timing.wake_latency_ns + r.timing.compute_ns
+            : monotonic_now_ns();
     if (now - wake >= period_ns_) {
       // More than a whole period lost (a stall): skip the periods that are gone and stay on the
       // grid; at most one cycle then runs late, at once. A smaller overrun just runs the next

@@ -40,44 +40,76 @@ std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
 
 const char* to_string(SupervisorState s) noexcept {
   switch (s) {
-    case SupervisorState::kDisarmed: return "disarmed";
-    case SupervisorState::kProbing: return "probing";
-    case SupervisorState::kEnabling: return "enabling";
-    case SupervisorState::kRamping: return "ramping";
-    case SupervisorState::kActive: return "active";
-    case SupervisorState::kDamping: return "damping";
-    case SupervisorState::kFault: return "fault";
-    case SupervisorState::kShutdownDamping: return "shutdown_damping";
-    case SupervisorState::kShutdownExit: return "shutdown_exit";
-    case SupervisorState::kOff: return "off";
+    case SupervisorState::kDisarmed:
+      return "disarmed";
+    case SupervisorState::kProbing:
+      return "probing";
+    case SupervisorState::kEnabling:
+      return "enabling";
+    case SupervisorState::kRamping:
+      return "ramping";
+    case SupervisorState::kActive:
+      return "active";
+    case SupervisorState::kDamping:
+      return "damping";
+    case SupervisorState::kFault:
+      return "fault";
+    case SupervisorState::kShutdownDamping:
+      return "shutdown_damping";
+    case SupervisorState::kShutdownExit:
+      return "shutdown_exit";
+    case SupervisorState::kOff:
+      return "off";
   }
   return "?";
 }
 
 const char* to_string(Issue issue) noexcept {
   switch (issue) {
-    case Issue::kNone: return "none";
-    case Issue::kEStop: return "estop";
-    case Issue::kJointSilent: return "joint_silent";
-    case Issue::kDriveError: return "drive_error";
-    case Issue::kOverTemperature: return "over_temperature";
-    case Issue::kImuStale: return "imu_stale";
-    case Issue::kFtStale: return "ft_stale";
-    case Issue::kImplausibleReplies: return "implausible_replies";
-    case Issue::kPositionLimit: return "position_limit";
-    case Issue::kVelocityLimit: return "velocity_limit";
-    case Issue::kTorqueLimit: return "torque_limit";
-    case Issue::kFall: return "fall";
-    case Issue::kTilt: return "tilt";
-    case Issue::kNonFiniteState: return "non_finite_state";
-    case Issue::kNonFiniteEstimate: return "non_finite_estimate";
-    case Issue::kNonFiniteCommand: return "non_finite_command";
-    case Issue::kBusError: return "bus_error";
-    case Issue::kTxDropped: return "tx_dropped";
-    case Issue::kDeadlineMisses: return "deadline_misses";
-    case Issue::kNoReply: return "no_reply";
-    case Issue::kOutOfLimits: return "out_of_limits";
-    case Issue::kShuttingDown: return "shutting_down";
+    case Issue::kNone:
+      return "none";
+    case Issue::kEStop:
+      return "estop";
+    case Issue::kJointSilent:
+      return "joint_silent";
+    case Issue::kDriveError:
+      return "drive_error";
+    case Issue::kOverTemperature:
+      return "over_temperature";
+    case Issue::kImuStale:
+      return "imu_stale";
+    case Issue::kFtStale:
+      return "ft_stale";
+    case Issue::kImplausibleReplies:
+      return "implausible_replies";
+    case Issue::kPositionLimit:
+      return "position_limit";
+    case Issue::kVelocityLimit:
+      return "velocity_limit";
+    case Issue::kTorqueLimit:
+      return "torque_limit";
+    case Issue::kFall:
+      return "fall";
+    case Issue::kTilt:
+      return "tilt";
+    case Issue::kNonFiniteState:
+      return "non_finite_state";
+    case Issue::kNonFiniteEstimate:
+      return "non_finite_estimate";
+    case Issue::kNonFiniteCommand:
+      return "non_finite_command";
+    case Issue::kBusError:
+      return "bus_error";
+    case Issue::kTxDropped:
+      return "tx_dropped";
+    case Issue::kDeadlineMisses:
+      return "deadline_misses";
+    case Issue::kNoReply:
+      return "no_reply";
+    case Issue::kOutOfLimits:
+      return "out_of_limits";
+    case Issue::kShuttingDown:
+      return "shutting_down";
   }
   return "?";
 }
@@ -95,11 +127,17 @@ std::string describe(const Finding& f, const RobotConfig& c) {
     return "ft " + c.ft_sensors[static_cast<std::size_t>(f.device)].name;
   };
   switch (f.issue) {
-    case Issue::kNone: return "none";
-    case Issue::kEStop: return "e-stop";
+    case Issue::kNone:
+      return "none";
+    case Issue::kEStop:
+      return "e-stop";
     case Issue::kJointSilent:
       return joint + fmt(": no reply for %.0f cycles (limit %.0f)", f.value, f.limit);
-    case Issue::kDriveError: return joint + fmt(": drive error code 0x%02X", f.value);
+    case Issue::kDriveError: {
+      char code[16];
+      std::snprintf(code, sizeof code, "0x%02X", static_cast<unsigned>(f.value));
+      return joint + ": drive error code " + code;
+    }
     case Issue::kOverTemperature:
       return joint + fmt(": %.0f degC (limit %.0f degC)", f.value, f.limit);
     case Issue::kImuStale:
@@ -121,27 +159,34 @@ std::string describe(const Finding& f, const RobotConfig& c) {
       return joint + fmt(": speed %.2f rad/s above its limit %.2f rad/s", f.value, f.limit);
     case Issue::kTorqueLimit:
       return joint + fmt(": torque %.1f N m above its limit %.1f N m", f.value, f.limit);
-    case Issue::kFall: return "fall detected by the controller";
-    case Issue::kTilt: return fmt("pelvis tilt %.2f rad (limit %.2f rad)", f.value, f.limit);
+    case Issue::kFall:
+      return "fall detected by the controller";
+    case Issue::kTilt:
+      return fmt("pelvis tilt %.2f rad (limit %.2f rad)", f.value, f.limit);
     case Issue::kNonFiniteState:
       if (has_joint) return joint + ": non-finite measurement";
       return (f.device >= 0 ? ft_name() : std::string("imu")) + ": non-finite measurement";
-    case Issue::kNonFiniteEstimate: return "non-finite state estimate";
-    case Issue::kNonFiniteCommand: return joint + ": non-finite setpoint from the controller";
+    case Issue::kNonFiniteEstimate:
+      return "non-finite state estimate";
+    case Issue::kNonFiniteCommand:
+      return joint + ": non-finite setpoint from the controller";
     case Issue::kBusError:
-      return bus_name() + ": " + hal::to_string(static_cast<CanBusState>(static_cast<int>(f.value)));
+      return bus_name() + ": " +
+             hal::to_string(static_cast<CanBusState>(static_cast<int>(f.value)));
     case Issue::kTxDropped:
       return bus_name() + fmt(": commands dropped in %.0f consecutive cycles", f.value);
     case Issue::kDeadlineMisses:
       return fmt("%.0f consecutive deadline misses (limit %.0f)", f.value, f.limit);
-    case Issue::kNoReply: return joint + fmt(": no reply within %.0f ms", f.limit * 1e3);
+    case Issue::kNoReply:
+      return joint + fmt(": no reply within %.0f ms", f.limit * 1e3);
     case Issue::kOutOfLimits: {
       const JointLimits& l = c.joints[static_cast<std::size_t>(has_joint ? f.joint : 0)].limits;
       return joint + fmt(": measured %.3f rad, outside its limits [%.3f, %.3f] rad: check its "
                          "calibration (zero_offset_rad, direction) or move it by hand",
                          f.value, l.position_min_rad, l.position_max_rad);
     }
-    case Issue::kShuttingDown: return "shutting down";
+    case Issue::kShuttingDown:
+      return "shutting down";
   }
   return "?";
 }
@@ -156,7 +201,8 @@ Supervisor::Supervisor(const RobotConfig& config, Controller& inner, CommandSink
       ramp_(ramp_config(config)) {
   n_ = config_.joints.size();
   if (n_ > hal::kMaxJoints) throw std::invalid_argument("Supervisor: too many joints");
-  if (config_.buses.size() > hal::kMaxBuses) throw std::invalid_argument("Supervisor: too many buses");
+  if (config_.buses.size() > hal::kMaxBuses)
+    throw std::invalid_argument("Supervisor: too many buses");
   period_ns_ = config_.period_ns();
   const SupervisorSettings& s = config_.supervisor;
   if (s.damping_kd_Nm_s_per_rad.size() != n_) {
@@ -171,8 +217,13 @@ Supervisor::Supervisor(const RobotConfig& config, Controller& inner, CommandSink
                                   ": must be > 0 (the default is joints[].gains.kd, which is " +
                                   std::to_string(jc.gains.kd_Nm_s_per_rad) + " here)");
     }
+    // Speeds and torques are compared with the limits plus two steps of the reply's 12-bit
+    // encoding: a drive saturating exactly at its limit reads up to one step above it.
+    const hal::MitRanges& r = jc.ranges;
     limits_[j] = {jc.limits.position_min_rad, jc.limits.position_max_rad,
-                  jc.limits.velocity_max_radps, jc.limits.effort_max_Nm, kd};
+                  jc.limits.velocity_max_radps + 2.0 * (r.v_max_radps - r.v_min_radps) / 4095.0,
+                  jc.limits.effort_max_Nm + 2.0 * (r.tau_max_Nm - r.tau_min_Nm) / 4095.0, kd};
+    effort_max_[j] = jc.limits.effort_max_Nm;
   }
   bus_state_.fill(CanBusState::kActive);
   faults_.reserve(kHistoryCapacity);
@@ -218,8 +269,12 @@ void Supervisor::track_buses(std::int64_t now_ns, const hal::RobotState& st) {
       SupervisorEvent e;
       e.t_ns = now_ns;
       e.type = EventType::kBusState;
-      e.finding = {now_ns, Issue::kBusError, -1, static_cast<std::int16_t>(b),
-                   static_cast<double>(bs.state), static_cast<double>(bus_state_[b])};
+      e.finding = {now_ns,
+                   Issue::kBusError,
+                   -1,
+                   static_cast<std::int16_t>(b),
+                   static_cast<double>(bs.state),
+                   static_cast<double>(bus_state_[b])};
       emit(e);
       bus_state_[b] = bs.state;
     }
@@ -238,12 +293,13 @@ void Supervisor::track_rejections(std::int64_t now_ns, const hal::RobotState& st
   // implausible_replies_max per implausible_window_s. Above the maximum = more than that many
   // within the window; a lone bad frame is counted and ignored.
   const double dt_s = rejections_primed_ ? 1e-9 * static_cast<double>(now_ns - last_step_ns_) : 0.0;
-  const double leak = static_cast<double>(s.implausible_replies_max) / s.implausible_window_s *
-                      std::max(dt_s, 0.0);
+  const double leak =
+      static_cast<double>(s.implausible_replies_max) / s.implausible_window_s * std::max(dt_s, 0.0);
   const std::size_t n = std::min(n_, st.num_joints);
   for (std::size_t j = 0; j < n; ++j) {
     const std::uint64_t r = st.joints[j].rejected_frames;
-    const std::uint64_t delta = rejections_primed_ && r >= rejected_seen_[j] ? r - rejected_seen_[j] : 0;
+    const std::uint64_t delta =
+        rejections_primed_ && r >= rejected_seen_[j] ? r - rejected_seen_[j] : 0;
     rejected_seen_[j] = r;
     implausible_bucket_[j] =
         std::max(0.0, implausible_bucket_[j] - leak) + static_cast<double>(delta);
@@ -367,13 +423,13 @@ bool Supervisor::check_faults(std::int64_t now_ns, const hal::RobotState& st, Fi
     if (dq_over_[j] >= s.limit_violation_cycles) {
       f.issue = Issue::kVelocityLimit;
       f.value = js.dq_radps;
-      f.limit = l.dq_max;
+      f.limit = config_.joints[j].limits.velocity_max_radps;
       return true;
     }
     if (tau_over_[j] >= s.limit_violation_cycles) {
       f.issue = Issue::kTorqueLimit;
       f.value = js.tau_Nm;
-      f.limit = l.tau_max;
+      f.limit = effort_max_[j];
       return true;
     }
   }
@@ -488,8 +544,9 @@ bool Supervisor::check_inner(const hal::RobotState& st, hal::RobotCommand& cmd, 
       return true;
     }
     const double q = std::clamp(jc.q_rad, l.q_min, l.q_max);
-    const double tau = std::clamp(jc.tau_ff_Nm, -l.tau_max, l.tau_max);
-    if (q != jc.q_rad || tau != jc.tau_ff_Nm || jc.kp_Nm_per_rad < 0.0 || jc.kd_Nm_s_per_rad < 0.0) {
+    const double tau = std::clamp(jc.tau_ff_Nm, -effort_max_[j], effort_max_[j]);
+    if (q != jc.q_rad || tau != jc.tau_ff_Nm || jc.kp_Nm_per_rad < 0.0 ||
+        jc.kd_Nm_s_per_rad < 0.0) {
       ++counters_.setpoints_clamped;
     }
     jc.q_rad = q;
@@ -615,8 +672,10 @@ void Supervisor::handle_command(std::int64_t now_ns, const hal::RobotState& st,
                                 : before_arming_);
           return;
         case SupervisorState::kDamping:
-        case SupervisorState::kFault: return accept("already damping");
-        default: return reject(shutting_down ? "shutting down" : "disarmed: nothing to damp");
+        case SupervisorState::kFault:
+          return accept("already damping");
+        default:
+          return reject(shutting_down ? "shutting down" : "disarmed: nothing to damp");
       }
     case CommandKind::kArm:
       ++counters_.arm_requests;
@@ -681,7 +740,8 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
 
   switch (state_) {
     case SupervisorState::kDisarmed:
-    case SupervisorState::kOff: break;  // the core reset every request to kNone: nothing is sent
+    case SupervisorState::kOff:
+      break;  // the core reset every request to kNone: nothing is sent
 
     case SupervisorState::kProbing: {
       fill_damping(st, cmd);
@@ -767,7 +827,9 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
     }
 
     case SupervisorState::kDamping:
-    case SupervisorState::kFault: fill_damping(st, cmd); break;
+    case SupervisorState::kFault:
+      fill_damping(st, cmd);
+      break;
 
     case SupervisorState::kShutdownDamping: {
       fill_damping(st, cmd);
@@ -785,7 +847,8 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
       } else if (still_since_ns_ < 0) {
         still_since_ns_ = now_ns;
       }
-      const bool settled = still_since_ns_ >= 0 && now_ns - still_since_ns_ >= seconds_to_ns(s.still_time_s);
+      const bool settled =
+          still_since_ns_ >= 0 && now_ns - still_since_ns_ >= seconds_to_ns(s.still_time_s);
       if (settled || now_ns - shutdown_start_ns_ >= seconds_to_ns(s.shutdown_timeout_s)) {
         exit_cycles_ = 0;
         set_state(now_ns, SupervisorState::kShutdownExit);

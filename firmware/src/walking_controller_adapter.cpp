@@ -82,6 +82,13 @@ WalkingControllerAdapter::WalkingControllerAdapter(const RobotConfig& robot,
   }
 }
 
+control::VelocityCommand WalkingControllerAdapter::velocity(const WalkVelocityCommand& v) const {
+  // Open-ended (duration 0): walk a horizon of steps; the next command replans it, and the
+  // supervisor's command watchdog sends Stand when the stream stops.
+  const double d = v.duration_s > 0.0 ? v.duration_s : control_.open_velocity_horizon_s;
+  return {v.vx_mps, v.vy_mps, v.wz_radps, d};
+}
+
 const char* WalkingControllerAdapter::reject(const char* why, const char** reason) {
   std::snprintf(reason_, sizeof reason_, "%s", why);
   if (reason) *reason = reason_;
@@ -115,9 +122,10 @@ bool WalkingControllerAdapter::validate_walk(const Command& command, const char*
     const double step =
         p->step_duration_s > 0.0 ? p->step_duration_s : def.double_support_s + def.single_support_s;
     if (step - ds < lim.min_single_support_s) {
-      reject("footstep plan: the single support (step_duration_s - double_support_s) is shorter "
-             "than the stepping limits' minimum",
-             reason);
+      reject(
+          "footstep plan: the single support (step_duration_s - double_support_s) is shorter "
+          "than the stepping limits' minimum",
+          reason);
       return false;
     }
     for (std::size_t i = 0; i < p->num_steps; ++i) {
@@ -142,10 +150,8 @@ bool WalkingControllerAdapter::validate_walk(const Command& command, const char*
       reject("walk velocity: |vx|, |vy| must be <= 1 m/s and |wz| <= 2 rad/s", reason);
       return false;
     }
-    if (!(v->duration_s > 0.0) || v->duration_s > 600.0) {
-      reject("walk velocity: duration_s must be in (0, 600] s (continuous walking is not "
-             "supported)",
-             reason);
+    if (v->duration_s < 0.0 || v->duration_s > 600.0) {
+      reject("walk velocity: duration_s must be in [0, 600] s", reason);
       return false;
     }
     return true;
@@ -170,7 +176,7 @@ bool WalkingControllerAdapter::apply_walk(const Command& command, const char** r
   if (const auto* p = std::get_if<FootstepPlanCommand>(&command)) {
     r = walking_->command_footsteps({steps_.data(), p->num_steps});
   } else if (const auto* v = std::get_if<WalkVelocityCommand>(&command)) {
-    r = walking_->command_velocity({v->vx_mps, v->vy_mps, v->wz_radps, v->duration_s});
+    r = walking_->command_velocity(velocity(*v));
   } else if (const auto* g = std::get_if<GoalCommand>(&command)) {
     r = walking_->command_goal(to_control(g->world_goal), control_.goal_path);
   }
@@ -184,7 +190,8 @@ bool WalkingControllerAdapter::apply_walk(const Command& command, const char** r
 bool WalkingControllerAdapter::submit(std::int64_t /*now_ns*/, const Command& command,
                                       const char** reason) {
   if (reason) *reason = nullptr;
-  if (std::holds_alternative<ArmCommand>(command) || std::holds_alternative<StandCommand>(command)) {
+  if (std::holds_alternative<ArmCommand>(command) ||
+      std::holds_alternative<StandCommand>(command)) {
     if (mode_ == Mode::kDamping) {
       if (estop_latched_ && !std::holds_alternative<ArmCommand>(command)) {
         reject("e-stopped: only Arm leaves the e-stop", reason);
@@ -201,7 +208,8 @@ bool WalkingControllerAdapter::submit(std::int64_t /*now_ns*/, const Command& co
     }
     return true;
   }
-  if (std::holds_alternative<DampCommand>(command) || std::holds_alternative<EStopCommand>(command)) {
+  if (std::holds_alternative<DampCommand>(command) ||
+      std::holds_alternative<EStopCommand>(command)) {
     if (mode_ != Mode::kDamping) ++damping_entries_;
     mode_ = Mode::kDamping;
     estop_latched_ = estop_latched_ || std::holds_alternative<EStopCommand>(command);
@@ -226,7 +234,7 @@ bool WalkingControllerAdapter::submit(std::int64_t /*now_ns*/, const Command& co
   if (const auto* p = std::get_if<FootstepPlanCommand>(&command)) {
     r = check.replace({steps_.data(), p->num_steps});
   } else if (const auto* v = std::get_if<WalkVelocityCommand>(&command)) {
-    r = check.plan_velocity({v->vx_mps, v->vy_mps, v->wz_radps, v->duration_s});
+    r = check.plan_velocity(velocity(*v));
   } else if (const auto* g = std::get_if<GoalCommand>(&command)) {
     r = check.plan_goal(to_control(g->world_goal), control_.goal_path);
   }
@@ -364,6 +372,7 @@ void WalkingControllerAdapter::fill_report(ControllerReport& report) const {
   if (st.dcm_samples > 0) report.dcm_error_rms_m = st.dcm_error_rms_m;
   report.fsm_transitions = st.fsm_transitions;
   report.step_adjustments = st.step_adjustments;
+  report.corrections = st.corrections;
   report.faults = st.faults + late_rejections_;
 }
 

@@ -7,6 +7,13 @@ namespace stride::sim {
 
 double yaw_of_xmat(const mjtNum* r) { return std::atan2(r[3], r[0]); }
 
+int first_body_of_mask(std::uint64_t mask) {
+  for (int b = 0; b < kMaxGroundTruthBodies; ++b) {
+    if (mask & (std::uint64_t{1} << b)) return b;
+  }
+  return -1;
+}
+
 namespace {
 
 void pitch_roll_of_xmat(const mjtNum* r, double& pitch, double& roll) {
@@ -50,6 +57,7 @@ void compute_ground_truth(const mjModel* m, mjData* d, const GroundTruthIds& ids
   s.left.contact_force_N = {0.0, 0.0, 0.0};
   s.right.contact_force_N = {0.0, 0.0, 0.0};
   s.non_foot_contact = false;
+  s.non_foot_contact_bodies = 0;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
     int other = -1;
@@ -67,6 +75,7 @@ void compute_ground_truth(const mjModel* m, mjData* d, const GroundTruthIds& ids
     FootTruth* foot = body == ids.l_foot ? &s.left : body == ids.r_foot ? &s.right : nullptr;
     if (!foot) {
       s.non_foot_contact = true;
+      s.non_foot_contact_bodies |= std::uint64_t{1} << body;
       continue;
     }
     mjtNum f_local[6];
@@ -89,8 +98,13 @@ void compute_ground_truth(const mjModel* m, mjData* d, const GroundTruthIds& ids
 
 GroundTruthCsv::~GroundTruthCsv() { close(); }
 
-void GroundTruthCsv::open(const std::string& path) {
+void GroundTruthCsv::open(const std::string& path, const mjModel* m) {
   close();
+  body_names_.assign(static_cast<std::size_t>(m->nbody), "");
+  for (int b = 0; b < m->nbody; ++b) {
+    const char* name = mj_id2name(m, mjOBJ_BODY, b);
+    body_names_[static_cast<std::size_t>(b)] = name ? name : "body" + std::to_string(b);
+  }
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error("cannot create '" + path + "'");
   std::setvbuf(f_, nullptr, _IOFBF, 1 << 16);
@@ -100,7 +114,7 @@ void GroundTruthCsv::open(const std::string& path) {
       "dcm_x_m,dcm_y_m,"
       "l_sole_x_m,l_sole_y_m,l_sole_z_m,l_sole_yaw_rad,l_fx_N,l_fy_N,l_fz_N,l_contact,"
       "r_sole_x_m,r_sole_y_m,r_sole_z_m,r_sole_yaw_rad,r_fx_N,r_fy_N,r_fz_N,r_contact,"
-      "non_foot_contact\n",
+      "non_foot_contact,non_foot_contact_bodies\n",
       f_);
 }
 
@@ -116,7 +130,16 @@ void GroundTruthCsv::write(const GroundTruthSample& s) {
                  f->sole_pos_m[2], f->yaw_rad, f->contact_force_N[0], f->contact_force_N[1],
                  f->contact_force_N[2], f->in_contact ? 1 : 0);
   }
-  std::fprintf(f_, ",%d\n", s.non_foot_contact ? 1 : 0);
+  std::fprintf(f_, ",%d,", s.non_foot_contact ? 1 : 0);
+  // Body names separated by ';' (a CSV field without quoting), "" when none.
+  bool first = true;
+  for (std::size_t b = 0; b < body_names_.size(); ++b) {
+    if (!(s.non_foot_contact_bodies & (std::uint64_t{1} << b))) continue;
+    if (!first) std::fputc(';', f_);
+    std::fputs(body_names_[b].c_str(), f_);
+    first = false;
+  }
+  std::fputc('\n', f_);
 }
 
 void GroundTruthCsv::close() {

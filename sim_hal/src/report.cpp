@@ -20,6 +20,23 @@ void fill_from_simulator(const Simulator& sim, ScenarioReport& r) {
   r.touchdowns = s.touchdowns;
   r.drift_events = s.drift_events;
   r.gantry_catches = s.gantry_catches;
+  const mjModel* m = sim.model().model();
+  auto body_name = [m](int b) {
+    const char* n = mj_id2name(m, mjOBJ_BODY, b);
+    return std::string(n ? n : "body" + std::to_string(b));
+  };
+  r.non_foot_contact_bodies.clear();
+  for (int b = 0; b < m->nbody && b < kMaxGroundTruthBodies; ++b) {
+    if (s.non_foot_contact_bodies & (std::uint64_t{1} << b)) {
+      r.non_foot_contact_bodies.push_back(body_name(b));
+    }
+  }
+  r.first_non_foot_contact.reset();
+  if (s.first_non_foot_contact_body >= 0) {
+    r.first_non_foot_contact =
+        ScenarioReport::BodyContact{body_name(s.first_non_foot_contact_body),
+                                    s.first_non_foot_contact_s};
+  }
   r.physics_steps = s.physics_steps;
   r.drive_frames_received = s.drive_frames_received;
   r.drive_replies_sent = s.drive_replies_sent;
@@ -97,6 +114,20 @@ std::string report_to_json(const ScenarioReport& r, bool with_timing) {
   w.key("touchdowns").value(r.touchdowns);
   w.key("drift_events").value(r.drift_events);
   w.key("gantry_catches").value(r.gantry_catches);
+  w.key("non_foot_contact_bodies").begin_array();
+  for (const auto& b : r.non_foot_contact_bodies) w.value(b);
+  w.end_array();
+  w.key("first_non_foot_contact");
+  if (r.first_non_foot_contact) {
+    w.begin_object()
+        .key("body")
+        .value(r.first_non_foot_contact->body)
+        .key("t_s")
+        .value(r.first_non_foot_contact->t_s)
+        .end_object();
+  } else {
+    w.null();
+  }
   w.key("walk_command_delivered").value(r.walk_command_delivered);
   w.key("walk_command_rejected").value(r.walk_command_rejected);
   w.key("localization").begin_object();

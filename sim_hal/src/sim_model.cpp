@@ -99,6 +99,49 @@ std::string add_floor(const std::string& mjcf) {
   return out;
 }
 
+// MuJoCo's URDF reader takes only <compiler>, <option> and <size> from the URDF's <mujoco>
+// block, so the robot's contact exclusions would be lost; they are copied into the MJCF instead.
+// "" when the block has no <contact> section. Comments are skipped so that prose cannot match.
+std::string urdf_mujoco_contact_section(const std::string& urdf_text) {
+  std::string text;
+  text.reserve(urdf_text.size());
+  for (std::size_t pos = 0; pos < urdf_text.size();) {
+    const auto open = urdf_text.find("<!--", pos);
+    text.append(urdf_text, pos, open == std::string::npos ? std::string::npos : open - pos);
+    if (open == std::string::npos) break;
+    const auto close = urdf_text.find("-->", open + 4);
+    if (close == std::string::npos) throw std::runtime_error("URDF: unterminated comment");
+    pos = close + 3;
+  }
+  const auto block = text.find("<mujoco>");
+  if (block == std::string::npos) return "";
+  const auto block_end = text.find("</mujoco>", block);
+  if (block_end == std::string::npos) throw std::runtime_error("URDF: unterminated <mujoco>");
+  const auto begin = text.find("<contact>", block);
+  if (begin == std::string::npos || begin > block_end) return "";
+  const std::string close_tag = "</contact>";
+  const auto end = text.find(close_tag, begin);
+  if (end == std::string::npos || end > block_end) {
+    throw std::runtime_error("URDF: unterminated <contact> in <mujoco>");
+  }
+  return text.substr(begin, end + close_tag.size() - begin);
+}
+
+std::string add_contact_section(const std::string& mjcf, const std::string& section) {
+  if (section.empty()) return mjcf;
+  const auto pos = mjcf.rfind("</mujoco>");
+  if (pos == std::string::npos) throw std::runtime_error("saved MJCF has no </mujoco>");
+  std::string out = mjcf;
+  out.insert(pos, "  " + section + "\n");
+  return out;
+}
+
+int count_of(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
+  return n;
+}
+
 void axis_angle_quat(const double axis[3], double angle, double q[4]) {
   mju_axisAngle2Quat(q, axis, angle);
 }
@@ -108,10 +151,16 @@ void axis_angle_quat(const double axis[3], double angle, double q[4]) {
 SimModel::SimModel(const std::string& urdf_path, const SimConfig& config,
                    const ModelMismatch& mismatch, const TerrainParams& terrain) {
   ModelPtr urdf_model;
-  const std::string mjcf = add_floor(urdf_to_mjcf(urdf_path, urdf_model));
+  const std::string contact = urdf_mujoco_contact_section(read_file(urdf_path));
+  const std::string mjcf = add_contact_section(add_floor(urdf_to_mjcf(urdf_path, urdf_model)), contact);
   ModelPtr full = compile_mjcf_text(mjcf);
   // mj_loadXML keeps the parsed model of its last call for mj_saveLastXML; nothing needs it now.
   mj_freeLastXML();
+  if (full->nexclude != count_of(contact, "<exclude")) {
+    throw std::runtime_error("'" + urdf_path + "': " + std::to_string(count_of(contact, "<exclude")) +
+                             " contact exclusions in <mujoco>, MuJoCo compiled " +
+                             std::to_string(full->nexclude));
+  }
 
   // The round trip must not have changed the robot: same bodies (by name), same masses, same
   // joints, one more geom.

@@ -75,6 +75,11 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
     scenario_error(scenario, e.key(), e.message());
   }
   mjModel* m = model_->model();
+  if (m->nbody > kMaxGroundTruthBodies) {
+    throw std::runtime_error("model has " + std::to_string(m->nbody) + " bodies; ground truth " +
+                             "tracks non-foot contacts of at most " +
+                             std::to_string(kMaxGroundTruthBodies));
+  }
 
   timestep_ns_ = to_ns(cfg.timestep_s);
   dt_s_ = static_cast<double>(timestep_ns_) * 1e-9;
@@ -325,7 +330,9 @@ void Simulator::settle_standing(double duration_s, const std::vector<double>& q_
   mj_forward(m, d);
 }
 
-void Simulator::open_ground_truth_csv(const std::string& path) { csv_.open(path); }
+void Simulator::open_ground_truth_csv(const std::string& path) {
+  csv_.open(path, model_->model());
+}
 
 double Simulator::joint_position_rad(std::size_t robot_joint) const {
   return model_->data()->qpos[drives_[robot_joint].qpos_adr];
@@ -450,6 +457,11 @@ void Simulator::after_period() {
     summary_.fell = true;
     summary_.fell_at_s = s.t_s;
   }
+  if (s.non_foot_contact_bodies != 0 && summary_.first_non_foot_contact_body < 0) {
+    summary_.first_non_foot_contact_body = first_body_of_mask(s.non_foot_contact_bodies);
+    summary_.first_non_foot_contact_s = s.t_s;
+  }
+  summary_.non_foot_contact_bodies |= s.non_foot_contact_bodies;
   summary_.gantry_catches = gantry_->catches();
 
   if (have_truth_) {

@@ -1,6 +1,7 @@
 #include "stride/sim/vcan_runner.hpp"
 
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "stride/firmware/cycle_core.hpp"
@@ -64,7 +65,11 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
     const std::int64_t wake = t0 + k * period;
     firmware::sleep_until_ns(wake);
     sim.step_period();
-    while (sim.poll_localization()) {
+    while (std::optional<firmware::LocalizationPoseCommand> est = sim.poll_localization()) {
+      if (options.localization) {
+        est->stamp_ns += t0;  // simulated time 0 is wall (monotonic) time t0
+        options.localization(*est);
+      }
     }
     ++k;
     if (firmware::monotonic_now_ns() > wake + period) ++late;  // this period overran the next

@@ -5,8 +5,11 @@
 //       lockstep: firmware cycle core + a controller in-process, as fast as possible. The
 //       default controller is the walking controller (firmware WalkingControllerAdapter).
 //   stride-sim vcan --scenario FILE.yaml --report OUT.json [--buses vcan0,vcan1] [--csv PATH]
+//                   [--dds]
 //       the simulated robot alone on SocketCAN interfaces, in real time; the firmware is another
-//       process. SIGINT/SIGTERM end the run early; the report is still written.
+//       process. SIGINT/SIGTERM end the run early; the report is still written. --dds: the
+//       scenario's localization estimates go to the firmware over Fast DDS
+//       (rt/stride/cmd/localization_pose; the robot config's dds: section, STRIDE_DDS_DOMAIN).
 //
 // The ground-truth CSV goes beside the report (OUT.ground_truth.csv) unless told otherwise.
 // Exit status: 0 done (the report says how the robot fared), 2 bad usage or a bad scenario/config
@@ -15,10 +18,13 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "stride/comms/localization_publisher.hpp"
+#include "stride/comms/participant.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 #include "stride/sim/lockstep_runner.hpp"
 #include "stride/sim/report.hpp"
@@ -38,7 +44,7 @@ int usage(const char* why) {
                "usage: stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]\n"
                "                  [--controller walking|posture-hold]\n"
                "       stride-sim vcan --scenario FILE.yaml --report OUT.json "
-               "[--buses vcan0,vcan1] [--csv PATH | --no-csv]\n");
+               "[--buses vcan0,vcan1] [--csv PATH | --no-csv] [--dds]\n");
   return 2;
 }
 
@@ -68,7 +74,7 @@ int main(int argc, char** argv) {
     return usage("the first argument must be scenario or vcan");
 
   std::string scenario_path, report_path, csv_path, buses, controller = "walking";
-  bool no_csv = false;
+  bool no_csv = false, dds = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&](const char* what) -> const char* {
@@ -96,6 +102,8 @@ int main(int argc, char** argv) {
       controller = v;
     } else if (a == "--no-csv") {
       no_csv = true;
+    } else if (a == "--dds" && mode == "vcan") {
+      dds = true;
     } else if (a == "--buses" && mode == "vcan") {
       const char* v = next("--buses");
       if (!v) return usage("--buses needs a comma-separated list");
@@ -117,13 +125,12 @@ int main(int argc, char** argv) {
     if (mode == "scenario") {
       stride::sim::LockstepOptions o;
       o.ground_truth_csv = csv_path;
-      report = stride::sim::run_lockstep(scenario,
-                                         controller == "walking"
-                                             ? stride::sim::ControllerFactory(
-                                                   stride::sim::make_walking_controller)
-                                             : stride::sim::ControllerFactory(
-                                                   stride::sim::make_posture_hold),
-                                         o);
+      report = stride::sim::run_lockstep(
+          scenario,
+          controller == "walking"
+              ? stride::sim::ControllerFactory(stride::sim::make_walking_controller)
+              : stride::sim::ControllerFactory(stride::sim::make_posture_hold),
+          o);
     } else {
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);
@@ -131,9 +138,24 @@ int main(int argc, char** argv) {
       o.interfaces = split_commas(buses);
       o.ground_truth_csv = csv_path;
       o.stop = &g_stop;
-      std::fprintf(stderr, "stride-sim: vcan: running '%s' for %.3f s\n", scenario.name.c_str(),
-                   scenario.duration_s);
+      std::unique_ptr<stride::comms::Participant> participant;
+      std::unique_ptr<stride::comms::LocalizationPublisher> localization;
+      if (dds) {
+        const stride::firmware::RobotConfig robot =
+            stride::firmware::load_robot_config(scenario.robot_config_path);
+        participant = std::make_unique<stride::comms::Participant>(robot.dds, "stride-sim");
+        localization = std::make_unique<stride::comms::LocalizationPublisher>(*participant);
+        o.localization = [&localization](const stride::firmware::LocalizationPoseCommand& e) {
+          localization->publish(e);
+        };
+      }
+      std::fprintf(stderr, "stride-sim: vcan: running '%s' for %.3f s%s\n", scenario.name.c_str(),
+                   scenario.duration_s, dds ? ", localization over Fast DDS" : "");
       report = stride::sim::run_vcan(scenario, o);
+      if (localization) {
+        std::fprintf(stderr, "stride-sim: %llu localization estimates published\n",
+                     static_cast<unsigned long long>(localization->published()));
+      }
     }
     stride::sim::write_report(report_path, report);
     std::fprintf(stderr,

@@ -1,6 +1,6 @@
 // comms_test_robot: a stand-in robot for the two-process tests. A "real-time" thread runs an
 // absolute 500 Hz schedule and pushes a synthetic snapshot each cycle (a CoM moving on a known
-// curve, a footstep queue that changes every 100 cycles, a supervisor fault at cycle 1000); the
+// curve, a footstep queue that changes every 100 cycles, a supervisor fault at cycle 100); the
 // commands that come in over DDS go through the CommandListener into the firmware's
 // CommandBuffer, which the "real-time" thread polls like the supervisor does, printing each one:
 //   command <kind> [fields]
@@ -8,7 +8,8 @@
 // counters:
 //   stats pushed=N dropped=N processed=N
 //
-//   comms_test_robot --domain N [--duration S] [--rate HZ] [--stop-file PATH]
+//   comms_test_robot --domain N [--duration S] [--rate HZ] [--history S] [--stop-file PATH]
+//                    [--ack-timeout S] [--no-shm]
 #include <signal.h>
 #include <unistd.h>
 
@@ -56,14 +57,23 @@ void print_command(const firmware::Command& c) {
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   long domain = -1;
-  double duration_s = 5.0, rate_hz = 500.0;
+  double duration_s = 5.0, rate_hz = 500.0, history_s = 2.0, ack_timeout_s = 2.0;
   std::string stop_file;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool no_shm = false;
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--domain") domain = std::strtol(argv[i + 1], nullptr, 10);
-    if (a == "--duration") duration_s = std::strtod(argv[i + 1], nullptr);
-    if (a == "--rate") rate_hz = std::strtod(argv[i + 1], nullptr);
-    if (a == "--stop-file") stop_file = argv[i + 1];
+    if (a == "--no-shm") {
+      no_shm = true;
+      continue;
+    }
+    if (i + 1 >= argc) break;
+    const char* v = argv[++i];
+    if (a == "--domain") domain = std::strtol(v, nullptr, 10);
+    if (a == "--duration") duration_s = std::strtod(v, nullptr);
+    if (a == "--rate") rate_hz = std::strtod(v, nullptr);
+    if (a == "--stop-file") stop_file = v;
+    if (a == "--history") history_s = std::strtod(v, nullptr);
+    if (a == "--ack-timeout") ack_timeout_s = std::strtod(v, nullptr);
   }
   if (domain < 0) {
     std::fprintf(stderr, "usage: comms_test_robot --domain N [--duration S] [--rate HZ]\n");
@@ -74,11 +84,14 @@ int main(int argc, char** argv) {
 
   firmware::DdsConfig config = firmware::default_dds_config(rate_hz);
   config.domain_id = static_cast<std::uint32_t>(domain);
+  config.history_s = history_s;
+  config.shared_memory = !no_shm;
   comms::Participant participant(config, "comms_test_robot");
   comms::TelemetryBridgeOptions bo;
   bo.robot = "test_robot";
   bo.loop_rate_hz = rate_hz;
   bo.joint_names = {"j0", "j1", "j2"};
+  bo.ack_timeout = std::chrono::milliseconds(static_cast<long>(ack_timeout_s * 1000));
   comms::TelemetryBridge bridge(participant, config, bo);
   firmware::CommandBuffer buffer;
   firmware::CommandLimits limits;
@@ -125,7 +138,7 @@ int main(int argc, char** argv) {
       s.controller.num_steps = 2;
       s.has_supervisor = true;
       s.supervisor.state = 4;
-      s.supervisor.num_faults = k == 1000 ? 1 : 0;
+      s.supervisor.num_faults = k == 100 ? 1 : 0;
       s.supervisor.faults[0].issue = 3;
       bridge.push(s);
       buffer.poll(batch);

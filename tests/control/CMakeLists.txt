@@ -31,6 +31,11 @@ stride_control_test(test_leg_ik test_leg_ik.cpp)
 # estimator.
 stride_control_test(test_walking_control test_walking_control.cpp)
 
+# The controller's whole step() in a kinematic closed loop: toe-off, and (Debug, where the
+# control library defines EIGEN_RUNTIME_NO_MALLOC) Eigen's malloc check around every step. No
+# allocator interposer, so it runs with the sanitizers too.
+stride_control_test(test_walking_controller_loop test_walking_controller_loop.cpp)
+
 # Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
 if(NOT STRIDE_SANITIZE)
   stride_control_test(test_control_alloc test_control_alloc.cpp)

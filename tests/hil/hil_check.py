@@ -117,13 +117,32 @@ def reaction(frames, joints, joint_name, t_after, t_before):
     return t_last, damp, every
 
 
+def blackbox_files(run):
+    return sorted(glob.glob(os.path.join(run, "blackbox", "*.csv")))
+
+
 def blackbox_max_abs(run, joint):
     worst = 0.0
-    for path in glob.glob(os.path.join(run, "blackbox", "*.csv")):
+    for path in blackbox_files(run):
         with open(path) as f:
             for row in csv.DictReader(f):
                 worst = max(worst, abs(float(row[joint + "_q_rad"])))
     return worst
+
+
+def ground_truth_error(path, t_s, plan):
+    """Distance (x, y) between the pelvis ground position at simulated time t_s and `plan`."""
+    best = None
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            t = float(row["t_s"])
+            if best is None or abs(t - t_s) < abs(best[0] - t_s):
+                best = (t, float(row["base_x_m"]), float(row["base_y_m"]))
+            if t > t_s + 1.0:
+                break
+    if best is None:
+        return None
+    return ((best[1] - plan["x"]) ** 2 + (best[2] - plan["y"]) ** 2) ** 0.5
 
 
 def timing_line(fw):
@@ -172,10 +191,24 @@ def main():
               sim["fell"], sim["max_pelvis_descent_speed_mps"], sim["min_pelvis_height_m"],
               sim["final_base"]["x"], sim["final_base"]["y"], sim["final_base"]["yaw"],
               sim["gantry_catches"], sim["real_time_factor"], sim.get("deadline_misses")))
+    fe = sim.get("final_error_m")
+    plan = fw["controller_report"].get("planned_final_base")
+    if fe is None and plan is not None:
+        # In vcan mode the simulator cannot know the firmware's plan: compare the ground truth when
+        # the firmware began its shutdown (standing after the walk) with the plan it reported.
+        # Simulated time ~ wall time since the simulator's first frame (it keeps real time).
+        imu = [f[0] for f in frames[0] if f[1] == 0x040]
+        shutdown = state_times(fw, "shutdown_damping")
+        if imu and shutdown:
+            fe = ground_truth_error(os.path.join(a.run, "ground_truth.csv"), shutdown[0] - imu[0], plan)
+            numbers["final_error_at_s"] = shutdown[0] - imu[0]
+    print("walk: %s steps taken (controller), final error %s (ground truth vs the planned final "
+          "base), %d touchdowns" % (steps, "%.3f m" % fe if fe is not None else "n/a",
+                                     sim.get("touchdowns", 0)))
     numbers["sim"] = {k: sim[k] for k in ("fell", "max_pelvis_descent_speed_mps",
                                           "min_pelvis_height_m", "final_base", "gantry_catches")}
     numbers["steps_taken"] = steps
-    numbers["final_error_m"] = sim.get("final_error_m")
+    numbers["final_error_m"] = fe
     if a.mode == "summary":
         if a.json:
             with open(a.json, "w") as f:
@@ -190,9 +223,19 @@ def main():
             % sim["max_pelvis_descent_speed_mps"])
     active = state_times(fw, "active")
     c.check(len(active) >= 1, "armed: ramped to the standing posture and active")
+    boxes = [os.path.basename(p) for p in blackbox_files(a.run)]
+    c.check(any("exit" in b for b in boxes),
+            "black box written at exit (%s)" % (", ".join(boxes) if boxes else "no files"))
+    fault_boxes = [b for b in boxes if "fault" in b]
+    c.check(len(fault_boxes) >= min(1, len(fw["faults"])),
+            "black box written on fault (%d faults, %d fault dumps)"
+            % (len(fw["faults"]), len(fault_boxes)))
 
     if a.mode == "walk":
         c.check(len(fw["faults"]) == 0, "no fault")
+        c.check(fw["timing"]["deadline_misses"] == 0,
+                "no missed deadline at %.0f Hz (%d missed)"
+                % (rate_hz, fw["timing"]["deadline_misses"]))
         if a.steps:
             c.check(steps == a.steps, "walked %d steps (controller report: %s)" % (a.steps, steps))
         shutdown = state_times(fw, "shutdown_damping")

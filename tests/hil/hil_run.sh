@@ -5,8 +5,11 @@
 #
 #   hil_run.sh --bin DIR --out DIR --scenario FILE --config FILE --script FILE
 #              [--controller NAME] [--buses vcan0,vcan1] [--drill FILE] [--settle S]
+#              [--recorder stride-canlog|candump] [--sim-arg ARG]...
 #
-# Leaves in --out: candump.log (candump -L, every bus), sim.json + ground_truth.csv (the
+# Leaves in --out: candump.log (candump -L format, every bus; recorded by stride-canlog, which
+# batches its reads, or by candump itself: inside user-mode Linux candump's one system call per
+# frame takes most of the CPU the rig has and it falls behind and drops frames), sim.json + ground_truth.csv (the
 # simulator's report and time series), firmware.json (the firmware's report), blackbox/ (its
 # black-box CSVs), sim.log, firmware.log, drill.log. A --drill file is sourced in the background
 # once the firmware runs, with FW_T0 (its start, seconds since the epoch) and at_fw T (sleep until
@@ -15,7 +18,8 @@
 set -uo pipefail
 
 bin="" out="" scenario="" config="" script="" controller="posture_hold" buses="vcan0,vcan1"
-drill="" settle=2
+drill="" settle=2 recorder="stride-canlog"
+sim_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --bin) bin="$2"; shift 2 ;;
@@ -27,6 +31,8 @@ while [[ $# -gt 0 ]]; do
     --buses) buses="$2"; shift 2 ;;
     --drill) drill="$2"; shift 2 ;;
     --settle) settle="$2"; shift 2 ;;
+    --recorder) recorder="$2"; shift 2 ;;
+    --sim-arg) sim_args+=("$2"); shift 2 ;;  # one more argument for stride-sim (e.g. --dds)
     *) echo "hil_run: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -34,46 +40,62 @@ for v in bin out scenario config script; do
   if [[ -z "${!v}" ]]; then echo "hil_run: --$v is required" >&2; exit 2; fi
 done
 rm -rf "$out"
+mkdir -p "$out"
+final_out="$out"
+# Everything the processes write goes to memory (/dev/shm, a tmpfs) during the run and is copied
+# out at the end: inside user-mode Linux a write to the host's filesystem (hostfs) is carried out
+# synchronously by the UML kernel, and stalls every process in it, the real-time loop included,
+# for as long as the host takes (tens of ms on a busy host).
+if work="$(mktemp -d /dev/shm/hil.XXXXXX 2>/dev/null)"; then
+  out="$work"
+fi
 mkdir -p "$out/blackbox"
 ifaces=(${buses//,/ })
 
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done; }
+cleanup() {
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  if [[ "$out" != "$final_out" ]]; then cp -r "$out"/. "$final_out"/ 2>/dev/null; rm -rf "$out"; fi
+}
 trap cleanup EXIT
 
 # 1. Every frame on every bus, kernel-stamped. Socket receive buffers may grow to 8 MB (the kernel
 # caps SO_RCVBUF at rmem_max): while user-mode Linux's one CPU is busy with the firmware and the
-# simulator, frames wait in candump's socket instead of being lost; -d reports any drop.
+# simulator, frames wait in the recorder's socket instead of being lost (both report drops).
 sysctl -q -w net.core.rmem_max=8388608 2>/dev/null || true
-if [[ -n "${HIL_NO_CANDUMP:-}" ]]; then sleep 1000 & else candump -L -d -r 8388608 "${ifaces[@]}" >"$out/candump.log" 2>"$out/candump.err" & fi
+if [[ "$recorder" == candump ]]; then
+  candump -L -d -r 8388608 "${ifaces[@]}" >"$out/candump.log" 2>"$out/candump.err" &
+else
+  "$bin/stride-canlog" "${ifaces[@]}" >"$out/candump.log" 2>"$out/candump.err" &
+fi
 candump_pid=$!
 pids+=("$candump_pid")
 
-# 2. The simulated robot, hanging in the gantry with its drives off.
-"$bin/stride-sim" vcan --scenario "$scenario" --report "$out/sim.json" \
-  --csv "$out/ground_truth.csv" --buses "$buses" >"$out/sim.log" 2>&1 &
+# 2. The simulated robot, hanging in the gantry with its drives off. At the firmware's real-time
+# priority (robot_hil.yaml: SCHED_FIFO 80): the drives and sensors are hardware on the robot, they
+# do not wait for the firmware to leave them CPU time; below it, the firmware starved the simulator
+# on user-mode Linux's one CPU (drives "silent" for 20+ ms). Equal priorities never preempt each
+# other, and both sleep most of every period. Where chrt is refused, it runs without.
+sim_rt=(chrt -f 80)
+chrt -f 80 true 2>/dev/null || sim_rt=()
+"${sim_rt[@]}" "$bin/stride-sim" vcan --scenario "$scenario" --report "$out/sim.json" \
+  --csv "$out/ground_truth.csv" --buses "$buses" "${sim_args[@]}" >"$out/sim.log" 2>&1 &
 sim_pid=$!
 pids+=("$sim_pid")
-# Up once its IMU talks (id 0x040).
-for ((i = 0; i < 400; i++)); do
-  grep -q " 040#" "$out/candump.log" 2>/dev/null && break
-  [[ -n "${HIL_NO_CANDUMP:-}" ]] && { sleep 2; echo " 040#" >>"$out/candump.log"; break; }
-  if ! kill -0 "$sim_pid" 2>/dev/null; then break; fi
-  sleep 0.05
-done
-if ! grep -q " 040#" "$out/candump.log"; then
+# Up once its IMU talks (id 0x040 on the first bus).
+if ! timeout 20 candump -n 1 "${ifaces[0]},040:7FF" >/dev/null 2>&1; then
   echo "hil_run: stride-sim did not come up:" >&2
   cat "$out/sim.log" >&2
   exit 3
 fi
 
 # 3. The firmware.
-"$bin/stride" --config "$config" --script "$script" --controller "$controller" \
+timeout -k 10 240 "$bin/stride" --config "$config" --script "$script" --controller "$controller" --buses "$buses" \
   --report "$out/firmware.json" --black-box "$out/blackbox" --status-period 5 \
   >"$out/firmware.log" 2>&1 &
 fw_pid=$!
 pids+=("$fw_pid")
-FW_T0="$(date +%s.%N)"
+FW_T0="$EPOCHREALTIME"
 export FW_T0
 echo "hil_run: simulator pid $sim_pid, firmware pid $fw_pid (controller $controller), buses $buses"
 
@@ -81,12 +103,17 @@ echo "hil_run: simulator pid $sim_pid, firmware pid $fw_pid (controller $control
 drill_pid=""
 if [[ -n "$drill" ]]; then
   (
+    # Microsecond arithmetic in bash itself: no date/awk processes and no subshells (each costs
+    # milliseconds of kernel time inside user-mode Linux), one sleep per wait.
     at_fw() {
-      local now
-      now="$(date +%s.%N)"
-      local d
-      d="$(awk -v a="$FW_T0" -v t="$1" -v n="$now" 'BEGIN { d = a + t - n; print (d > 0 ? d : 0) }')"
-      sleep "$d"
+      local int=${1%.*} frac=0 us
+      [[ "$1" == *.* ]] && frac=${1#*.}
+      frac="${frac}000000"
+      local d=$((${FW_T0/./} + int * 1000000 + 10#${frac:0:6} - ${EPOCHREALTIME/./}))
+      if ((d > 0)); then
+        printf -v us '%06d' $((d % 1000000))
+        sleep "$((d / 1000000)).$us"
+      fi
     }
     # shellcheck source=/dev/null
     source "$drill"
@@ -95,23 +122,13 @@ if [[ -n "$drill" ]]; then
   pids+=("$drill_pid")
 fi
 
-# 5. Wait for the firmware to shut down by itself (its script ends with `shutdown`); kill it if it
-# hangs far beyond the script.
-fw_status=""
-for ((i = 0; i < 1800; i++)); do
-  if ! kill -0 "$fw_pid" 2>/dev/null; then
-    wait "$fw_pid"
-    fw_status=$?
-    break
-  fi
-  sleep 0.1
-done
-if [[ -z "$fw_status" ]]; then
-  echo "hil_run: the firmware did not exit; SIGTERM" >&2
-  kill -TERM "$fw_pid" 2>/dev/null
-  sleep 10
-  kill -KILL "$fw_pid" 2>/dev/null
-  wait "$fw_pid" 2>/dev/null
+# 5. Wait for the firmware to shut down by itself (its script ends with `shutdown`; `timeout`
+# stops it if it hangs far beyond that). A blocking wait, not a polling loop: every `sleep` would
+# be a new process, and process creation stalls user-mode Linux.
+wait "$fw_pid"
+fw_status=$?
+if [[ $fw_status -eq 124 || $fw_status -eq 137 ]]; then
+  echo "hil_run: the firmware did not exit; it was stopped" >&2
   fw_status=4
 fi
 [[ -n "$drill_pid" ]] && wait "$drill_pid" 2>/dev/null
@@ -121,9 +138,14 @@ sleep "$settle"
 kill -TERM "$sim_pid" 2>/dev/null
 wait "$sim_pid"
 sim_status=$?
-kill -INT "$candump_pid" 2>/dev/null
+kill -TERM "$candump_pid" 2>/dev/null
 wait "$candump_pid" 2>/dev/null
 trap - EXIT
+if [[ "$out" != "$final_out" ]]; then
+  cp -r "$out"/. "$final_out"/
+  rm -rf "$out"
+  out="$final_out"
+fi
 echo "hil_run: firmware exit $fw_status, simulator exit $sim_status, $(wc -l <"$out/candump.log") frames logged"
 tail -n 25 "$out/firmware.log"
 tail -n 2 "$out/sim.log"

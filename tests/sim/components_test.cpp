@@ -2,7 +2,10 @@
 // writer and the report.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <vector>
 
 #include "stride/sim/json_writer.hpp"
@@ -135,6 +138,108 @@ TEST(LocalizationSource, RateLatencyStampsDropoutsAndOutliers) {
   EXPECT_NEAR(static_cast<double>(noisy.outliers()) / n, 0.1, 0.02);
   EXPECT_NEAR(static_cast<double>(big) / n, 0.09, 0.02);  // ~90 % of outliers exceed 0.1 m
   EXPECT_NEAR(std::sqrt(sq / (n - big)), 0.01, 0.003);    // small outliers inflate it a bit
+}
+
+// Errors of every estimate a source delivers about a fixed true pose, yaw wrapped.
+struct PoseErrors {
+  std::vector<double> x, y, yaw;
+};
+PoseErrors collect_errors(const LocalizationSpec& spec, const firmware::Pose2d& truth, int n) {
+  LocalizationSource src(spec, Rng(5, 20));
+  PoseErrors e;
+  const auto period = static_cast<std::int64_t>(std::llround(1e9 / spec.rate_hz));
+  for (std::int64_t t = 0; static_cast<int>(e.x.size()) < n; t += period) {
+    src.observe(t, truth);
+    while (auto c = src.poll(t)) {
+      e.x.push_back(c->world_frame_pose.x_m - truth.x_m);
+      e.y.push_back(c->world_frame_pose.y_m - truth.y_m);
+      e.yaw.push_back(std::remainder(c->world_frame_pose.yaw_rad - truth.yaw_rad, 2.0 * M_PI));
+    }
+  }
+  return e;
+}
+double mean_of(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+double std_of(const std::vector<double>& v) {
+  const double m = mean_of(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+TEST(LocalizationSource, PositionAndHeadingNoiseHaveTheConfiguredStd) {
+  constexpr int kN = 5000;  // sampling error of a std: σ/sqrt(2N) = 1 %
+  LocalizationSpec spec;
+  spec.enabled = true;
+  spec.rate_hz = 20.0;
+  spec.noise_m = 0.02;
+  spec.noise_rad = 0.03;
+  // Near ±π, so that a perturbation wrapping the heading is still measured as the small one.
+  const firmware::Pose2d truth{1.5, -0.7, 3.13};
+  const PoseErrors e = collect_errors(spec, truth, kN);
+  EXPECT_NEAR(std_of(e.x), 0.02, 0.05 * 0.02);
+  EXPECT_NEAR(std_of(e.y), 0.02, 0.05 * 0.02);
+  EXPECT_NEAR(std_of(e.yaw), 0.03, 0.05 * 0.03);
+  EXPECT_NEAR(mean_of(e.yaw), 0.0, 4.0 * 0.03 / std::sqrt(kN));
+  EXPECT_NEAR(mean_of(e.x), 0.0, 4.0 * 0.02 / std::sqrt(kN));
+  std::printf("localization noise 0.02 m, 0.03 rad: std x %.4f y %.4f yaw %.4f\n", std_of(e.x),
+              std_of(e.y), std_of(e.yaw));
+
+  // Heading noise alone leaves the position exact, and the reverse.
+  spec.noise_m = 0.0;
+  const PoseErrors yaw_only = collect_errors(spec, truth, 500);
+  EXPECT_EQ(std_of(yaw_only.x), 0.0);
+  EXPECT_NEAR(std_of(yaw_only.yaw), 0.03, 0.2 * 0.03);
+  spec.noise_m = 0.02;
+  spec.noise_rad = 0.0;
+  const PoseErrors xy_only = collect_errors(spec, truth, 500);
+  EXPECT_LT(std_of(xy_only.yaw), 1e-12);
+  EXPECT_NEAR(std_of(xy_only.x), 0.02, 0.2 * 0.02);
+}
+
+TEST(LocalizationSource, OutliersPerturbTheHeadingUniformlyWithinOutlierRad) {
+  constexpr int kN = 5000;
+  LocalizationSpec spec;
+  spec.enabled = true;
+  spec.rate_hz = 20.0;
+  spec.outlier_rate = 1.0;  // every estimate an outlier: their distribution alone
+  spec.outlier_m = 0.4;
+  spec.outlier_rad = 0.6;
+  const firmware::Pose2d truth{0.0, 0.0, -3.0};
+  const PoseErrors all = collect_errors(spec, truth, kN);
+  // Uniform in ±a: std a / sqrt(3).
+  EXPECT_NEAR(std_of(all.yaw), 0.6 / std::sqrt(3.0), 0.05 * 0.6 / std::sqrt(3.0));
+  EXPECT_NEAR(std_of(all.x), 0.4 / std::sqrt(3.0), 0.05 * 0.4 / std::sqrt(3.0));
+  double max_yaw = 0.0;
+  for (double y : all.yaw) max_yaw = std::max(max_yaw, std::abs(y));
+  EXPECT_LE(max_yaw, 0.6 + 1e-12);
+  EXPECT_GT(max_yaw, 0.59);
+  std::printf("heading outliers of ±0.6 rad: std %.4f rad (uniform: %.4f), largest %.4f rad\n",
+              std_of(all.yaw), 0.6 / std::sqrt(3.0), max_yaw);
+
+  // Mixed with small noise at a 20 % rate: the large heading errors are the outliers, and the
+  // rest keep the configured noise.
+  spec.outlier_rate = 0.2;
+  spec.noise_rad = 0.01;
+  const PoseErrors mixed = collect_errors(spec, truth, kN);
+  std::vector<double> inliers;
+  int large = 0;
+  for (double y : mixed.yaw) {
+    if (std::abs(y) > 0.05) {
+      ++large;
+    } else {
+      inliers.push_back(y);
+    }
+  }
+  // Outliers within ±0.05 rad (1/12 of them) pass for inliers and widen them a little.
+  const double hidden = 0.2 * 0.05 / 0.6;
+  EXPECT_NEAR(static_cast<double>(large) / kN, 0.2 - hidden, 0.02);
+  const double inlier_std =
+      std::sqrt((0.8 * 0.01 * 0.01 + hidden * 0.05 * 0.05 / 3.0) / (0.8 + hidden));
+  EXPECT_NEAR(std_of(inliers), inlier_std, 0.06 * inlier_std);
 }
 
 TEST(JsonWriter, WritesNestedValuesNullsAndEscapes) {

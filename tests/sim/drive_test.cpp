@@ -2,7 +2,9 @@
 // the 25 ms watchdog, set-zero, direction/zero mapping, latency and faults.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "stride/hal/can_robot_hal.hpp"
@@ -311,6 +313,73 @@ TEST(SimDrive, HeatsUpWithTorqueSquared) {
   ASSERT_EQ(r.size(), 1u);
   EXPECT_NEAR(hal::mit_temperature_C(r[0].temperature_raw), 57.0, 1.0);
   EXPECT_NE(r[0].error_code & kDriveErrorOverTemperature, 0);
+}
+
+// Mean and standard deviation of reply fields about the true value, over n commanded ticks.
+struct ReplyStats {
+  double p_mean = 0.0, p_std = 0.0, v_mean = 0.0, v_std = 0.0;
+};
+ReplyStats reply_stats(Rig& rig, int n) {
+  double sp = 0.0, spp = 0.0, sv = 0.0, svv = 0.0;
+  int got = 0;
+  for (int i = 0; i < n; ++i) {
+    rig.command(0.0, 0.0, 0.0, 0.0, 0.0);
+    rig.tick();
+    for (const hal::MitReply& r : rig.host_replies()) {
+      const double ep = r.p_rad - rig.q, ev = r.v_radps - rig.dq;
+      sp += ep;
+      spp += ep * ep;
+      sv += ev;
+      svv += ev * ev;
+      ++got;
+    }
+  }
+  EXPECT_EQ(got, n);
+  ReplyStats s;
+  s.p_mean = sp / got;
+  s.v_mean = sv / got;
+  // Clamped: rounding can leave a tiny negative variance for constant replies.
+  s.p_std = std::sqrt(std::max(0.0, spp / got - s.p_mean * s.p_mean));
+  s.v_std = std::sqrt(std::max(0.0, svv / got - s.v_mean * s.v_mean));
+  return s;
+}
+
+TEST(SimDrive, EncoderNoiseHasTheConfiguredStandardDeviation) {
+  // The noise sim.yaml `drives.encoder_noise_rad` / `velocity_noise_radps` (or a scenario's
+  // `drives:` override) configure, measured where the host sees it: in decoded replies. Sizes
+  // well above the MIT quantization (16-bit p over 25 rad: 0.38 mrad; 12-bit v over 16 rad/s:
+  // 3.9 mrad/s), whose uniform error adds LSB²/12 to the variance.
+  constexpr int kN = 4000;  // the std's own sampling error is σ/sqrt(2N) ≈ 1.1 %
+  DriveSimParams p;
+  p.encoder_noise_rad = 0.005;
+  p.velocity_noise_radps = 0.05;
+  Rig rig(ak80_joint(), 120.0, p);
+  rig.q = 0.1234;
+  rig.dq = -0.321;
+  rig.special(hal::MitSpecial::kEnterMotorMode);
+  rig.tick();
+  rig.host_replies();
+  const ReplyStats s = reply_stats(rig, kN);
+  const double p_lsb = 25.0 / 65535.0, v_lsb = 16.0 / 4095.0;
+  EXPECT_NEAR(s.p_std, std::hypot(0.005, p_lsb / std::sqrt(12.0)), 0.05 * 0.005);
+  EXPECT_NEAR(s.v_std, std::hypot(0.05, v_lsb / std::sqrt(12.0)), 0.05 * 0.05);
+  EXPECT_NEAR(s.p_mean, 0.0, 4.0 * 0.005 / std::sqrt(kN) + p_lsb);  // unbiased
+  EXPECT_NEAR(s.v_mean, 0.0, 4.0 * 0.05 / std::sqrt(kN) + v_lsb);
+  std::printf("encoder noise 0.005 rad, 0.05 rad/s: replies std %.5f rad, %.4f rad/s\n", s.p_std,
+              s.v_std);
+
+  // Without noise only the quantization is left: the reply is deterministic to within an LSB.
+  Rig quiet(ak80_joint());
+  quiet.q = 0.1234;
+  quiet.dq = -0.321;
+  quiet.special(hal::MitSpecial::kEnterMotorMode);
+  quiet.tick();
+  quiet.host_replies();
+  const ReplyStats q = reply_stats(quiet, 200);
+  EXPECT_LT(q.p_std, 1e-9);
+  EXPECT_LT(std::abs(q.p_mean), p_lsb);
+  EXPECT_LT(q.v_std, 1e-9);
+  EXPECT_LT(std::abs(q.v_mean), v_lsb);
 }
 
 TEST(SimDrive, ShortReplyHasNoTemperature) {

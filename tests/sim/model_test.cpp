@@ -3,6 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sim_test_util.hpp"
 #include "stride/firmware/yaml_reader.hpp"
@@ -89,6 +94,67 @@ TEST(SimModel, MismatchScalesMassShiftsComAndOffsetsJointZero) {
   } catch (const ModelKeyError& e) {
     EXPECT_EQ(e.key(), "mismatch.mass_scale.tors");
   }
+}
+
+// Robot-robot contacts at the current qpos (the floor far below): body name pairs.
+std::vector<std::pair<std::string, std::string>> self_contacts(SimModel& model) {
+  const mjModel* m = model.model();
+  mjData* d = model.data();
+  mj_forward(m, d);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    if (c.geom1 == model.floor_geom() || c.geom2 == model.floor_geom()) continue;
+    out.emplace_back(mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[c.geom1]),
+                     mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[c.geom2]));
+  }
+  return out;
+}
+
+TEST(SimModel, LegLinksCollideButALegNeverWithItselfOrThePelvis) {
+  const SimConfig cfg = load_sim_config(test::sim_yaml_path());
+  SimModel model(test::urdf_path(), cfg);
+  const mjModel* m = model.model();
+  mjData* d = model.data();
+  // Every link with mass can touch the ground, so a knee or a shin on the floor is seen.
+  for (const char* side : {"l_", "r_"}) {
+    for (const char* link :
+         {"hip_yaw_link", "hip_roll_link", "thigh", "shank", "ankle_pitch_link", "foot"}) {
+      const int b = model.body_id(std::string(side) + link);
+      int geoms = 0;
+      for (int g = 0; g < m->ngeom; ++g) geoms += m->geom_bodyid[g] == b ? 1 : 0;
+      EXPECT_EQ(geoms, 1) << side << link;
+    }
+  }
+  EXPECT_EQ(m->nexclude, 8);  // the URDF's <mujoco><contact> block reached the model
+
+  mj_resetData(m, d);
+  const int fq = model.free_joint_qpos_adr();
+  d->qpos[fq + 2] = 2.0;  // in the air: only self-contacts can show up
+  EXPECT_TRUE(self_contacts(model).empty());
+
+  // Random postures over each joint's whole range: the coarse shapes of one leg and the pelvis
+  // must never touch each other (the real joints are built to reach their limits). Left against
+  // right leg is real contact and not checked here.
+  std::mt19937 rng(42);
+  int postures_with_leg_contact = 0;
+  for (int k = 0; k < 3000; ++k) {
+    for (const auto& j : model.joints()) {
+      d->qpos[j.qpos_adr] =
+          std::uniform_real_distribution<double>(j.lower_rad, j.upper_rad)(rng);
+    }
+    for (const auto& [a, b] : self_contacts(model)) {
+      const char sa = a.rfind("l_", 0) == 0 ? 'l' : a.rfind("r_", 0) == 0 ? 'r' : 't';
+      const char sb = b.rfind("l_", 0) == 0 ? 'l' : b.rfind("r_", 0) == 0 ? 'r' : 't';
+      if (sa != 't' && sb != 't' && sa != sb) {
+        ++postures_with_leg_contact;
+        continue;
+      }
+      ADD_FAILURE() << "self-contact " << a << " - " << b << " in posture " << k;
+    }
+  }
+  std::printf("random postures with left-right leg contact: %d of 3000\n",
+              postures_with_leg_contact);
 }
 
 TEST(SimConfig, ShippedFileLoadsAndCoversEveryJoint) {

@@ -38,10 +38,11 @@ void arm_and_stand(SupervisedRun& r) {
 void expect_lowered_not_dropped(const sim::ScenarioReport& rep) {
   EXPECT_FALSE(rep.fell);
   EXPECT_LE(rep.max_pelvis_descent_speed_mps, 1.0);
-  std::printf("ground truth: fell %s, max pelvis descent %.3f m/s, min pelvis height %.3f m, "
-              "gantry catches %llu\n",
-              rep.fell ? "yes" : "no", rep.max_pelvis_descent_speed_mps, rep.min_pelvis_height_m,
-              static_cast<unsigned long long>(rep.gantry_catches));
+  std::printf(
+      "ground truth: fell %s, max pelvis descent %.3f m/s, min pelvis height %.3f m, "
+      "gantry catches %llu\n",
+      rep.fell ? "yes" : "no", rep.max_pelvis_descent_speed_mps, rep.min_pelvis_height_m,
+      static_cast<unsigned long long>(rep.gantry_catches));
 }
 
 TEST(SupervisorLockstep, DisarmedSendsNothingThenArmsRampsAndStands) {
@@ -94,7 +95,8 @@ TEST(SupervisorLockstep, DisarmedSendsNothingThenArmsRampsAndStands) {
 }
 
 TEST(SupervisorLockstep, SilentDriveFaultsWithinTheThresholdAndTheRobotIsLowered) {
-  SupervisedRun r(test::scenario(gantry(9.0, "faults: [{t_s: 5.5, kind: silent, joint: l_knee}]\n")));
+  SupervisedRun r(
+      test::scenario(gantry(9.0, "faults: [{t_s: 5.5, kind: silent, joint: l_knee}]\n")));
   arm_and_stand(r);
   r.run_to_end();
   ASSERT_EQ(r.supervisor.fault_history().size(), 1u);
@@ -120,7 +122,8 @@ TEST(SupervisorLockstep, SilentDriveFaultsWithinTheThresholdAndTheRobotIsLowered
 }
 
 TEST(SupervisorLockstep, LimpDriveErrorByteFaults) {
-  SupervisedRun r(test::scenario(gantry(8.0, "faults: [{t_s: 5.5, kind: limp, joint: r_hip_pitch}]\n")));
+  SupervisedRun r(
+      test::scenario(gantry(8.0, "faults: [{t_s: 5.5, kind: limp, joint: r_hip_pitch}]\n")));
   arm_and_stand(r);
   r.run_to_end();
   ASSERT_GE(r.supervisor.fault_history().size(), 1u);
@@ -190,7 +193,6 @@ TEST(SupervisorLockstep, ReArmAfterAFaultRampsToThePostureAgain) {
   expect_lowered_not_dropped(rep);
 }
 
-
 FootstepPlanCommand six_steps() {
   FootstepPlanCommand p;
   const double xs[6] = {0.10, 0.20, 0.30, 0.40, 0.50, 0.50};
@@ -207,7 +209,8 @@ FootstepPlanCommand six_steps() {
 class SupervisorWalking : public ::testing::TestWithParam<const char*> {};
 
 // At robot.yaml's 500 Hz and at the HIL rig's 250 Hz (robot_hil.yaml), the rate the vcan demo runs.
-INSTANTIATE_TEST_SUITE_P(Rates, SupervisorWalking, ::testing::Values("robot.yaml", "robot_hil.yaml"));
+INSTANTIATE_TEST_SUITE_P(Rates, SupervisorWalking,
+                         ::testing::Values("robot.yaml", "robot_hil.yaml"));
 
 TEST_P(SupervisorWalking, WalkingControllerWalksSixStepsFromTheGantry) {
   SupervisedRun r(test::scenario(gantry(16.0, std::string("robot: ") + GetParam() + "\n")),
@@ -222,17 +225,57 @@ TEST_P(SupervisorWalking, WalkingControllerWalksSixStepsFromTheGantry) {
   r.run_to_end();
   const sim::ScenarioReport rep = r.runner.report();
   for (const Finding& f : r.supervisor.fault_history()) {
-    std::printf("fault %.3f s: %s\n", 1e-9 * static_cast<double>(f.t_ns), describe(f, r.robot).c_str());
+    std::printf("fault %.3f s: %s\n", 1e-9 * static_cast<double>(f.t_ns),
+                describe(f, r.robot).c_str());
   }
   std::printf("walking: steps %llu, touchdowns %llu, final base (%.3f, %.3f, %.3f), fell %s\n",
               static_cast<unsigned long long>(rep.controller.steps_taken.value_or(0)),
               static_cast<unsigned long long>(rep.touchdowns), rep.final_base.x_m,
               rep.final_base.y_m, rep.final_base.yaw_rad, rep.fell ? "yes" : "no");
+  if (rep.cycle_time_us) {
+    // Host compute time of the whole cycle (HAL read, supervisor, walking controller, HAL write).
+    std::printf("cycle compute on this host: p50 %.1f us, p99 %.1f us, max %.1f us\n",
+                rep.cycle_time_us->p50, rep.cycle_time_us->p99, rep.cycle_time_us->max);
+  }
   EXPECT_EQ(r.supervisor.counters().faults, 0u);
   EXPECT_EQ(rep.controller.steps_taken.value_or(0), 6u);
   EXPECT_FALSE(rep.fell);
   EXPECT_EQ(rep.gantry_catches, 0u);
   EXPECT_NEAR(rep.final_base.x_m, 0.5, 0.15);
+}
+
+
+TEST(SupervisorLockstep, WatchdogStandsTheWalkingRobotWhenVelocityCommandsStop) {
+  SupervisedRun r(test::scenario(gantry(16.0)), "walking");
+  arm_and_stand(r);
+  r.run_until(6.0);
+  // A joystick stream at 10 Hz for 3 s, then silence.
+  // Silence starts at the last command, not at the end of the tenth of a second after it.
+  double silent_from = r.now_s();
+  while (r.now_s() < 9.0) {
+    ASSERT_TRUE(r.submit(WalkVelocityCommand{0.1, 0.0, 0.0, 0.0}));
+    silent_from = r.now_s();
+    r.run_until(r.now_s() + 0.1);
+  }
+  while (r.supervisor.counters().watchdog_stops == 0 && r.now_s() < silent_from + 2.0) r.step();
+  EXPECT_EQ(r.supervisor.counters().watchdog_stops, 1u);
+  EXPECT_NEAR(r.now_s() - silent_from, r.robot.supervisor.command_timeout_s, 0.05);
+  // It finishes the step it is in and stands: no more steps after a step's time or two.
+  r.run_until(silent_from + 3.0);
+  const sim::ScenarioReport mid = r.runner.report();
+  const double x_mid = r.runner.simulator().truth().base_pos_m[0];
+  r.run_to_end();
+  const sim::ScenarioReport rep = r.runner.report();
+  std::printf("watchdog: %llu steps while commanded, %llu after; base moved %.3f m after\n",
+              static_cast<unsigned long long>(mid.controller.steps_taken.value_or(0)),
+              static_cast<unsigned long long>(rep.controller.steps_taken.value_or(0) -
+                                              mid.controller.steps_taken.value_or(0)),
+              r.runner.simulator().truth().base_pos_m[0] - x_mid);
+  EXPECT_GT(mid.controller.steps_taken.value_or(0), 0u);
+  EXPECT_EQ(rep.controller.steps_taken, mid.controller.steps_taken);
+  EXPECT_NEAR(r.runner.simulator().truth().base_pos_m[0], x_mid, 0.03);
+  EXPECT_EQ(r.supervisor.counters().faults, 0u);
+  EXPECT_FALSE(rep.fell);
 }
 
 }  // namespace

@@ -44,8 +44,7 @@ struct SupervisedRun {
   // One period; false at the scenario's end.
   bool step() {
     const bool more = runner.step();
-    black_box.record(runner.core().state().stamp_ns,
-                     static_cast<std::uint8_t>(supervisor.state()),
+    black_box.record(runner.core().state().stamp_ns, static_cast<std::uint8_t>(supervisor.state()),
                      static_cast<std::uint8_t>(supervisor.active_issue()), {},
                      runner.core().state(), runner.core().command());
     return more;

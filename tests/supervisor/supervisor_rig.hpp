@@ -97,7 +97,8 @@ struct SupervisorRig {
     o.time_source = firmware::TimeSource::kSimulated;
     core = std::make_unique<firmware::CycleCore>(*hal, *supervisor, o);
     // Hanging straight-legged, as in the gantry: every joint at 0 except the knees, a little bent.
-    for (std::size_t j = 0; j < can.joints.size(); ++j) set_q(j, robot.joints[j].name.find("knee") != std::string::npos ? 0.05 : 0.0);
+    for (std::size_t j = 0; j < can.joints.size(); ++j)
+      set_q(j, robot.joints[j].name.find("knee") != std::string::npos ? 0.05 : 0.0);
   }
 
   FakeDrive& drive(std::size_t j) {

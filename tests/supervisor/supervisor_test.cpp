@@ -296,7 +296,8 @@ TEST(Supervisor, JointLimitsFault) {
     ASSERT_TRUE(rig.arm());
     const std::size_t j = rig.joint("l_hip_roll");
     // Creep past the limit (0.8 rad + 0.1 margin) slowly enough to stay plausible.
-    for (double q = 0.0; q < 1.0 && rig.supervisor->state() == SupervisorState::kActive; q += 0.005) {
+    for (double q = 0.0; q < 1.0 && rig.supervisor->state() == SupervisorState::kActive;
+         q += 0.005) {
       rig.set_q(j, q);
       rig.cycle();
     }
@@ -480,7 +481,8 @@ TEST(Supervisor, WatchdogStandsWhenVelocityCommandsStop) {
   }
   EXPECT_EQ(rig.supervisor->counters().watchdog_stops, 0u);
   // Then nothing: a stand command after the timeout, once.
-  while (rig.supervisor->counters().watchdog_stops == 0 && rig.t_s() < stopped_at + 2.0) rig.cycle();
+  while (rig.supervisor->counters().watchdog_stops == 0 && rig.t_s() < stopped_at + 2.0)
+    rig.cycle();
   EXPECT_EQ(rig.supervisor->counters().watchdog_stops, 1u);
   EXPECT_NEAR(rig.t_s() - stopped_at, timeout, 3 * period);
   EXPECT_EQ(rig.scripted->received.back(), CommandKind::kStand);
@@ -536,7 +538,8 @@ TEST(Supervisor, ShutdownWhileDisarmedEndsAtOnceWithoutAFrame) {
   rig.supervisor->request_shutdown();
   rig.cycle();
   EXPECT_TRUE(rig.supervisor->finished());
-  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) EXPECT_EQ(rig.drive(j).frames_received, 0u);
+  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j)
+    EXPECT_EQ(rig.drive(j).frames_received, 0u);
 }
 
 TEST(Supervisor, CyclesAllocateNothing) {
@@ -569,8 +572,7 @@ TEST(Supervisor, RefusesAZeroDampingGain) {
   c.supervisor.damping_kd_Nm_s_per_rad[3] = 0.0;
   CommandBuffer commands;
   InnerController inner = make_inner_controller("posture_hold", c);
-  EXPECT_THROW(Supervisor(c, *inner.controller, nullptr, nullptr, commands),
-               std::invalid_argument);
+  EXPECT_THROW(Supervisor(c, *inner.controller, nullptr, nullptr, commands), std::invalid_argument);
 }
 
 }  // namespace

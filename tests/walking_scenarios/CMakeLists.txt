@@ -12,7 +12,34 @@ target_compile_definitions(test_walking_scenarios PRIVATE ${STRIDE_WALKING_TEST_
 stride_target(test_walking_scenarios)
 gtest_discover_tests(test_walking_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
 
+add_executable(test_walking_adapter walking_adapter_test.cpp)
+target_link_libraries(test_walking_adapter PRIVATE stride_firmware_core GTest::gtest_main)
+target_compile_definitions(test_walking_adapter PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+stride_target(test_walking_adapter)
+gtest_discover_tests(test_walking_adapter PROPERTIES LABELS unit)
+
 # Developer tool: a scenario's ground truth next to the controller's belief, as CSV.
 add_executable(walking_probe walking_probe.cpp)
 target_link_libraries(walking_probe PRIVATE stride_sim)
 stride_target(walking_probe)
+
+# Allocation proof: its own executable, because the firmware tests' malloc interposer replaces
+# malloc & co. for the whole process. Left out with the sanitizers (they own malloc): it skips.
+add_executable(test_walking_scenario_alloc walking_alloc_test.cpp)
+if(NOT STRIDE_SANITIZE)
+  target_sources(test_walking_scenario_alloc PRIVATE ${CMAKE_SOURCE_DIR}/tests/firmware/malloc_counter.cpp)
+  target_include_directories(test_walking_scenario_alloc PRIVATE ${CMAKE_SOURCE_DIR}/tests/firmware)
+  target_compile_definitions(test_walking_scenario_alloc PRIVATE STRIDE_MALLOC_COUNTER=1)
+endif()
+target_link_libraries(test_walking_scenario_alloc PRIVATE stride_sim GTest::gtest_main)
+target_compile_definitions(test_walking_scenario_alloc PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+stride_target(test_walking_scenario_alloc)
+gtest_discover_tests(test_walking_scenario_alloc PROPERTIES LABELS scenario TIMEOUT 300)
+
+if(STRIDE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_cycle bench_cycle.cpp)
+  target_link_libraries(bench_cycle PRIVATE stride_sim benchmark::benchmark)
+  target_compile_definitions(bench_cycle PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+  stride_target(bench_cycle)
+endif()

@@ -72,8 +72,7 @@ TEST(WalkingScenario, TurnsNinetyDegreesInPlace) {
   EXPECT_NEAR(r.final_base.yaw_rad, 1.5707963, kFinalYawTol_rad);
 }
 
-// Disabled until sideways walking passes (issue 4, open): the controller is still being tuned.
-TEST(WalkingScenario, DISABLED_SideStepsHalfAMetre) {
+TEST(WalkingScenario, SideStepsHalfAMetre) {
   WalkRun run(load("sideways"));
   const sim::ScenarioReport r = run.run();
   expect_walked_to_plan(r, 8);
@@ -112,7 +111,8 @@ TEST(WalkingScenario, EstimatorAgreesWithGroundTruthWhileWalkingWithMismatch) {
     const sim::GroundTruthSample& g = w.truth();
     const control::EstimatedState& e = w.walking().estimate();
     if (!e.valid) return;
-    samples.push_back({g.t_s, {g.left.in_contact, g.right.in_contact},
+    samples.push_back({g.t_s,
+                       {g.left.in_contact, g.right.in_contact},
                        {e.feet[0].contact(), e.feet[1].contact()}});
     if (g.t_s < 0.5) return;
     // The stance foot: the one the ground truth has in contact (the left one in double support).

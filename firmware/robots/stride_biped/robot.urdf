@@ -1,10 +1,27 @@
 <?xml version="1.0"?>
 <!-- stride_biped: 12-DoF biped at COMAN scale (~1.0 m, ~30.5 kg). Numbers, actuators and
      frame conventions are documented in README.md next to this file. Generated from box and
-     cylinder shapes: every inertia is that of the shape noted on the link, about its CoM. -->
+     cylinder shapes: every inertia is that of the shape noted on the link, about its CoM, and
+     every link with mass collides with that same shape. -->
 <robot name="stride_biped">
   <mujoco>
     <compiler fusestatic="false" discardvisual="true" balanceinertia="false"/>
+    <!-- MuJoCo already ignores parent-child pairs. These are one body further apart and overlap
+         only because the shapes are coarse (the hip housings reach into the pelvis box, the
+         thigh's top face sits on the hip-yaw drive, a pitched and rolled ankle swings the shank's
+         lower corners into the sole plate); the real joints are built to move through their
+         range without those parts touching. MuJoCo's URDF reader skips this section: the
+         simulator carries it into the MJCF it compiles (sim_hal/src/sim_model.cpp). -->
+    <contact>
+      <exclude body1="pelvis" body2="l_hip_roll_link"/>
+      <exclude body1="pelvis" body2="l_thigh"/>
+      <exclude body1="l_hip_yaw_link" body2="l_thigh"/>
+      <exclude body1="l_shank" body2="l_foot"/>
+      <exclude body1="pelvis" body2="r_hip_roll_link"/>
+      <exclude body1="pelvis" body2="r_thigh"/>
+      <exclude body1="r_hip_yaw_link" body2="r_thigh"/>
+      <exclude body1="r_shank" body2="r_foot"/>
+    </contact>
   </mujoco>
 
   <!-- Root frame; the floating joint below becomes a MuJoCo free joint. -->
@@ -89,6 +106,10 @@
       <origin xyz="0 0 -0.025" rpy="0 0 0"/>
       <geometry><cylinder radius="0.045" length="0.05"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.025" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.05"/></geometry>
+    </collision>
   </link>
   <joint name="l_hip_roll" type="revolute">
     <parent link="l_hip_yaw_link"/>
@@ -108,6 +129,10 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.1 0.09 0.09"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.1 0.09 0.09"/></geometry>
+    </collision>
   </link>
   <joint name="l_hip_pitch" type="revolute">
     <parent link="l_hip_roll_link"/>
@@ -127,6 +152,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><box size="0.08 0.08 0.23"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.115" rpy="0 0 0"/>
+      <geometry><box size="0.08 0.08 0.23"/></geometry>
+    </collision>
   </link>
   <joint name="l_knee" type="revolute">
     <parent link="l_thigh"/>
@@ -146,6 +175,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><box size="0.07 0.07 0.23"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.115" rpy="0 0 0"/>
+      <geometry><box size="0.07 0.07 0.23"/></geometry>
+    </collision>
   </link>
   <joint name="l_ankle_pitch" type="revolute">
     <parent link="l_shank"/>
@@ -165,6 +198,10 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.05 0.05 0.05"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.05 0.05 0.05"/></geometry>
+    </collision>
   </link>
   <joint name="l_ankle_roll" type="revolute">
     <parent link="l_ankle_pitch_link"/>
@@ -225,6 +262,10 @@
       <origin xyz="0 0 -0.025" rpy="0 0 0"/>
       <geometry><cylinder radius="0.045" length="0.05"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.025" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.05"/></geometry>
+    </collision>
   </link>
   <joint name="r_hip_roll" type="revolute">
     <parent link="r_hip_yaw_link"/>
@@ -244,6 +285,10 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.1 0.09 0.09"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.1 0.09 0.09"/></geometry>
+    </collision>
   </link>
   <joint name="r_hip_pitch" type="revolute">
     <parent link="r_hip_roll_link"/>
@@ -263,6 +308,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><box size="0.08 0.08 0.23"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.115" rpy="0 0 0"/>
+      <geometry><box size="0.08 0.08 0.23"/></geometry>
+    </collision>
   </link>
   <joint name="r_knee" type="revolute">
     <parent link="r_thigh"/>
@@ -282,6 +331,10 @@
       <origin xyz="0 0 -0.115" rpy="0 0 0"/>
       <geometry><box size="0.07 0.07 0.23"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.115" rpy="0 0 0"/>
+      <geometry><box size="0.07 0.07 0.23"/></geometry>
+    </collision>
   </link>
   <joint name="r_ankle_pitch" type="revolute">
     <parent link="r_shank"/>
@@ -301,6 +354,10 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.05 0.05 0.05"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.05 0.05 0.05"/></geometry>
+    </collision>
   </link>
   <joint name="r_ankle_roll" type="revolute">
     <parent link="r_ankle_pitch_link"/>

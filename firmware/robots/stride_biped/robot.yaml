@@ -271,11 +271,17 @@ supervisor:
 #   com_height_m            LIPM CoM height z_c above the ground: omega = sqrt(g / z_c)
 #   startup_blend_s         (optional, 1.0) posture hold -> walking controller blend
 #   damping_kd_Nm_s_per_rad (optional, 2.0) Damp / EStop / fall: kp 0, this kd
+#   open_velocity_horizon_s (optional, 2.0) steps planned ahead for an open-ended velocity command
 #   standing_recentre_s, gain_blend_s, touchdown_blend_s, joint_limit_margin_rad (optional)
 #   gait                    step_duration_s, double_support_s (default timing of velocity and
 #                           goal walking, and of footstep plans that give none), step_height_m;
 #                           (optional) nominal_width_m, planning_fraction, initial_transfer_s,
 #                           final_transfer_s, goal_path (turn_walk_turn | direct)
+#   toe_off                 (optional) ESCHER's toe-off: enabled (true); limit_margin_rad (0.05,
+#                           >= joint_limit_margin_rad): the trailing knee or ankle pitch this close
+#                           to a limit at the end of the double support lifts its heel;
+#                           max_pitch_rad (0.4) about the toe line; release_s (0.15, < half the
+#                           single support): the swing brings the foot back flat
 #   planner                 (optional) cop_inward_shift_m (ESCHER: 0.02)
 #   swing                   (optional) apex_fraction, lowering_height_m, lowering_speed_mps,
 #                           max_overtravel_m
@@ -304,6 +310,7 @@ control:
     initial_transfer_s: 0.6
     final_transfer_s: 0.6
     goal_path: turn_walk_turn
+  toe_off: {enabled: true, limit_margin_rad: 0.05, max_pitch_rad: 0.4, release_s: 0.15}
   planner: {cop_inward_shift_m: 0.02}
   swing: {lowering_height_m: 0.0, lowering_speed_mps: 0.1, max_overtravel_m: 0.02}
   stabilizer: {kp_per_s: 3.0, ki_per_s2: 1.0, integral_limit_m_s: 0.05, support_margin_m: 0.01}
@@ -324,3 +331,30 @@ control:
       knee: {kp: 150.0, kd: 3.0}
       ankle_pitch: {kp: 80.0, kd: 2.0}
       ankle_roll: {kp: 30.0, kd: 0.8}
+
+# Telemetry and commands over Fast DDS (comms/; optional section: these are the defaults). ROS 2
+# names: DDS topic rt/stride/<name> is /stride/<name>, types stride_msgs/msg/* (comms/msg).
+#   enabled          (true) false: no Fast DDS at all
+#   domain_id        DDS domain, 0..232
+#   interfaces       IPv4 addresses UDP may use; [127.0.0.1]: this machine only (add the robot's
+#                    LAN address to be seen from elsewhere)
+#   shared_memory    same-machine transport (true)
+#   ring_capacity    snapshots the real-time thread may queue for the publisher (16..65536); when
+#                    full, a cycle's snapshot is dropped and counted (rt/stride/comms_status)
+#   history_s        writer history, seconds at each topic's rate: what a late or briefly slow
+#                    reliable reader (stride-record) can still get
+#   rates_hz         per periodic topic: the loop rate divided by a whole number (500, 250, 100,
+#                    50, ...); 0: off. joint_states, imu, estimator, controller, cycle_timing,
+#                    supervisor; comms_status (wall clock, 0..100). Events (footsteps,
+#                    step_corrections, faults, command_results) are sent as they happen.
+#   commands         max_age_s, max_future_s: a command stamped further from the robot's clock is
+#                    stale (e-stop and damp excepted); localization_max_age_s for estimates
+dds:
+  domain_id: 0
+  interfaces: [127.0.0.1]
+  shared_memory: true
+  ring_capacity: 1024
+  history_s: 2.0
+  rates_hz: {joint_states: 500, imu: 500, estimator: 500, controller: 500, cycle_timing: 500,
+             supervisor: 50, comms_status: 1}
+  commands: {max_age_s: 0.5, max_future_s: 0.05, localization_max_age_s: 1.0}

@@ -170,12 +170,17 @@ posture_hold:
     r_ankle_pitch: -0.3
     r_ankle_roll: 0.0
 
-# Counted in cycles of 4 ms. 3 missed replies = 12 ms, inside the drives' 25 ms command timeout.
+# Counted in cycles of 4 ms. Looser than robot.yaml's 10 ms on purpose, for the rig: inside
+# user-mode Linux every process is a host process of its own, and on a busy host the simulator can
+# be descheduled for 20-45 ms while the firmware runs on (measured: drive reply gaps p99.9 22 ms,
+# max 45 ms in a 20 s run next to other builds). Simulated time stops with the simulator, so its
+# drives never time out in such a stall; on the robot, robot.yaml's 5 cycles apply. A drive silent
+# for more than 8 cycles (32 ms) faults; so do 5 consecutive deadline misses.
 thresholds:
-  joint_missed_reads_max: 3
-  imu_missed_reads_max: 3
-  ft_missed_reads_max: 5
-  deadline_misses_consecutive_max: 3
+  joint_missed_reads_max: 8
+  imu_missed_reads_max: 8
+  ft_missed_reads_max: 10
+  deadline_misses_consecutive_max: 5
 
 # User-mode Linux has one CPU (0).
 realtime:
@@ -213,3 +218,13 @@ supervisor:
     r_knee: 5.0
     r_ankle_pitch: 5.0
     r_ankle_roll: 1.0
+
+# Fast DDS (schema in robot.yaml). Inside user-mode Linux every message costs system calls on the
+# one CPU the real-time loop shares with the simulator, so the topics are decimated (recording
+# and dashboards at 50 Hz); UDP on 127.0.0.1 only: the shared-memory transport stops delivering
+# there under load. Commands may be a little older (a tool's start takes seconds in UML).
+dds:
+  shared_memory: false
+  rates_hz: {joint_states: 25, imu: 25, estimator: 50, controller: 50, cycle_timing: 25,
+             supervisor: 25, comms_status: 1}
+  commands: {max_age_s: 2.0}

@@ -3,6 +3,10 @@
 // configured interfaces (127.0.0.1 only by default), so that a fresh install speaks to this
 // machine and nobody else. Types are registered and topics created once, on first use.
 //
+// Two environment variables override the config, for test rigs that run the firmware, the
+// simulator and the tools side by side on a domain of their own: STRIDE_DDS_DOMAIN=N (0..232)
+// and STRIDE_DDS_SHM=0 (UDP on the allowed interfaces only). Unset, the config holds.
+//
 // Not real-time: everything here allocates and may block. The real-time thread talks to
 // TelemetryBridge::push() only.
 #pragma once
@@ -29,7 +33,8 @@ namespace dds = eprosima::fastdds::dds;
 
 class Participant {
  public:
-  // Throws std::runtime_error when the participant cannot be created (the message says why).
+  // Throws std::runtime_error when the participant cannot be created (the message says why) or
+  // an override in the environment is malformed.
   Participant(const firmware::DdsConfig& config, const std::string& name);
   ~Participant();
   Participant(const Participant&) = delete;
@@ -85,5 +90,8 @@ std::uint32_t test_domain_id();
 
 // A DdsConfig on `domain_id` with the default (loopback-only) transports.
 firmware::DdsConfig loopback_config(std::uint32_t domain_id);
+
+// `config` with the environment's overrides (STRIDE_DDS_DOMAIN, STRIDE_DDS_SHM) applied.
+firmware::DdsConfig with_environment(firmware::DdsConfig config);
 
 }  // namespace stride::comms

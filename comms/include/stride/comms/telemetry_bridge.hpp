@@ -45,8 +45,13 @@ struct TelemetryBridgeOptions {
   // Tests only: runs on the publisher thread before every DataWriter::write() (to make the
   // publisher as slow as a stalled transport).
   std::function<void()> before_write;
-  // How long the publisher sleeps when the ring is empty.
-  std::chrono::microseconds idle_sleep{500};
+  // How long the publisher sleeps when the ring is empty; 0: one control period. Every wake-up
+  // is a system call (100 us and more inside user-mode Linux, where the simulator and the
+  // real-time loop share one CPU), and telemetry needs no better than a period of latency.
+  std::chrono::microseconds idle_sleep{0};
+  // stop(): how long to wait, per topic, for reliable readers (a recorder) to acknowledge what
+  // was written before the writers go away with it.
+  std::chrono::milliseconds ack_timeout{2000};
 };
 
 // Robot name, loop rate, joint names and foot size from the robot config.
@@ -57,6 +62,7 @@ struct TopicStats {
   double rate_hz = 0.0;
   std::uint64_t published = 0;
   std::uint64_t write_failures = 0;
+  std::uint32_t subscribers = 0;  // readers matched now
 };
 
 struct BridgeStats {
@@ -92,6 +98,11 @@ class TelemetryBridge {
   void stop();
   // True once everything pushed so far has been written (tests).
   bool wait_idle(std::chrono::milliseconds timeout);
+  // Snapshots in the ring not yet published (any thread; a lockstep producer that runs faster
+  // than real time may pace itself on it).
+  std::size_t backlog() const noexcept;
+  // Until every telemetry topic has at least `n` subscribers (a recorder), or the timeout.
+  bool wait_for_subscribers(std::uint32_t n, std::chrono::milliseconds timeout) const;
   BridgeStats stats() const;
   // Where the soles are while the robot stands (from the estimator telemetry), for checking the
   // first steps of a footstep plan; empty while walking or before the first estimate.

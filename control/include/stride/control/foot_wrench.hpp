@@ -11,8 +11,9 @@
 // (S. Kajita et al., "Introduction to Humanoid Robotics", Springer 2014, sec. 3.2, eq. 3.26-3.27:
 // ZMP from a 6-axis sensor mounted above the sole, with the sensor height correction).
 //
-// Contact: on when the normal force rises above contact_on_N, off when it falls below
-// contact_off_N (hysteresis: one noisy sample near a threshold does not toggle the contact).
+// Contact: on when the normal force rises above contact_on_N, off when it has stayed below
+// contact_off_N for contact_off_samples samples (hysteresis and debouncing: neither a noisy sample
+// near a threshold nor a chattering foot toggles the contact).
 //
 // Real-time contract: update() is allocation free.
 #pragma once
@@ -27,6 +28,9 @@ struct FootWrenchParams {
   // the first touch of a foot can flick 40-50 N for a cycle before it really lands.
   double contact_on_N = 50.0;   // ~17 % of stride_biped's weight
   double contact_off_N = 12.0;  // ~4 %
+  // Off only after this many consecutive samples below contact_off_N: an unloading foot chatters
+  // on the ground (its load alternating between ~0 and ~50 N from one sample to the next).
+  int contact_off_samples = 3;
   // Below this normal force the CoP is meaningless (the division amplifies noise): it is then
   // reported at the sole centre and flagged invalid.
   double min_cop_force_N = 10.0;
@@ -36,7 +40,7 @@ struct FootWrench {
   bool sensor_valid = false;
   Eigen::Vector3d force_sole_N = Eigen::Vector3d::Zero();    // ground on foot, sole frame
   Eigen::Vector3d torque_sole_Nm = Eigen::Vector3d::Zero();  // about the sole origin, sole frame
-  double fz_N = 0.0;                                          // normal force (sole z)
+  double fz_N = 0.0;                                         // normal force (sole z)
   Eigen::Vector2d cop_sole_m = Eigen::Vector2d::Zero();
   bool cop_valid = false;
   bool contact = false;
@@ -66,6 +70,7 @@ class FootWrenchEstimator {
   double foot_mass_kg_;
   Eigen::Vector3d sensor_p_com_;
   FootWrench out_{};
+  int below_off_ = 0;  // consecutive samples below contact_off_N
 };
 
 }  // namespace stride::control

@@ -6,14 +6,26 @@
 // position-controlled humanoids, e.g. Kajita et al., "Introduction to Humanoid Robotics",
 // Springer 2014, sec. 2.4 and 3.2; and ESCHER's estimator, Hopkins et al., Humanoids 2015,
 // Sec. IV: IMU attitude + leg kinematics):
-// - Roll and pitch come from the IMU quaternion (its frame mapped to the pelvis through the
-//   URDF's fixed imu_link). The AHRS yaw drifts (gyro bias, no magnetometer), so yaw is anchored
-//   on the feet instead: each foot in contact has a world pose (x, y, z, yaw) that is held fixed
-//   while it stays in contact and set from the kinematics when it touches down. The yaw
-//   correction delta is the load-weighted mean of anchor_yaw - yaw(R_imu * pelvis_R_sole(q)), and
-//   world_R_pelvis = Rz(delta) * R_imu (a rotation about world z keeps the IMU's tilt).
-// - Base position: the load-weighted mean of anchor_p - world_R_pelvis * pelvis_p_sole(q) over
-//   the anchored feet (weights: the normal force of each foot in contact).
+// - Attitude: the IMU's gyro is integrated (quaternion, pelvis frame; the IMU frame is mapped to
+//   the pelvis through the URDF's fixed imu_link) and its tilt corrected toward a reference "up"
+//   seen from the pelvis, a complementary filter (Mahony et al., IEEE TAC 2008, eq. 32-33, with
+//   the reference swapped): a loaded foot resting flat on level ground (its CoP well inside the
+//   sole) has its sole z axis vertical, which leg kinematics gives exactly; otherwise the AHRS
+//   quaternion's tilt, slowly. The AHRS alone mistakes the horizontal accelerations of walking
+//   for tilt (~0.02 rad, i.e. ~1 cm of CoM at z_c = 0.5 m).
+// - Yaw (the AHRS's drifts: gyro bias, no magnetometer) is anchored on the feet: each foot in
+//   contact has a world pose (x, y, z, yaw) held fixed while it stays in contact. The anchors'
+//   yaw correction (load-weighted circular mean of anchor_yaw - yaw(R_att * pelvis_R_sole(q)))
+//   pulls the gyro-integrated yaw with a PI loop (time constant yaw_anchor_time_s; its integral,
+//   the gyro's yaw bias, is learnt only while standing still on both feet); world_R_pelvis =
+//   Rz(delta) * R_att (a rotation about world z keeps the tilt).
+// - Anchors: a foot that touches down is anchored where the kinematics put it and, while another
+//   foot still carries the robot, follows the kinematics until it has settled (loaded or after
+//   settle_time_s: a landing foot still rolls and bounces). Once it has settled it is the only
+//   reference (prefer_newest_anchor): the foot it takes over from is unloading, and in double
+//   support such a foot twists and slides (the two legs of a position-controlled robot fight).
+// - Base position: the weighted mean of anchor_p - world_R_pelvis * pelvis_p_sole(q) over the
+//   reference feet.
 // - Base velocity: the stance foot does not move, 0 = v_base + omega x (p_sole - p_base)
 //   + R J_sole(q) qdot, omega from the gyro. CoM velocity c_dot = J_com nu (the base columns
 //   written out: v_base + omega x (c - p_base) + R J_com,q qdot), then a first-order low-pass.
@@ -41,7 +53,7 @@ namespace stride::control {
 
 struct ImuInput {
   Eigen::Quaterniond world_q_imu = Eigen::Quaterniond::Identity();  // AHRS orientation
-  Eigen::Vector3d gyro_imu_radps = Eigen::Vector3d::Zero();        // IMU frame
+  Eigen::Vector3d gyro_imu_radps = Eigen::Vector3d::Zero();         // IMU frame
   bool valid = false;
 };
 
@@ -77,7 +89,7 @@ struct StateEstimatorParams {
   // constant (<= 0: never; level ground assumed), else toward the AHRS's with the other.
   double kinematic_tilt_time_s = 0.05;
   double ahrs_tilt_time_s = 1.0;
-  double flat_foot_min_share = 0.2;      // of the weight, for a foot to count as resting flat
+  double flat_foot_min_share = 0.2;       // of the weight, for a foot to count as resting flat
   double flat_foot_cop_margin_m = 0.015;  // its CoP this far inside the sole edges (not rolling)
   double foot_length_m = 0.22;
   double foot_width_m = 0.11;
@@ -101,7 +113,7 @@ struct FootEstimate {
   bool anchored = false;  // in contact and its anchor is set
   bool settled = false;   // its anchor is held (not still following a landing)
   double contact_since_s = 0.0;
-  double weight = 0.0;    // share in the base estimate, [0, 1]
+  double weight = 0.0;  // share in the base estimate, [0, 1]
   FootWrench wrench{};
   Eigen::Vector2d cop_world_m = Eigen::Vector2d::Zero();
   bool contact() const { return wrench.contact; }
@@ -111,7 +123,7 @@ struct EstimatedState {
   bool valid = false;  // initialised and fed with valid joints and IMU
   double t_s = 0.0;
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d pelvis_velocity_mps = Eigen::Vector3d::Zero();          // world
+  Eigen::Vector3d pelvis_velocity_mps = Eigen::Vector3d::Zero();            // world
   Eigen::Vector3d pelvis_angular_velocity_radps = Eigen::Vector3d::Zero();  // world
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_velocity_mps = Eigen::Vector3d::Zero();  // filtered

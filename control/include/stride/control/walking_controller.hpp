@@ -12,10 +12,20 @@
 //      between the feet
 //   -> CoM command: the LIPM integrated under the desired ZMP, c_ddot = omega^2 (c - r_zmp)
 //      (HRP-2 papers' Eq. 3 solved for the CoM; exact solution over the cycle), so that a robot
-//      that tracks the CoM command produces the desired ZMP; plus the COMAN-style CoM admittance
-//      offset (cop_admittance)
+//      that tracks the CoM command produces the desired ZMP. Its state is pulled toward the
+//      measured CoM (com_command_pull_s): the position-controlled legs lag their command, and an
+//      open-loop LIPM would run away from the robot. Plus the COMAN-style CoM admittance offset
+//      (cop_admittance)
 //   -> per-foot CoP damping: ankle roll/pitch offsets (cop_admittance)
-//   -> swing foot (swing_trajectory: minimum jerk, apex, constant-velocity lowering)
+//   -> toe-off (ESCHER Sec. IV-A, Fig. 3: "toe-off when the swing leg would hit an ankle or knee
+//      pitch limit"): in double support the trailing leg's IK is evaluated at its pose at the
+//      end of the double support (pelvis over the planned CoM, foot flat on its anchor); when its
+//      knee or ankle pitch would come within toe_off.limit_margin_rad of a limit (or the reach is
+//      clamped) the state machine enters toe-off and the foot pitches about its toe line (heel
+//      up) to the smallest pitch that keeps the leg off its limits at liftoff; the swing then
+//      returns the foot flat, still pivoting about the toe, over toe_off.release_s
+//   -> swing foot (swing_trajectory: minimum jerk, apex, constant-velocity lowering; in
+//      heel-strike the foot goes on down at the lowering speed until loaded, ESCHER Sec. IV-A)
 //   -> pelvis attitude feedback (the IK's pelvis orientation leans against the measured error)
 //   -> whole-body reference (whole_body_reference): pelvis from the CoM by fixed-point iteration,
 //      leg IK, joint velocities, gravity/contact and swing-leg inertia feed-forward torques
@@ -56,6 +66,16 @@ struct LegGains {
   std::array<double, 6> kd_Nm_s_per_rad{2.0, 5.0, 5.0, 5.0, 5.0, 1.5};
 };
 
+// Toe-off of the trailing foot (see the header comment).
+struct ToeOffParams {
+  bool enabled = true;
+  // Knee or ankle pitch this close to a limit at the end of the double support asks for toe-off.
+  // Above joint_limit_margin_rad, where the commands are clamped.
+  double limit_margin_rad = 0.05;
+  double max_pitch_rad = 0.4;  // the heel lifts by at most foot_length / 2 * sin of this
+  double release_s = 0.15;     // the swing returns the foot flat over this (at most half a swing)
+};
+
 struct WalkingControllerParams {
   // z_c of the LIPM above the ground; copied into the planner and the estimator.
   double com_height_m = 0.50;
@@ -75,6 +95,7 @@ struct WalkingControllerParams {
   double pelvis_attitude_leak_s = 2.0;
   double pelvis_attitude_max_rad = 0.15;
   bool swing_inertia_feed_forward = true;
+  ToeOffParams toe_off{};
   LegGains stance_gains{{200.0, 400.0, 400.0, 400.0, 400.0, 150.0}, {2.0, 5.0, 5.0, 5.0, 5.0, 1.5}};
   LegGains swing_gains{{150.0, 150.0, 150.0, 150.0, 80.0, 30.0}, {1.5, 3.0, 3.0, 3.0, 2.0, 0.8}};
   StateEstimatorParams estimator{};
@@ -115,7 +136,9 @@ struct WalkingOutput {
 struct WalkingStats {
   std::uint64_t steps_taken = 0;
   std::uint64_t fsm_transitions = 0;
-  std::uint64_t step_adjustments = 0;  // none yet: step adjustment is not implemented
+  std::uint64_t step_adjustments = 0;  // steps moved by balance recovery (not implemented: 0)
+  std::uint64_t corrections = 0;       // localization corrections applied (not implemented: 0)
+  std::uint64_t toe_offs = 0;          // double supports that went through toe-off
   std::uint64_t faults = 0;
   std::uint64_t replans = 0;
   std::uint64_t replan_failures = 0;
@@ -157,6 +180,8 @@ class WalkingController {
   const WalkingOutput& output() const { return out_; }
   // The task-space targets of the last cycle (CoM, pelvis orientation, soles, contact forces).
   const WholeBodyTarget& target() const { return target_; }
+  // The whole-body solution behind the last joint targets (the commanded pelvis pose).
+  const WholeBodySolution& whole_body_solution() const { return whole_body_.solution(); }
   WalkingStats stats() const;
   // Where the feet are (the estimator's anchors, or the commanded pose of a foot in the air).
   StanceFeet current_feet() const;
@@ -175,6 +200,13 @@ class WalkingController {
   bool swinging(Side s) const;
   QueueResult accept(const QueueResult& r);
   Pose2 stance_target(int i, double t_s, double* z_m) const;
+  // Toe-off: whether leg `side` would be within the margin of a knee / ankle pitch limit (or out
+  // of reach) at t_end_s with its foot on its anchor pitched by pitch_rad about the toe line.
+  bool trailing_leg_at_limit(Side side, double t_end_s, double pitch_rad) const;
+  // Smallest pitch in [0, max_pitch_rad] that keeps the leg off its limits at t_end_s.
+  double toe_off_pitch(Side side, double t_end_s) const;
+  // The commanded toe pitch of foot i at t (0: flat) and its rate.
+  double toe_pitch(int i, double t_s, double* rate_radps) const;
 
   WalkingControllerParams params_;
   int n_;
@@ -197,7 +229,7 @@ class WalkingController {
   bool replan_requested_ = false;
   Side swing_side_ = Side::kLeft;
   double swing_t0_s_ = 0.0;
-  Eigen::Vector2d com_cmd_ = Eigen::Vector2d::Zero();      // LIPM command state
+  Eigen::Vector2d com_cmd_ = Eigen::Vector2d::Zero();  // LIPM command state
   Eigen::Vector2d com_cmd_vel_ = Eigen::Vector2d::Zero();
   std::array<Eigen::Vector3d, 2> last_sole_p_{};  // last commanded sole positions (world)
   std::array<double, 2> last_sole_yaw_{};
@@ -207,6 +239,16 @@ class WalkingController {
   std::array<double, 2> swing_weight_{};  // 0 stance gains .. 1 swing gains
   std::array<bool, 2> landing_{};  // step ended by the heel-strike timeout, not yet in contact
   Eigen::Vector3d attitude_integral_ = Eigen::Vector3d::Zero();
+  // Toe-off: the foot's pitch rises on [toe_t0_s_, toe_t1_s_] to toe_pitch_end_rad_ (while
+  // toe_off_), then falls from toe_release_pitch_rad_ over toe_release_s_ from toe_release_t0_s_.
+  bool toe_off_ = false;
+  int toe_foot_ = 0;
+  double toe_t0_s_ = 0.0;
+  double toe_t1_s_ = 0.0;
+  double toe_pitch_end_rad_ = 0.0;
+  double toe_release_t0_s_ = 0.0;
+  double toe_release_s_ = 0.0;
+  double toe_release_pitch_rad_ = 0.0;
   double init_t_s_ = 0.0;
   double init_com_height_m_ = 0.5;
   std::optional<Pose2> planned_final_base_;

@@ -111,6 +111,10 @@ class WalkingFsm {
   void reset(double t_s);
 
   WalkingState state() const { return state_; }
+  // The current phase's latched end (as in the last output), e.g. to predict the pose at
+  // liftoff before the next step().
+  double phase_end_s() const { return phase_end_; }
+  bool first_step() const { return first_step_; }
   std::uint64_t transition_count() const { return transitions_; }
   std::uint32_t entries(WalkingState s) const { return entries_[static_cast<std::size_t>(s)]; }
   std::uint32_t transitions(WalkingState from, WalkingState to) const {

@@ -56,7 +56,7 @@ struct WholeBodyTarget {
 };
 
 struct WholeBodyParams {
-  int com_iterations = 3;          // at most; stops earlier below the tolerance
+  int com_iterations = 3;  // at most; stops earlier below the tolerance
   double com_tolerance_m = 1e-4;
   // Reflected rotor inertia J_rotor N^2 per leg joint (hip yaw, hip roll, hip pitch, knee,
   // ankle pitch, ankle roll): the URDF cannot carry it, and on high-ratio drives it is as large as
@@ -67,7 +67,7 @@ struct WholeBodyParams {
 };
 
 struct WholeBodySolution {
-  Eigen::VectorXd q_rad;      // model order
+  Eigen::VectorXd q_rad;  // model order
   Eigen::VectorXd dq_radps;
   Eigen::VectorXd tau_ff_Nm;
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
@@ -76,7 +76,7 @@ struct WholeBodySolution {
   int iterations = 0;
   std::array<IkStatus, 2> ik{IkStatus::kOk, IkStatus::kOk};
   std::array<bool, 2> velocity_ok{true, true};  // false: singular leg, its qdot is 0
-  Eigen::VectorXd ddq_radps2;  // filtered desired joint accelerations
+  Eigen::VectorXd ddq_radps2;                   // filtered desired joint accelerations
 };
 
 class WholeBodyReference {

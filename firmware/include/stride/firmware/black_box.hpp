@@ -34,8 +34,9 @@ struct BlackBoxRecord {
   std::int32_t wake_latency_ns = 0;
   // Per joint (float: plenty for a log, half the memory of double).
   std::array<float, hal::kMaxJoints> q_rad{}, dq_radps{}, tau_Nm{};
-  std::array<float, hal::kMaxJoints> q_cmd_rad{}, dq_cmd_radps{}, kp_cmd{}, kd_cmd{}, tau_ff_cmd_Nm{};
-  std::array<std::uint8_t, hal::kMaxJoints> request{};  // hal::DriveRequest
+  std::array<float, hal::kMaxJoints> q_cmd_rad{}, dq_cmd_radps{}, kp_cmd{}, kd_cmd{},
+      tau_ff_cmd_Nm{};
+  std::array<std::uint8_t, hal::kMaxJoints> request{};       // hal::DriveRequest
   std::array<std::uint8_t, hal::kMaxJoints> missed_reads{};  // saturated at 255
   std::array<float, 4> imu_q_wxyz{};
   std::array<float, 3> gyro_radps{}, accel_mps2{};

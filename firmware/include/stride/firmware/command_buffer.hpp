@@ -54,8 +54,8 @@ class TripleBuffer {
   // Producer: publish a copy of `value`, replacing any value not yet taken.
   void write(const T& value) {
     slots_[back_] = value;
-    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh),
-                                              std::memory_order_acq_rel);
+    const std::uint8_t old =
+        middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = old & kIndexMask;
   }
   // Consumer: the newest value if one was published since the last call, else nullptr. The
@@ -71,9 +71,9 @@ class TripleBuffer {
   static constexpr std::uint8_t kFresh = 0x4;
   static constexpr std::uint8_t kIndexMask = 0x3;
   std::array<T, 3> slots_{};
-  std::uint8_t back_ = 0;                   // producer's slot
-  std::atomic<std::uint8_t> middle_{1};     // newest complete slot (+ fresh flag)
-  std::uint8_t front_ = 2;                  // consumer's slot
+  std::uint8_t back_ = 0;                // producer's slot
+  std::atomic<std::uint8_t> middle_{1};  // newest complete slot (+ fresh flag)
+  std::uint8_t front_ = 2;               // consumer's slot
   static_assert(std::atomic<std::uint8_t>::is_always_lock_free);
 };
 

@@ -98,16 +98,16 @@ struct RealtimeConfig {
 // The supervisor's settings (section `supervisor`, optional: these defaults when absent). Cycle
 // counts for lost replies and deadline misses stay in `thresholds`.
 struct SupervisorSettings {
-  double ramp_time_s = 2.0;               // arming: measured posture -> standing posture
-  double arm_probe_timeout_s = 0.2;       // every drive must answer within this when arming
-  double arm_position_margin_rad = 0.05;  // tolerance beyond the limits accepted at arming
-  double position_limit_margin_rad = 0.1;  // beyond the limits by more while armed: fault
+  double ramp_time_s = 2.0;                  // arming: measured posture -> standing posture
+  double arm_probe_timeout_s = 0.2;          // every drive must answer within this when arming
+  double arm_position_margin_rad = 0.05;     // tolerance beyond the limits accepted at arming
+  double position_limit_margin_rad = 0.1;    // beyond the limits by more while armed: fault
   std::uint32_t limit_violation_cycles = 2;  // consecutive cycles over a limit before a fault
   double temperature_max_C = 80.0;
   std::uint32_t implausible_replies_max = 3;  // rejected replies of one drive within the window
   double implausible_window_s = 1.0;
-  double tilt_max_rad = 0.8;        // pelvis tilt (IMU) beyond this: fall
-  double command_timeout_s = 0.5;   // open-ended walk_velocity not renewed: finish step, stand
+  double tilt_max_rad = 0.8;          // pelvis tilt (IMU) beyond this: fall
+  double command_timeout_s = 0.5;     // open-ended walk_velocity not renewed: finish step, stand
   double still_velocity_radps = 0.1;  // shutdown: joints count as still below this ...
   double still_time_s = 0.3;          // ... for this long
   double shutdown_timeout_s = 5.0;    // shutdown damping gives up waiting after this

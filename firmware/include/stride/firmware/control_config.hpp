@@ -16,9 +16,11 @@ struct JointConfig;
 
 struct ControlConfig {
   control::WalkingControllerParams walking{};
-  double startup_blend_s = 1.0;             // posture hold -> walking controller
-  double damping_kd_Nm_s_per_rad = 2.0;     // Damp / EStop / fall
+  double startup_blend_s = 1.0;          // posture hold -> walking controller
+  double damping_kd_Nm_s_per_rad = 2.0;  // Damp / EStop / fall
   control::GoalPath goal_path = control::GoalPath::kTurnWalkTurn;
+  // Steps planned ahead for an open-ended velocity command (duration 0), renewed by each command.
+  double open_velocity_horizon_s = 2.0;
 };
 
 // Parses the section at `r`. Gains are checked against the drive ranges of the joints they apply

@@ -29,13 +29,14 @@ struct DdsCommandSettings {
 };
 
 struct DdsConfig {
+  bool enabled = true;          // false: no Fast DDS at all (no telemetry, no DDS commands)
   std::uint32_t domain_id = 0;  // 0..232 (the RTPS port mapping's limit)
   // IPv4 addresses of the interfaces UDP may use. Only loopback by default: a fresh install talks
   // to processes on this machine and nobody else; add the robot's LAN address to be seen.
   std::vector<std::string> interfaces{"127.0.0.1"};
   bool shared_memory = true;         // same-machine data over shared memory
   std::size_t ring_capacity = 1024;  // snapshots: 2 s at 500 Hz before the ring drops
-  double history_s = 1.0;            // writer history depth, in seconds at the topic's rate
+  double history_s = 2.0;            // writer history depth, in seconds at the topic's rate
   TopicRate joint_states{}, imu{}, estimator{}, controller{}, cycle_timing{};
   TopicRate supervisor{50.0, 10};
   double comms_status_hz = 1.0;  // wall clock; 0 = off

@@ -15,11 +15,15 @@
 
 namespace stride::firmware {
 
+class WalkingControllerAdapter;
+
 struct InnerController {
   std::string name;
   std::unique_ptr<Controller> controller;
   CommandSink* sink = nullptr;            // null: takes no walking commands
   SupervisedController* hooks = nullptr;  // null: no fall flag, no estimate to check
+  // The walking controller, when it is the inner one (telemetry reads its estimate and plan).
+  const WalkingControllerAdapter* walking = nullptr;
 };
 
 // The names make_inner_controller() accepts, the default first.

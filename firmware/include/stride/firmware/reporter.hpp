@@ -27,9 +27,9 @@ struct CommandLogEntry {
 };
 
 struct ReporterOptions {
-  std::string black_box_dir;          // "" = no black-box files
-  double post_fault_s = 0.5;          // dump this long after a fault
-  double status_period_s = 0.0;       // 0 = no periodic status line
+  std::string black_box_dir;                // "" = no black-box files
+  double post_fault_s = 0.5;                // dump this long after a fault
+  double status_period_s = 0.0;             // 0 = no periodic status line
   std::function<std::int64_t()> origin_ns;  // the run's t = 0 on CLOCK_MONOTONIC (0 = unknown)
   std::function<std::string()> status;      // the periodic line's text
 };

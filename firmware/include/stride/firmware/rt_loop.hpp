@@ -69,6 +69,14 @@ struct RtLoopStats {
   std::int64_t last_wake_ns = 0;
 };
 
+// Called on the real-time thread after every cycle, e.g. to hand telemetry off (comms'
+// FirmwareTelemetry). Must not allocate, lock or block.
+class CycleObserver {
+ public:
+  virtual ~CycleObserver() = default;
+  virtual void after_cycle(std::int64_t wake_ns, const CycleReport& report) noexcept = 0;
+};
+
 class RtLoop {
  public:
   // `stop` (set from a signal handler, --duration, the script) asks the supervisor to shut down.
@@ -77,6 +85,8 @@ class RtLoop {
 
   // On the real-time thread. Returns once the supervisor is finished.
   void run();
+  // Before run(); may be null.
+  void set_observer(CycleObserver* observer) { observer_ = observer; }
 
   // Bytes of stack touched before the loop starts.
   static constexpr std::size_t kStackPrefaultBytes = 256 * 1024;
@@ -91,6 +101,7 @@ class RtLoop {
   BlackBox* black_box_;
   std::int64_t period_ns_;
   const std::atomic<bool>& stop_;
+  CycleObserver* observer_ = nullptr;
   std::atomic<std::uint64_t> cycles_{0}, skipped_{0};
   std::atomic<std::int64_t> start_ns_{0}, last_wake_ns_{0};
 };

@@ -222,7 +222,8 @@ class Supervisor final : public Controller {
   struct JointLimitsRt {
     double q_min = 0.0, q_max = 0.0, dq_max = 0.0, tau_max = 0.0, damping_kd = 0.0;
   };
-  std::array<JointLimitsRt, hal::kMaxJoints> limits_{};
+  std::array<JointLimitsRt, hal::kMaxJoints> limits_{};  // dq_max, tau_max: + encoding steps
+  std::array<double, hal::kMaxJoints> effort_max_{};     // as configured (setpoint clamp)
 
   SupervisorState state_ = SupervisorState::kDisarmed;
   SupervisorState before_arming_ = SupervisorState::kDisarmed;  // where a refused arm returns to

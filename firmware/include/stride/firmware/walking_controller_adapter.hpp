@@ -13,6 +13,10 @@
 //   kDamping  Damp, EStop or a detected fall: kp = 0, kd = damping_kd, no torque. Left by Arm
 //             (EStop) or Arm / Stand (Damp): the posture hold ramps from where the robot is.
 //
+// A velocity command with duration 0 walks open-ended: it plans open_velocity_horizon_s of steps,
+// the next one replans from where the robot then is, and Stand (the supervisor's command
+// watchdog) finishes the step in progress and stands.
+//
 // Commands are validated in submit(): finite numbers, ranges, plan length and timing, and step
 // feasibility from the current feet through the stepping limits (the footstep queue). A rejected
 // command changes nothing and names the reason. Before the walking controller runs, a walking
@@ -65,6 +69,7 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   bool apply_walk(const Command& command, const char** reason);
   void fill_input(std::int64_t now_ns, const hal::RobotState& state);
   bool ready_to_walk(const hal::RobotState& state) const;
+  control::VelocityCommand velocity(const WalkVelocityCommand& v) const;
   void damping_command(const hal::RobotState& state, hal::RobotCommand& command) const;
   void clamp_into(std::size_t j, hal::JointCommand& c) const;
   const char* reject(const char* why, const char** reason);

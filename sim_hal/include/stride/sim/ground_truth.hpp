@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace stride::sim {
 
@@ -29,7 +30,15 @@ struct GroundTruthSample {
   std::array<double, 2> dcm_m{};  // ξ = c + ċ/ω, ω = sqrt(g / z_com), horizontal
   FootTruth left, right;
   bool non_foot_contact = false;  // a geom other than the feet touches the ground
+  // Which bodies those geoms belong to: bit b is MuJoCo body b (a mask, so that sampling at
+  // control rate allocates nothing; the model has at most kMaxGroundTruthBodies bodies).
+  std::uint64_t non_foot_contact_bodies = 0;
 };
+
+inline constexpr int kMaxGroundTruthBodies = 64;
+
+// Lowest body id in a non-foot contact mask, −1 for none.
+int first_body_of_mask(std::uint64_t mask);
 
 // Ids the computation needs, looked up once.
 struct GroundTruthIds {
@@ -57,14 +66,16 @@ class GroundTruthCsv {
   ~GroundTruthCsv();
   GroundTruthCsv(const GroundTruthCsv&) = delete;
   GroundTruthCsv& operator=(const GroundTruthCsv&) = delete;
-  // Throws std::runtime_error when the file cannot be created.
-  void open(const std::string& path);
+  // Throws std::runtime_error when the file cannot be created. `m` names the bodies of the
+  // non_foot_contact_bodies column.
+  void open(const std::string& path, const mjModel* m);
   bool is_open() const { return f_ != nullptr; }
   void write(const GroundTruthSample& s);
   void close();
 
  private:
   std::FILE* f_ = nullptr;
+  std::vector<std::string> body_names_;
 };
 
 }  // namespace stride::sim

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "stride/firmware/commands.hpp"
 #include "stride/firmware/controller.hpp"
@@ -32,6 +33,13 @@ struct ScenarioReport {
   std::uint64_t touchdowns = 0;
   std::uint64_t drift_events = 0;
   std::uint64_t gantry_catches = 0;
+  // Bodies other than the feet that touched the ground (by MuJoCo body id), and the first one.
+  std::vector<std::string> non_foot_contact_bodies;
+  struct BodyContact {
+    std::string body;
+    double t_s = 0.0;
+  };
+  std::optional<BodyContact> first_non_foot_contact;
 
   // The controller's own account, and the simulator's judgement of its plan.
   firmware::ControllerReport controller{};

@@ -56,6 +56,12 @@ struct SimSummary {
   std::uint64_t touchdowns = 0;
   std::uint64_t drift_events = 0;
   std::uint64_t gantry_catches = 0;
+  // Every body other than the feet that touched the ground during the run (mask as in
+  // GroundTruthSample), and the first of them: lowest body id among those touching in the first
+  // sample that had any.
+  std::uint64_t non_foot_contact_bodies = 0;
+  int first_non_foot_contact_body = -1;
+  double first_non_foot_contact_s = -1.0;
   std::uint64_t physics_steps = 0;
   std::uint64_t drive_frames_received = 0;
   std::uint64_t drive_replies_sent = 0;

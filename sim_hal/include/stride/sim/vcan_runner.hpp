@@ -2,10 +2,12 @@
 // loop tests, or any CAN interface), paced to real time with absolute clock_nanosleep deadlines.
 // Same Simulator as lockstep (same drives, sensors, perturbations and ground-truth report); the
 // firmware is a separate process that drives it over the buses. Localization estimates are
-// produced and counted but have no way into another process yet (a later issue: Fast DDS).
+// produced and counted, and handed to VcanOptions::localization when set (stride-sim vcan --dds
+// publishes them over Fast DDS).
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,9 @@ struct VcanOptions {
   std::string ground_truth_csv;
   // Set (from a signal handler, another thread) to end the run early; the report is still written.
   const std::atomic<bool>* stop = nullptr;
+  // Each localization estimate when it is delivered, stamped on CLOCK_MONOTONIC (the firmware's
+  // cycle clock) with the instant it describes. Called on the simulation's thread.
+  std::function<void(const firmware::LocalizationPoseCommand&)> localization;
 };
 
 // Throws std::runtime_error (e.g. SocketCanError when an interface is missing).

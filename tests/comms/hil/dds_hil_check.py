@@ -1,0 +1,110 @@
+#!/usr/bin/python3
+"""Judges a DDS demo run (dds_hil_test.sh): OUT holds hil_run.sh's artifacts, the drill's log and
+the recording (OUT/recording, stride-record).
+
+    dds_hil_check.py OUT
+
+Checks, each printed with its numbers:
+  1. the footstep plan and the e-stop sent over DDS were accepted (the drill's stride-cmd);
+  2. the robot walked: the simulator's pelvis went forward >= 0.35 m (the plan: 0.5 m) and the
+     feet touched down >= 6 times after the plan was sent;
+  3. localization estimates arrived over DDS: stride-sim published them, the listener's verdicts
+     for them are in the recording (>= 20);
+  4. the e-stop damped the robot: the supervisor's telemetry went to FAULT with issue ESTOP, the
+     faults topic says estop, and the joints' setpoints after it have kp = 0 and kd > 0;
+  5. the recording lost nothing: no sequence gap on any topic.
+Exit status 0 when all hold.
+"""
+import csv
+import os
+import re
+import sys
+
+
+def rows(path):
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def f(r, k, d=float("nan")):
+    try:
+        return float(r.get(k))
+    except (TypeError, ValueError):
+        return d
+
+
+def main():
+    out = sys.argv[1]
+    rec = os.path.join(out, "recording")
+    ok = True
+
+    def check(cond, what):
+        nonlocal ok
+        print("%s %s" % ("ok  " if cond else "FAIL", what))
+        ok = ok and cond
+
+    drill = open(os.path.join(out, "drill.log")).read() if os.path.exists(
+        os.path.join(out, "drill.log")) else ""
+    check("accepted: footsteps" in drill, "footstep plan over DDS accepted")
+    check("accepted: estop" in drill, "e-stop over DDS accepted")
+
+    # The robot's time of the e-stop: the supervisor's first FAULT sample in the recording.
+    sup = rows(os.path.join(rec, "supervisor.csv"))
+    estop = [r for r in sup if r.get("state") == "6" and r.get("active_issue") == "1"]
+    check(bool(estop), "supervisor telemetry: FAULT with issue ESTOP (%d samples)" % len(estop))
+    t_estop = f(estop[0], "stamp_ns") * 1e-9 if estop else float("inf")
+
+    gt = rows(os.path.join(out, "ground_truth.csv"))
+    xs = [f(r, "base_x_m") for r in gt]
+    walked = max(xs) - xs[0] if xs else 0.0
+    check(walked >= 0.35, "pelvis went forward %.3f m (>= 0.35; plan 0.5)" % walked)
+    touchdowns = 0
+    for side in ("l", "r"):
+        prev = None
+        for r in gt:
+            c = r.get(side + "_contact") == "1"
+            if prev is False and c:
+                touchdowns += 1
+            prev = c
+    check(touchdowns >= 6, "%d touchdowns in the simulator (>= 6)" % touchdowns)
+
+    sim_log = open(os.path.join(out, "sim.log")).read() if os.path.exists(
+        os.path.join(out, "sim.log")) else ""
+    m = re.search(r"(\d+) localization estimates published", sim_log)
+    published = int(m.group(1)) if m else 0
+    results = rows(os.path.join(rec, "command_results.csv"))
+    loc = [r for r in results if r.get("command") == "5"]
+    loc_ok = [r for r in loc if r.get("accepted") == "1"]
+    check(published >= 20, "stride-sim published %d localization estimates" % published)
+    check(len(loc) >= 20, "%d localization verdicts from the robot's listener (%d accepted)"
+          % (len(loc), len(loc_ok)))
+
+    faults = rows(os.path.join(rec, "faults.csv"))
+    check(any(r.get("issue_name") == "estop" for r in faults),
+          "faults topic: %s" % [r.get("issue_name") for r in faults])
+    js = rows(os.path.join(rec, "joint_states.csv"))
+    after = [r for r in js if f(r, "stamp_ns") * 1e-9 > t_estop + 0.1]
+    damped = 0
+    for r in after:
+        kps = [f(r, k) for k in r if k.endswith(".kp_nm_per_rad")]
+        kds = [f(r, k) for k in r if k.endswith(".kd_nm_s_per_rad")]
+        reqs = [r[k] for k in r if k.endswith(".request")]
+        if kps and all(v == 0.0 for v in kps) and all(v > 0.0 for v in kds) and all(
+                q == "4" for q in reqs):
+            damped += 1
+    check(after and damped >= 0.9 * len(after),
+          "joint setpoints after the e-stop: kp 0, kd > 0 in %d of %d samples"
+          % (damped, len(after)))
+
+    summary = rows(os.path.join(rec, "summary.csv"))
+    gaps = {r["topic"]: r["gaps"] for r in summary if r.get("gaps") not in ("0", None)}
+    est = [r for r in summary if r["topic"] == "estimator"]
+    check(bool(summary) and not gaps, "recording: no gaps (%s estimator samples)%s"
+          % (est[0]["samples"] if est else "?", "" if not gaps else " gaps: %s" % gaps))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

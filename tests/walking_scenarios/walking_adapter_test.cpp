@@ -1,0 +1,171 @@
+// The firmware side of the walking controller (label unit): the `control:` section of robot.yaml
+// (validated key by key with its path), and the adapter's command validation (a rejection names
+// the reason and changes nothing) and damping modes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "stride/firmware/config.hpp"
+#include "stride/firmware/posture_hold.hpp"
+#include "stride/firmware/walking_controller_adapter.hpp"
+
+namespace stride::firmware {
+namespace {
+
+const std::string kRobotYaml = std::string(STRIDE_ROBOTS_DIR) + "/stride_biped/robot.yaml";
+
+std::string shipped_text() {
+  std::FILE* f = std::fopen(kRobotYaml.c_str(), "rb");
+  std::string s;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+  std::fclose(f);
+  return s;
+}
+
+RobotConfig parse_with(const std::string& from, const std::string& to) {
+  std::string text = shipped_text();
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  return parse_robot_config(text, "robot.yaml", std::string(STRIDE_ROBOTS_DIR) + "/stride_biped");
+}
+
+TEST(ControlConfig, TheShippedConfigHasTheWalkingSection) {
+  const RobotConfig c = load_robot_config(kRobotYaml);
+  ASSERT_TRUE(c.control.has_value());
+  const control::WalkingControllerParams& w = c.control->walking;
+  EXPECT_DOUBLE_EQ(w.com_height_m, 0.50);
+  EXPECT_DOUBLE_EQ(w.gait.default_timing.double_support_s, 0.2);
+  EXPECT_DOUBLE_EQ(w.gait.default_timing.single_support_s, 0.6);
+  EXPECT_DOUBLE_EQ(w.stabilizer.kp_per_s, 3.0);
+  EXPECT_DOUBLE_EQ(w.stabilizer.ki_per_s2, 1.0);
+  EXPECT_DOUBLE_EQ(w.stance_gains.kp_Nm_per_rad[3], 400.0);  // knee
+  EXPECT_DOUBLE_EQ(w.swing_gains.kd_Nm_s_per_rad[5], 0.8);   // ankle roll
+  EXPECT_STREQ(control::validate(w), "");
+}
+
+TEST(ControlConfig, ErrorsNameTheKey) {
+  try {
+    parse_with("  com_height_m: 0.50", "  com_height_m: 5.0");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.com_height_m") << e.what();
+  }
+  try {
+    // A gain beyond the AK80-64's MIT kd range (5).
+    parse_with("      knee: {kp: 400.0, kd: 5.0}", "      knee: {kp: 400.0, kd: 9.0}");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.gains.stance.knee.kd") << e.what();
+  }
+  try {
+    parse_with("    double_support_s: 0.2\n    step_height_m",
+               "    double_support_s: 0.9\n    step_height_m");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.gait.double_support_s") << e.what();
+  }
+  try {
+    parse_with("  fall: {max_tilt_rad: 0.6,", "  fall: {max_tilt_radians: 0.6,");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("control.fall"), std::string::npos) << e.what();
+  }
+}
+
+struct AdapterFixture : ::testing::Test {
+  AdapterFixture()
+      : robot(load_robot_config(kRobotYaml)),
+        adapter(robot, robot.control.value_or(ControlConfig{}), posture_hold_config(robot)) {}
+  RobotConfig robot;
+  WalkingControllerAdapter adapter;
+};
+
+FootstepPlanCommand forward_plan(double stride_m) {
+  FootstepPlanCommand p;
+  p.num_steps = 2;
+  p.steps[0] = {Side::kLeft, {stride_m, 0.1, 0.0}};
+  p.steps[1] = {Side::kRight, {stride_m, -0.1, 0.0}};
+  p.step_duration_s = 1.0;
+  p.double_support_s = 0.3;
+  return p;
+}
+
+TEST_F(AdapterFixture, RejectsBadCommandsWithAReason) {
+  const char* why = nullptr;
+  FootstepPlanCommand nan_plan = forward_plan(0.1);
+  nan_plan.steps[1].world_sole.x_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(adapter.submit(0, Command{nan_plan}, &why));
+  ASSERT_NE(why, nullptr);
+  EXPECT_NE(std::string(why).find("not finite"), std::string::npos) << why;
+
+  // 0.5 m in one step: beyond the stepping limits' forward reach.
+  EXPECT_FALSE(adapter.submit(0, Command{forward_plan(0.5)}, &why));
+  EXPECT_NE(std::string(why).find("infeasible plan: step 0"), std::string::npos) << why;
+  EXPECT_NE(std::string(why).find("forward"), std::string::npos) << why;
+
+  FootstepPlanCommand fast = forward_plan(0.1);
+  fast.step_duration_s = 0.3;
+  fast.double_support_s = 0.2;  // 0.1 s of swing
+  EXPECT_FALSE(adapter.submit(0, Command{fast}, &why));
+  EXPECT_NE(std::string(why).find("single support"), std::string::npos) << why;
+
+  EXPECT_FALSE(adapter.submit(0, Command{WalkVelocityCommand{0.1, 0.0, 0.0, -1.0}}, &why));
+  EXPECT_NE(std::string(why).find("duration_s"), std::string::npos) << why;
+  // Open-ended (0): accepted, a horizon of steps is planned.
+  EXPECT_TRUE(adapter.submit(0, Command{WalkVelocityCommand{0.1, 0.0, 0.0, 0.0}}, &why));
+  EXPECT_FALSE(adapter.submit(0, Command{WalkVelocityCommand{5.0, 0.0, 0.0, 1.0}}, &why));
+
+  GoalCommand goal;
+  goal.world_goal = {std::numeric_limits<double>::infinity(), 0.0, 0.0};
+  EXPECT_FALSE(adapter.submit(0, Command{goal}, &why));
+
+  EXPECT_FALSE(adapter.submit(0, Command{LocalizationPoseCommand{}}, &why));
+  EXPECT_NE(std::string(why).find("localization"), std::string::npos) << why;
+
+  // Feasible: accepted (pending until the controller runs).
+  EXPECT_TRUE(adapter.submit(0, Command{forward_plan(0.1)}, &why)) << (why ? why : "");
+  EXPECT_EQ(adapter.mode(), WalkingControllerAdapter::Mode::kStartup);
+}
+
+TEST_F(AdapterFixture, DampAndEStopGoLimpWithDamping) {
+  const char* why = nullptr;
+  hal::RobotState state{};
+  state.num_joints = robot.joints.size();
+  for (std::size_t i = 0; i < state.num_joints; ++i) {
+    state.joints[i].valid = true;
+    state.joints[i].q_rad = 0.1 * static_cast<double>(i % 3);
+  }
+  hal::RobotCommand cmd{};
+  cmd.num_joints = robot.joints.size();
+
+  EXPECT_TRUE(adapter.submit(0, Command{EStopCommand{}}, &why));
+  EXPECT_EQ(adapter.mode(), WalkingControllerAdapter::Mode::kDamping);
+  adapter.step(2'000'000, state, cmd);
+  for (std::size_t i = 0; i < cmd.num_joints; ++i) {
+    EXPECT_EQ(cmd.joints[i].request, hal::DriveRequest::kCommand);
+    EXPECT_EQ(cmd.joints[i].kp_Nm_per_rad, 0.0);
+    EXPECT_GT(cmd.joints[i].kd_Nm_s_per_rad, 0.0);
+    EXPECT_EQ(cmd.joints[i].tau_ff_Nm, 0.0);
+    EXPECT_DOUBLE_EQ(cmd.joints[i].q_rad, state.joints[i].q_rad);
+  }
+  // Walking commands are refused while damping; an e-stop is left only by Arm.
+  EXPECT_FALSE(adapter.submit(0, Command{forward_plan(0.1)}, &why));
+  EXPECT_FALSE(adapter.submit(0, Command{StandCommand{}}, &why));
+  EXPECT_EQ(adapter.mode(), WalkingControllerAdapter::Mode::kDamping);
+  EXPECT_TRUE(adapter.submit(0, Command{ArmCommand{}}, &why));
+  EXPECT_EQ(adapter.mode(), WalkingControllerAdapter::Mode::kStartup);
+
+  // Damp is left by Stand too.
+  EXPECT_TRUE(adapter.submit(0, Command{DampCommand{}}, &why));
+  EXPECT_EQ(adapter.mode(), WalkingControllerAdapter::Mode::kDamping);
+  EXPECT_TRUE(adapter.submit(0, Command{StandCommand{}}, &why));
+  EXPECT_EQ(adapter.mode(), WalkingControllerAdapter::Mode::kStartup);
+}
+
+}  // namespace
+}  // namespace stride::firmware
