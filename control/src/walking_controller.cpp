@@ -292,43 +292,54 @@ Pose2 WalkingController::stance_target(int i, double t_s, double* z_m) const {
   return p;
 }
 
-bool WalkingController::trailing_leg_at_limit(Side side, double t_end_s, double pitch_rad) const {
-  std::array<Pose2, 2> pose;
-  std::array<double, 2> z{};
-  for (int k = 0; k < 2; ++k) pose[k] = stance_target(k, t_end_s, &z[k]);
+Eigen::Isometry3d WalkingController::predicted_pelvis(double t_s) const {
   // Both feet carry the robot at the end of the double support: the CoM is at the walking height
   // above their mean, over the planned CoM; the pelvis is placed from it as the whole-body
   // reference would (its last CoM offset), with the last commanded orientation.
-  const Eigen::Vector2d c = planner_.at(t_end_s).com_m;
+  std::array<double, 2> z{};
+  for (int k = 0; k < 2; ++k) stance_target(k, t_s, &z[k]);
+  const Eigen::Vector2d c = planner_.at(t_s).com_m;
   const Eigen::Matrix3d& R = target_.world_R_pelvis;
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
   world_T_pelvis.linear() = R;
   world_T_pelvis.translation() =
       Eigen::Vector3d(c.x(), c.y(), 0.5 * (z[0] + z[1]) + params_.com_height_m) -
       R * whole_body_.pelvis_p_com();
+  return world_T_pelvis;
+}
+
+bool WalkingController::leg_at_limit(Side side, const Eigen::Isometry3d& world_T_pelvis, double t_s,
+                                     double pitch_rad) const {
   const int i = static_cast<int>(side);
+  double z = 0.0;
+  const Pose2 flat = stance_target(i, t_s, &z);
   const Eigen::Isometry3d world_T_sole =
-      on_toe(Eigen::Vector3d(pose[i].x_m, pose[i].y_m, z[i]), pose[i].yaw_rad, pitch_rad,
+      on_toe(Eigen::Vector3d(flat.x_m, flat.y_m, z), flat.yaw_rad, pitch_rad,
              0.5 * params_.limits.foot_length_m);
   const LegIk& leg = whole_body_.leg(side);
   LegIk::LegJoints q;
   const IkStatus st = leg.solve(world_T_pelvis.inverse() * world_T_sole, q);
   if (st == IkStatus::kInvalidTarget || reach_clamped(st)) return true;
   // The IK clamps into the limits, so a joint that would pass one sits on it: within the margin.
+  // Only the limits a lifted heel moves away from: the straight knee and the ankle's
+  // dorsiflexion, both the lower limits (the knee bends positive; a foot behind the hip is
+  // dorsiflexed negative).
   const double m = params_.toe_off.limit_margin_rad;
   for (const int k : {3, 4}) {  // knee, ankle pitch
-    if (q[k] < leg.lower_rad()[k] + m || q[k] > leg.upper_rad()[k] - m) return true;
+    if (q[k] < leg.lower_rad()[k] + m) return true;
   }
   return false;
 }
 
-double WalkingController::toe_off_pitch(Side side, double t_end_s) const {
+double WalkingController::toe_off_pitch(Side side, const Eigen::Isometry3d& world_T_pelvis,
+                                        double t_s) const {
   double lo = 0.0, hi = params_.toe_off.max_pitch_rad;
-  if (trailing_leg_at_limit(side, t_end_s, hi)) return hi;
+  if (!leg_at_limit(side, world_T_pelvis, t_s, 0.0)) return 0.0;
+  if (leg_at_limit(side, world_T_pelvis, t_s, hi)) return hi;
   // Bisection to ~1e-4 rad: the heel lifts no more than the limits need.
   for (int k = 0; k < 12; ++k) {
     const double mid = 0.5 * (lo + hi);
-    (trailing_leg_at_limit(side, t_end_s, mid) ? lo : hi) = mid;
+    (leg_at_limit(side, world_T_pelvis, t_s, mid) ? lo : hi) = mid;
   }
   return hi;
 }
@@ -339,8 +350,10 @@ double WalkingController::toe_pitch(int i, double t_s, double* rate_radps) const
   if (toe_off_) {
     const double T = std::max(toe_t1_s_ - toe_t0_s_, 1e-3);
     const double x = (t_s - toe_t0_s_) / T;
+    const double ramp = toe_pitch_end_rad_ * min_jerk(x);
+    if (toe_pitch_floor_rad_ > ramp) return toe_pitch_floor_rad_;
     if (x < 1.0) *rate_radps = toe_pitch_end_rad_ * min_jerk_rate(x) / T;
-    return toe_pitch_end_rad_ * min_jerk(x);
+    return ramp;
   }
   if (toe_release_s_ > 0.0 && t_s < toe_release_t0_s_ + toe_release_s_) {
     const double x = (t_s - toe_release_t0_s_) / toe_release_s_;
@@ -456,7 +469,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   // Toe-off: would the trailing (next swing) leg hit a knee or ankle limit at liftoff?
   if (before == WalkingState::kDoubleSupport && params_.toe_off.enabled && queue_.size() > 0 &&
       !stop_requested_ && std::isfinite(fsm_.phase_end_s())) {
-    fi.toe_off_required = trailing_leg_at_limit(queue_.front().side, fsm_.phase_end_s(), 0.0);
+    const double t_end = fsm_.phase_end_s();
+    fi.toe_off_required = leg_at_limit(queue_.front().side, predicted_pelvis(t_end), t_end, 0.0);
   }
   fi.fall_detected = out_.fall.falling;
   fi.stop_requested = stop_requested_;
@@ -472,10 +486,23 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     toe_foot_ = static_cast<int>(queue_.front().side);
     toe_t0_s_ = t;
     toe_t1_s_ = fo.phase_end_s;
-    toe_pitch_end_rad_ = toe_off_pitch(queue_.front().side, fo.phase_end_s);
+    toe_pitch_end_rad_ =
+        toe_off_pitch(queue_.front().side, predicted_pelvis(fo.phase_end_s), fo.phase_end_s);
+    toe_pitch_floor_rad_ = 0.0;
     toe_release_s_ = 0.0;
     toe_off_ = true;
     ++stats_.toe_offs;
+  }
+  if (toe_off_ && fo.state == WalkingState::kToeOff) {
+    // The prediction misses what the feedback adds to the CoM: the pitch the leg needs at the
+    // last commanded pelvis is a floor under the planned rise (it only grows: the heel does not
+    // drop back mid toe-off).
+    // Rate limited (the full pitch in release_s at most): one cycle's pelvis is no reason to
+    // snap the foot.
+    const double need =
+        toe_off_pitch(static_cast<Side>(toe_foot_), whole_body_.solution().world_T_pelvis, t);
+    const double step = params_.toe_off.max_pitch_rad / params_.toe_off.release_s * dt;
+    toe_pitch_floor_rad_ = std::clamp(need, toe_pitch_floor_rad_, toe_pitch_floor_rad_ + step);
   }
   if (fo.events.liftoff) start_swing(t);
   if (toe_off_ && fo.state != WalkingState::kToeOff) {
@@ -645,8 +672,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
       // Pitched about the toe line: the sole centre turns about the toe.
       target_.world_T_sole[i] = on_toe(p, yaw[i], pitch[i], half_foot_m);
       const Eigen::Vector3d w =
-          pitch_rate[i] * (Eigen::AngleAxisd(yaw[i], Eigen::Vector3d::UnitZ()) *
-                           Eigen::Vector3d::UnitY());
+          pitch_rate[i] *
+          (Eigen::AngleAxisd(yaw[i], Eigen::Vector3d::UnitZ()) * Eigen::Vector3d::UnitY());
       const Eigen::Vector3d lever =
           target_.world_T_sole[i].translation() - toe_point(p, yaw[i], half_foot_m);
       target_.sole_twist_world[i] << v + w.cross(lever), w + Eigen::Vector3d(0.0, 0.0, yaw_rate[i]);
@@ -693,9 +720,9 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     c.cop_world_m << split[i]->cop_m, stance_z[i];
     if (on_toe_support[i]) {
       // Only the toe line touches: the foot's share of the load acts there.
-      c.cop_world_m = toe_point(Eigen::Vector3d(stance_pose[i].x_m, stance_pose[i].y_m,
-                                                stance_z[i]),
-                                stance_pose[i].yaw_rad, half_foot_m);
+      c.cop_world_m =
+          toe_point(Eigen::Vector3d(stance_pose[i].x_m, stance_pose[i].y_m, stance_z[i]),
+                    stance_pose[i].yaw_rad, half_foot_m);
     }
   }
 

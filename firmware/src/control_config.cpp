@@ -49,8 +49,8 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
   c.startup_blend_s = r.get_or<double>("startup_blend_s", c.startup_blend_s, in_range(0.01, 10.0));
   c.damping_kd_Nm_s_per_rad =
       r.get_or<double>("damping_kd_Nm_s_per_rad", c.damping_kd_Nm_s_per_rad, non_negative);
-  c.open_velocity_horizon_s = r.get_or<double>("open_velocity_horizon_s",
-                                               c.open_velocity_horizon_s, in_range(0.5, 30.0));
+  c.open_velocity_horizon_s =
+      r.get_or<double>("open_velocity_horizon_s", c.open_velocity_horizon_s, in_range(0.5, 30.0));
   w.standing_recentre_s =
       r.get_or<double>("standing_recentre_s", w.standing_recentre_s, in_range(0.1, 10.0));
   w.gain_blend_s = r.get_or<double>("gain_blend_s", w.gain_blend_s, in_range(0.001, 1.0));

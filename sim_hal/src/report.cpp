@@ -33,9 +33,8 @@ void fill_from_simulator(const Simulator& sim, ScenarioReport& r) {
   }
   r.first_non_foot_contact.reset();
   if (s.first_non_foot_contact_body >= 0) {
-    r.first_non_foot_contact =
-        ScenarioReport::BodyContact{body_name(s.first_non_foot_contact_body),
-                                    s.first_non_foot_contact_s};
+    r.first_non_foot_contact = ScenarioReport::BodyContact{body_name(s.first_non_foot_contact_body),
+                                                           s.first_non_foot_contact_s};
   }
   r.physics_steps = s.physics_steps;
   r.drive_frames_received = s.drive_frames_received;

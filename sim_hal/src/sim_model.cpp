@@ -152,14 +152,15 @@ SimModel::SimModel(const std::string& urdf_path, const SimConfig& config,
                    const ModelMismatch& mismatch, const TerrainParams& terrain) {
   ModelPtr urdf_model;
   const std::string contact = urdf_mujoco_contact_section(read_file(urdf_path));
-  const std::string mjcf = add_contact_section(add_floor(urdf_to_mjcf(urdf_path, urdf_model)), contact);
+  const std::string mjcf =
+      add_contact_section(add_floor(urdf_to_mjcf(urdf_path, urdf_model)), contact);
   ModelPtr full = compile_mjcf_text(mjcf);
   // mj_loadXML keeps the parsed model of its last call for mj_saveLastXML; nothing needs it now.
   mj_freeLastXML();
   if (full->nexclude != count_of(contact, "<exclude")) {
-    throw std::runtime_error("'" + urdf_path + "': " + std::to_string(count_of(contact, "<exclude")) +
-                             " contact exclusions in <mujoco>, MuJoCo compiled " +
-                             std::to_string(full->nexclude));
+    throw std::runtime_error(
+        "'" + urdf_path + "': " + std::to_string(count_of(contact, "<exclude")) +
+        " contact exclusions in <mujoco>, MuJoCo compiled " + std::to_string(full->nexclude));
   }
 
   // The round trip must not have changed the robot: same bodies (by name), same masses, same

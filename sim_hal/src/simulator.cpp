@@ -330,9 +330,7 @@ void Simulator::settle_standing(double duration_s, const std::vector<double>& q_
   mj_forward(m, d);
 }
 
-void Simulator::open_ground_truth_csv(const std::string& path) {
-  csv_.open(path, model_->model());
-}
+void Simulator::open_ground_truth_csv(const std::string& path) { csv_.open(path, model_->model()); }
 
 double Simulator::joint_position_rad(std::size_t robot_joint) const {
   return model_->data()->qpos[drives_[robot_joint].qpos_adr];

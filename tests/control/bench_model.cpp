@@ -1,6 +1,7 @@
 // Cost of one cycle's kinematics for the 12-DoF biped: FK of every frame, the Jacobian of every
 // frame, CoM (and, for ours, the CoM Jacobian), ours vs orocos-KDL doing the same work on the
-// same URDF. Not part of ctest; run build/<x>/bin/bench_model.
+// same URDF. Not part of ctest; run build/<x>/bin/bench_model. Also compiled into bench_cycle
+// (STRIDE_BENCH_NO_MAIN), which runs it next to the full cycle and prints the KDL / ours ratio.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -188,4 +189,6 @@ BENCHMARK(BM_Kdl_Chains_FkAllJacobiansCom);
 }  // namespace
 }  // namespace stride::control
 
+#ifndef STRIDE_BENCH_NO_MAIN
 BENCHMARK_MAIN();
+#endif

@@ -215,8 +215,11 @@ def main():
                 json.dump(numbers, f, indent=2)
         return 0
 
-    c.check(fw["exit_reason"] == "script shutdown" and fw["final_state"] == "off",
-            "the firmware shut down cleanly (damping, exit motor mode, off)")
+    # The walk ends with the script's shutdown, the drills with a SIGINT (an operator's Ctrl-C).
+    want_exit = "SIGINT" if a.mode == "drills" else "script shutdown"
+    c.check(fw["exit_reason"] == want_exit and fw["final_state"] == "off",
+            "the firmware shut down cleanly on %s (damping, exit motor mode, off; got %s, %s)"
+            % (want_exit, fw["exit_reason"], fw["final_state"]))
     c.check(not sim["fell"], "ground truth: the robot never fell")
     c.check(sim["max_pelvis_descent_speed_mps"] <= 1.0,
             "ground truth: lowered, not dropped (pelvis descent %.3f m/s <= 1)"
@@ -261,11 +264,12 @@ def main():
             if gaps:
                 print("  candump %s command gaps: min %.2f ms, max %.2f ms" % (
                     j0["name"], min(gaps) * 1e3, max(gaps) * 1e3))
-        # Exit motor mode on every drive at the end.
-        for j in joints:
-            exits = [f for f in frames[j["bus"]] if f[1] == j["id"] and f[2] == b"\xff" * 7 + b"\xfd"]
-            if not c.check(len(exits) >= 1, "%s: exit motor mode sent" % j["name"]):
-                break
+
+    # Exit motor mode on every drive at the end (after the shutdown's damping).
+    for j in joints:
+        exits = [f for f in frames[j["bus"]] if f[1] == j["id"] and f[2] == b"\xff" * 7 + b"\xfd"]
+        if not c.check(len(exits) >= 1, "%s: exit motor mode sent" % j["name"]):
+            break
 
     if a.mode == "drills":
         kinds = [(f["kind"], f["joint"], f["bus"]) for f in fw["faults"]]

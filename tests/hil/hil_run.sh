@@ -12,8 +12,8 @@
 # frame takes most of the CPU the rig has and it falls behind and drops frames), sim.json + ground_truth.csv (the
 # simulator's report and time series), firmware.json (the firmware's report), blackbox/ (its
 # black-box CSVs), sim.log, firmware.log, drill.log. A --drill file is sourced in the background
-# once the firmware runs, with FW_T0 (its start, seconds since the epoch) and at_fw T (sleep until
-# FW_T0 + T) defined. Exit status: the firmware's (0 = clean shutdown), 3 if the simulator never
+# once the firmware runs, with FW_T0 (its start, seconds since the epoch), FW_PID (its process) and
+# at_fw T (sleep until FW_T0 + T) defined. Exit status: the firmware's (0 = clean shutdown), 3 if the simulator never
 # came up, 4 if the firmware had to be killed.
 set -uo pipefail
 
@@ -96,7 +96,8 @@ timeout -k 10 240 "$bin/stride" --config "$config" --script "$script" --controll
 fw_pid=$!
 pids+=("$fw_pid")
 FW_T0="$EPOCHREALTIME"
-export FW_T0
+FW_PID="$fw_pid"
+export FW_T0 FW_PID
 echo "hil_run: simulator pid $sim_pid, firmware pid $fw_pid (controller $controller), buses $buses"
 
 # 4. The drill's actions, on their own timeline.

@@ -3,10 +3,13 @@
 // the perturbations and determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -16,6 +19,7 @@
 #include "stride/sim/lockstep_runner.hpp"
 #include "stride/sim/report.hpp"
 #include "stride/sim/simulator.hpp"
+#include "stride/sim/walking_controller_factory.hpp"
 
 namespace stride::sim {
 namespace {
@@ -59,6 +63,33 @@ double dist3(const std::array<double, 3>& a, const std::array<double, 3>& b) {
                    (a[2] - b[2]) * (a[2] - b[2]));
 }
 
+// Contacts between two robot geoms at the current step. MuJoCo leaves out parent-child pairs and
+// the URDF's exclusions; anything left while standing or walking is a modelling artefact (or a
+// leg striking the other one, which these runs never do).
+int self_contacts(const Simulator& sim) {
+  const mjModel* m = sim.model().model();
+  const mjData* d = sim.model().data();
+  const int floor = sim.model().floor_geom();
+  int n = 0;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    if (c.geom1 != floor && c.geom2 != floor && m->geom_bodyid[c.geom1] != 0 &&
+        m->geom_bodyid[c.geom2] != 0) {
+      ++n;
+    }
+  }
+  return n;
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string field;
+  while (std::getline(ss, field, ',')) out.push_back(field);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
 TEST(Physics, WithoutDriveTorqueTheRobotCollapses) {
   // Standing start, no gantry, no firmware: the drives hold for 25 ms, then go limp.
   SimOnly s(test::scenario("duration_s: 3.0\nstart: standing\n"));
@@ -69,14 +100,108 @@ TEST(Physics, WithoutDriveTorqueTheRobotCollapses) {
   EXPECT_TRUE(s.sim->summary().fell);
 }
 
+// Runs a limp robot (no gantry, no firmware: after the drives' 25 ms timeout every gain is zero)
+// to its end and checks that the ground truth names the first body other than a foot that reached
+// the ground, alike in the summary, the report and the CSV. Returns that body, then every body
+// that touched.
+std::vector<std::string> run_limp_and_check_named(const std::string& yaml, const std::string& tag) {
+  SimOnly s(test::scenario(yaml));
+  const std::string csv = std::string(::testing::TempDir()) + tag + ".csv";
+  s.sim->open_ground_truth_csv(csv);
+  EXPECT_FALSE(s.sim->truth().non_foot_contact);
+  s.run();
+  const SimSummary& sum = s.sim->summary();
+  const mjModel* m = s.sim->model().model();
+  if (sum.first_non_foot_contact_body < 0) {
+    ADD_FAILURE() << tag << ": nothing but the feet touched the ground";
+    return {};
+  }
+  const std::string first = mj_id2name(m, mjOBJ_BODY, sum.first_non_foot_contact_body);
+  EXPECT_NE(first, "l_foot");
+  EXPECT_NE(first, "r_foot");
+  EXPECT_GT(sum.first_non_foot_contact_s, 0.025);  // not before the drives went limp
+  EXPECT_TRUE(sum.fell);
+  EXPECT_LE(sum.fell_at_s, sum.first_non_foot_contact_s);
+
+  ScenarioReport r;
+  fill_from_simulator(*s.sim, r);
+  EXPECT_TRUE(r.first_non_foot_contact.has_value());
+  if (!r.first_non_foot_contact) return {};
+  EXPECT_EQ(r.first_non_foot_contact->body, first);
+  EXPECT_DOUBLE_EQ(r.first_non_foot_contact->t_s, sum.first_non_foot_contact_s);
+  EXPECT_NE(std::find(r.non_foot_contact_bodies.begin(), r.non_foot_contact_bodies.end(), first),
+            r.non_foot_contact_bodies.end());
+  const std::string json = report_to_json(r, false);
+  EXPECT_NE(json.find("\"non_foot_contact_bodies\""), std::string::npos);
+  EXPECT_NE(json.find("\"body\": \"" + first + "\""), std::string::npos) << json;
+
+  // Per CSV row: the row where non_foot_contact first turns 1 names the first body.
+  std::ifstream in(csv);
+  std::string line;
+  EXPECT_TRUE(std::getline(in, line));
+  const std::vector<std::string> header = split_csv_line(line);
+  EXPECT_GE(header.size(), 2u);
+  if (header.size() < 2) return {};
+  EXPECT_EQ(header[header.size() - 2], "non_foot_contact");
+  EXPECT_EQ(header.back(), "non_foot_contact_bodies");
+  std::string first_row_bodies;
+  double first_row_t = -1.0;
+  while (first_row_t < 0.0 && std::getline(in, line)) {
+    const std::vector<std::string> row = split_csv_line(line);
+    EXPECT_EQ(row.size(), header.size()) << line;
+    if (row.size() != header.size()) break;
+    if (row[row.size() - 2] == "1") {
+      first_row_t = std::stod(row[0]);
+      first_row_bodies = row.back();
+    } else {
+      EXPECT_EQ(row.back(), "");
+    }
+  }
+  EXPECT_NEAR(first_row_t, sum.first_non_foot_contact_s, 1e-3);
+  EXPECT_NE(first_row_bodies.find(first), std::string::npos) << first_row_bodies;
+  std::string all;
+  for (const std::string& b : r.non_foot_contact_bodies) all += b + " ";
+  std::printf("%s: first non-foot contact %s at %.3f s; on the ground during the run: %s\n",
+              tag.c_str(), first.c_str(), sum.first_non_foot_contact_s, all.c_str());
+  std::vector<std::string> out{first};
+  out.insert(out.end(), r.non_foot_contact_bodies.begin(), r.non_foot_contact_bodies.end());
+  return out;
+}
+
+TEST(Physics, LimpRobotFallsAndTheTruthNamesTheBodyOnTheGround) {
+  const auto bodies = run_limp_and_check_named("duration_s: 3.0\nstart: standing\n", "limp");
+  EXPECT_FALSE(bodies.empty());
+}
+
+TEST(Physics, LimpRobotPushedForwardLandsOnALegAndTheTruthSaysWhich) {
+  // Pushed forward as it goes limp, the robot folds at the knees (they bend forward) and lands on
+  // them: only the leg shapes can tell that apart from a clean fall onto the trunk.
+  const auto bodies = run_limp_and_check_named(
+      "duration_s: 3.0\nstart: standing\n"
+      "pushes: [{t_s: 0.05, body: torso, force_N: [80, 0, 0], duration_s: 0.3}]\n",
+      "limp_pushed");
+  ASSERT_FALSE(bodies.empty());
+  const std::string& first = bodies.front();
+  EXPECT_TRUE(first.find("thigh") != std::string::npos || first.find("shank") != std::string::npos)
+      << "first on the ground: " << first;
+}
+
 TEST(Physics, PostureHoldStandsTenSecondsWithinOneCentimetre) {
   Lockstep l(test::scenario("duration_s: 10.0\nstart: standing\n"));
   Simulator& sim = l.runner->simulator();
   const auto start = sim.truth().base_pos_m;
   double worst = 0.0;
-  while (l.runner->step()) worst = std::max(worst, dist3(sim.truth().base_pos_m, start));
+  int self = 0;
+  while (l.runner->step()) {
+    worst = std::max(worst, dist3(sim.truth().base_pos_m, start));
+    self += self_contacts(sim);
+  }
   const ScenarioReport r = l.runner->report();
   EXPECT_FALSE(r.fell);
+  // Only the soles touch the ground; the leg shapes neither reach it nor each other.
+  EXPECT_TRUE(r.non_foot_contact_bodies.empty());
+  EXPECT_FALSE(r.first_non_foot_contact.has_value());
+  EXPECT_EQ(self, 0);
   EXPECT_LT(worst, 0.01);
   EXPECT_NEAR(r.time_s, 10.0, 1e-9);
   // Every command got its reply, every cycle.
@@ -194,6 +319,44 @@ TEST(Sensors, ImuReadsGravityWithinItsNoise) {
   ASSERT_GT(n, 100);
   mean /= n;
   EXPECT_LT(mean.norm(), 0.01);  // white noise averages out
+}
+
+TEST(Sensors, ScenarioEncoderNoiseReachesTheFirmwareWithItsStd) {
+  // A scenario's `drives:` override of sim.yaml's encoder noise, as the firmware decodes it; the
+  // other drives keep sim.yaml's 0.1 mrad (below the 0.38 mrad MIT position quantum).
+  Lockstep l(test::scenario(
+      "duration_s: 6.0\nstart: standing\ndrives: {l_knee: {encoder_noise_rad: 0.003}}\n"));
+  Simulator& sim = l.runner->simulator();
+  const std::size_t noisy = *l.robot.joint_index("l_knee");
+  const std::size_t quiet = *l.robot.joint_index("r_knee");
+  double s1[2] = {0.0, 0.0}, s2[2] = {0.0, 0.0};
+  int n = 0;
+  while (l.runner->step()) {
+    if (sim.now_ns() < 1'000'000'000) continue;
+    // The firmware's reading is two periods older than the simulator's state; standing still the
+    // joint moves microradians in that time, against milliradians of noise.
+    const hal::RobotState& st = l.runner->core().state();
+    for (int k = 0; k < 2; ++k) {
+      const std::size_t j = k == 0 ? noisy : quiet;
+      ASSERT_TRUE(st.joints[j].fresh);
+      const double e = st.joints[j].q_rad - sim.joint_position_rad(j);
+      s1[k] += e;
+      s2[k] += e * e;
+    }
+    ++n;
+  }
+  ASSERT_GT(n, 2000);
+  double sd[2];
+  for (int k = 0; k < 2; ++k) {
+    const double mean = s1[k] / n;
+    sd[k] = std::sqrt(std::max(0.0, s2[k] / n - mean * mean));
+  }
+  EXPECT_NEAR(sd[0], 0.003, 0.08 * 0.003);
+  EXPECT_LT(sd[1], 0.0004);
+  EXPECT_EQ(l.runner->core().state().joints[noisy].rejected_frames, 0u);
+  EXPECT_FALSE(l.runner->report().fell);
+  std::printf("encoder noise through the firmware: l_knee std %.5f rad (0.003 set), r_knee %.5f\n",
+              sd[0], sd[1]);
 }
 
 TEST(Gantry, HoldsTheHangingRobotUntilRelease) {
@@ -462,6 +625,38 @@ TEST(Perturbations, PushMovesTheRobot) {
   double max_dx = 0.0;
   while (l.runner->step()) max_dx = std::max(max_dx, sim.truth().com_m[0] - x0);
   EXPECT_GT(max_dx, 0.005);
+}
+
+TEST(Contacts, ShortWalkTouchesTheGroundWithTheSolesOnly) {
+  // The walking controller stepping with the leg shapes in place: a swing leg that scuffed the
+  // floor with its ankle or shin, or leg shapes rubbing each other, would show up here.
+  const Scenario sc = test::scenario(R"(
+duration_s: 6.0
+start: standing
+walk:
+  footsteps:
+    - {side: left, x: 0.15, y: 0.10}
+    - {side: right, x: 0.30, y: -0.10}
+    - {side: left, x: 0.45, y: 0.10}
+    - {side: right, x: 0.45, y: -0.10}
+  step_duration_s: 0.8
+  double_support_s: 0.2
+  start_s: 0.5
+)");
+  const firmware::RobotConfig robot = test::robot_config();
+  ControllerBundle bundle = make_walking_controller(robot, sc);
+  LockstepRunner runner(sc, robot, *bundle.controller, bundle.sink);
+  Simulator& sim = runner.simulator();
+  int self = 0;
+  while (runner.step()) self += self_contacts(sim);
+  const ScenarioReport r = runner.report();
+  EXPECT_FALSE(r.fell) << "fell at " << r.fell_at_s.value_or(-1.0) << " s";
+  EXPECT_TRUE(r.non_foot_contact_bodies.empty())
+      << "first: " << (r.first_non_foot_contact ? r.first_non_foot_contact->body : "");
+  EXPECT_EQ(self, 0);
+  EXPECT_GE(r.touchdowns, 4u);
+  std::printf("short walk: %llu touchdowns, final x %.3f m, self-contacts %d\n",
+              static_cast<unsigned long long>(r.touchdowns), r.final_base.x_m, self);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <random>
 #include <string>
 #include <utility>
@@ -134,27 +135,52 @@ TEST(SimModel, LegLinksCollideButALegNeverWithItselfOrThePelvis) {
   EXPECT_TRUE(self_contacts(model).empty());
 
   // Random postures over each joint's whole range: the coarse shapes of one leg and the pelvis
-  // must never touch each other (the real joints are built to reach their limits). Left against
-  // right leg is real contact and not checked here.
+  // must never touch each other (the real joints are built to reach their limits). Contacts that
+  // do happen on a real robot are counted, not failed: left against right leg, and a foot folded
+  // up against its thigh or the pelvis (hip and knee fully flexed). Then the walking envelope,
+  // where a leg touches nothing of itself or of the trunk, foot included.
+  auto side = [](const std::string& body) {
+    return body.rfind("l_", 0) == 0 ? 'l' : body.rfind("r_", 0) == 0 ? 'r' : 't';
+  };
+  auto is_foot = [](const std::string& body) { return body.find("_foot") != std::string::npos; };
   std::mt19937 rng(42);
-  int postures_with_leg_contact = 0;
+  int legs_touching = 0, foot_folded_up = 0;
   for (int k = 0; k < 3000; ++k) {
     for (const auto& j : model.joints()) {
-      d->qpos[j.qpos_adr] =
-          std::uniform_real_distribution<double>(j.lower_rad, j.upper_rad)(rng);
+      d->qpos[j.qpos_adr] = std::uniform_real_distribution<double>(j.lower_rad, j.upper_rad)(rng);
     }
     for (const auto& [a, b] : self_contacts(model)) {
-      const char sa = a.rfind("l_", 0) == 0 ? 'l' : a.rfind("r_", 0) == 0 ? 'r' : 't';
-      const char sb = b.rfind("l_", 0) == 0 ? 'l' : b.rfind("r_", 0) == 0 ? 'r' : 't';
-      if (sa != 't' && sb != 't' && sa != sb) {
-        ++postures_with_leg_contact;
-        continue;
+      if (side(a) != 't' && side(b) != 't' && side(a) != side(b)) {
+        ++legs_touching;
+      } else if (is_foot(a) || is_foot(b)) {
+        ++foot_folded_up;
+      } else {
+        ADD_FAILURE() << "self-contact " << a << " - " << b << " in posture " << k;
       }
-      ADD_FAILURE() << "self-contact " << a << " - " << b << " in posture " << k;
     }
   }
-  std::printf("random postures with left-right leg contact: %d of 3000\n",
-              postures_with_leg_contact);
+  // Walking: hip yaw ±0.4, hip roll ±0.3, hip pitch −1.0..0.5, knee 0..1.6, ankle pitch
+  // −0.8..0.6, ankle roll ±0.4 rad, one leg at a time (the other straight; rolled or yawed inwards
+  // far enough, the moving leg reaches it: real contact, skipped).
+  const std::map<std::string, std::pair<double, double>> envelope = {
+      {"hip_yaw", {-0.4, 0.4}}, {"hip_roll", {-0.3, 0.3}},    {"hip_pitch", {-1.0, 0.5}},
+      {"knee", {0.0, 1.6}},     {"ankle_pitch", {-0.8, 0.6}}, {"ankle_roll", {-0.4, 0.4}}};
+  for (int k = 0; k < 2000; ++k) {
+    const char moving = k % 2 == 0 ? 'l' : 'r';
+    for (const auto& j : model.joints()) {
+      const auto [lo, hi] = envelope.at(j.name.substr(2));
+      d->qpos[j.qpos_adr] =
+          j.name[0] == moving ? std::uniform_real_distribution<double>(lo, hi)(rng) : 0.0;
+    }
+    for (const auto& [a, b] : self_contacts(model)) {
+      if (side(a) != 't' && side(b) != 't' && side(a) != side(b)) continue;  // crossing over
+      ADD_FAILURE() << "self-contact " << a << " - " << b << " in walking posture " << k;
+    }
+  }
+  std::printf(
+      "3000 postures over the full joint ranges: %d left-right leg contacts, %d of a foot "
+      "folded up against its leg or the pelvis\n",
+      legs_touching, foot_folded_up);
 }
 
 TEST(SimConfig, ShippedFileLoadsAndCoversEveryJoint) {

@@ -38,8 +38,13 @@ gtest_discover_tests(test_walking_scenario_alloc PROPERTIES LABELS scenario TIME
 
 if(STRIDE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  add_executable(bench_cycle bench_cycle.cpp)
-  target_link_libraries(bench_cycle PRIVATE stride_sim benchmark::benchmark)
-  target_compile_definitions(bench_cycle PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+  # One run for the issue's numbers: the full cycle and, on the same machine at the same time,
+  # the model's FK + Jacobians + CoM against KDL (tests/control/bench_model.cpp, without its main).
+  add_executable(bench_cycle bench_cycle.cpp ${CMAKE_SOURCE_DIR}/tests/control/bench_model.cpp)
+  target_include_directories(bench_cycle PRIVATE ${CMAKE_SOURCE_DIR}/tests/control)
+  target_link_libraries(bench_cycle PRIVATE stride_sim stride_control_kdl_reference
+                        benchmark::benchmark)
+  target_compile_definitions(bench_cycle PRIVATE ${STRIDE_WALKING_TEST_DEFS} STRIDE_BENCH_NO_MAIN
+                             STRIDE_BIPED_URDF="${STRIDE_ROBOTS_DIR}/stride_biped/robot.urdf")
   stride_target(bench_cycle)
 endif()

@@ -6,11 +6,18 @@
 // time as in the recording, so every phase (standing, double and single support, touchdowns with
 // their replanning) is in the mix. Each iteration is one cycle; its time goes into a histogram
 // whose p50 / p99 / max are reported as counters (microseconds). Run on an idle machine.
+//
+// The same run also has the model benchmarks of tests/control/bench_model.cpp (FK + every frame
+// Jacobian + CoM, ours vs orocos-KDL on the same URDF, linked in): after the run, a last line
+// gives the ratio of KDL's time to ours for that work (> 1: ours is faster).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "stride/firmware/posture_hold.hpp"
@@ -109,7 +116,39 @@ void BM_WalkingControllerCycle(benchmark::State& state) {
 }
 BENCHMARK(BM_WalkingControllerCycle)->Iterations(30000)->Unit(benchmark::kMicrosecond);
 
+// The console output, plus each benchmark's adjusted real time per iteration (ns) kept for the
+// ratio line.
+class RatioReporter final : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.run_type != Run::RT_Iteration) continue;
+      const double to_ns = 1e9 / benchmark::GetTimeUnitMultiplier(r.time_unit);
+      ns[r.benchmark_name()] = r.GetAdjustedRealTime() * to_ns;
+    }
+  }
+  std::map<std::string, double> ns;
+};
+
 }  // namespace
 }  // namespace stride::walking_test
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  stride::walking_test::RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  const auto& ns = reporter.ns;
+  const auto ours = ns.find("BM_Stride_FkAllJacobiansCom");
+  if (ours != ns.end() && ours->second > 0.0) {
+    for (const char* kdl : {"BM_Kdl_Tree_FkAllJacobiansCom", "BM_Kdl_Chains_FkAllJacobiansCom"}) {
+      const auto k = ns.find(kdl);
+      if (k == ns.end()) continue;
+      std::printf("ratio %s / BM_Stride_FkAllJacobiansCom = %.2f (%.0f ns / %.0f ns)\n", kdl,
+                  k->second / ours->second, k->second, ours->second);
+    }
+  }
+  return 0;
+}

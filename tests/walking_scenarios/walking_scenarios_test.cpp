@@ -30,6 +30,12 @@ void expect_walked_to_plan(const sim::ScenarioReport& r, std::uint64_t min_steps
   ASSERT_TRUE(r.controller.dcm_error_rms_m.has_value());
   EXPECT_LT(*r.controller.dcm_error_rms_m, 0.05);
   EXPECT_EQ(r.controller.faults.value_or(0), 0u);
+  // The state machine really stepped (standing -> double support -> single support ...).
+  ASSERT_TRUE(r.controller.fsm_transitions.has_value());
+  EXPECT_GT(*r.controller.fsm_transitions, 0u);
+  // No balance step adjustment or localization correction exists yet: the counters report 0.
+  EXPECT_EQ(r.controller.step_adjustments.value_or(1), 0u);
+  EXPECT_EQ(r.controller.corrections.value_or(1), 0u);
   EXPECT_GT(r.min_pelvis_height_m, 0.45);
 }
 
@@ -97,11 +103,13 @@ TEST(WalkingScenario, BriskWalkWithModelMismatch) {
 // DCM relative to the stance foot (what the stabilizer acts on: the world position drifts with
 // the odometry by design), and the contact state.
 TEST(WalkingScenario, EstimatorAgreesWithGroundTruthWhileWalkingWithMismatch) {
-  WalkRun run(load("brisk_walk_mismatch"));
+  const sim::Scenario scenario = load("brisk_walk_mismatch");
+  WalkRun run(scenario);
   struct Sample {
     double t;
     bool gt[2];
     bool est[2];
+    double fz_N[2];  // the true normal force on each foot
   };
   std::vector<Sample> samples;
   samples.reserve(10000);
@@ -113,7 +121,8 @@ TEST(WalkingScenario, EstimatorAgreesWithGroundTruthWhileWalkingWithMismatch) {
     if (!e.valid) return;
     samples.push_back({g.t_s,
                        {g.left.in_contact, g.right.in_contact},
-                       {e.feet[0].contact(), e.feet[1].contact()}});
+                       {e.feet[0].contact(), e.feet[1].contact()},
+                       {g.left.contact_force_N[2], g.right.contact_force_N[2]}});
     if (g.t_s < 0.5) return;
     // The stance foot: the one the ground truth has in contact (the left one in double support).
     const int s = g.left.in_contact ? 0 : (g.right.in_contact ? 1 : -1);
@@ -135,12 +144,21 @@ TEST(WalkingScenario, EstimatorAgreesWithGroundTruthWhileWalkingWithMismatch) {
   ASSERT_FALSE(r.fell);
   ASSERT_GT(n, 1000);
 
-  // Contact: disagreements farther than 20 ms from any ground-truth transition of that foot.
+  // Contact: disagreements farther than 20 ms from any ground-truth transition of that foot. A
+  // transition is the ground truth changing its mind, and also every sample at which the foot
+  // carries a load inside the truth's own hysteresis band (between its lift-off and touchdown
+  // forces): a sole peeling off the floor chatters between 0 and ~40 N for tens of milliseconds
+  // after the truth first saw it unloaded, and in that band the truth's state is its history, not
+  // the foot's.
   constexpr double kWindow_s = 0.020;
+  const double band_lo_N = scenario.sim.contact_force_liftoff_N;
+  const double band_hi_N = scenario.sim.contact_force_touchdown_N;
   std::vector<double> transitions[2];
-  for (std::size_t k = 1; k < samples.size(); ++k) {
+  for (std::size_t k = 0; k < samples.size(); ++k) {
     for (int f = 0; f < 2; ++f) {
-      if (samples[k].gt[f] != samples[k - 1].gt[f]) transitions[f].push_back(samples[k].t);
+      const bool flipped = k > 0 && samples[k].gt[f] != samples[k - 1].gt[f];
+      const bool light = samples[k].fz_N[f] > band_lo_N && samples[k].fz_N[f] < band_hi_N;
+      if (flipped || light) transitions[f].push_back(samples[k].t);
     }
   }
   std::size_t disagree = 0, disagree_outside = 0;

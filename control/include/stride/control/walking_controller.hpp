@@ -200,11 +200,15 @@ class WalkingController {
   bool swinging(Side s) const;
   QueueResult accept(const QueueResult& r);
   Pose2 stance_target(int i, double t_s, double* z_m) const;
-  // Toe-off: whether leg `side` would be within the margin of a knee / ankle pitch limit (or out
-  // of reach) at t_end_s with its foot on its anchor pitched by pitch_rad about the toe line.
-  bool trailing_leg_at_limit(Side side, double t_end_s, double pitch_rad) const;
-  // Smallest pitch in [0, max_pitch_rad] that keeps the leg off its limits at t_end_s.
-  double toe_off_pitch(Side side, double t_end_s) const;
+  // Toe-off. The pelvis at t_s predicted from the plan (end of a double support).
+  Eigen::Isometry3d predicted_pelvis(double t_s) const;
+  // Whether leg `side` would be within the margin of a knee / ankle pitch limit (or out of reach)
+  // with the pelvis at world_T_pelvis and its foot on its anchor (at t_s) pitched by pitch_rad
+  // about the toe line.
+  bool leg_at_limit(Side side, const Eigen::Isometry3d& world_T_pelvis, double t_s,
+                    double pitch_rad) const;
+  // Smallest pitch in [0, max_pitch_rad] that keeps the leg off its limits there.
+  double toe_off_pitch(Side side, const Eigen::Isometry3d& world_T_pelvis, double t_s) const;
   // The commanded toe pitch of foot i at t (0: flat) and its rate.
   double toe_pitch(int i, double t_s, double* rate_radps) const;
 
@@ -246,6 +250,7 @@ class WalkingController {
   double toe_t0_s_ = 0.0;
   double toe_t1_s_ = 0.0;
   double toe_pitch_end_rad_ = 0.0;
+  double toe_pitch_floor_rad_ = 0.0;  // needed at the last commanded pelvis
   double toe_release_t0_s_ = 0.0;
   double toe_release_s_ = 0.0;
   double toe_release_pitch_rad_ = 0.0;
