@@ -1,5 +1,6 @@
 #include "stride/firmware/json_text.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -84,9 +85,12 @@ JsonText& JsonText::value(std::string_view key, double x) {
   if (!std::isfinite(x)) {
     out_ += "null";
   } else {
+    // The shortest text that reads back as the same double: a fixed number of significant digits
+    // either rounds away what a wall-clock stamp (1.8e9 s) carries below ten seconds or prints
+    // 0.1 as 0.10000000000000001.
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.9g", x);
-    out_ += buf;
+    const auto r = std::to_chars(buf, buf + sizeof buf, x);
+    out_.append(buf, r.ptr);
   }
   return *this;
 }

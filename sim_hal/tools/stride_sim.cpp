@@ -14,17 +14,23 @@
 // The ground-truth CSV goes beside the report (OUT.ground_truth.csv) unless told otherwise.
 // Exit status: 0 done (the report says how the robot fared), 2 bad usage or a bad scenario/config
 // (the message names the key), 1 any other failure.
+#include <pthread.h>
+#include <sched.h>
+
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <exception>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "stride/comms/localization_publisher.hpp"
 #include "stride/comms/participant.hpp"
+#include "stride/comms/spsc_ring.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 #include "stride/sim/lockstep_runner.hpp"
 #include "stride/sim/report.hpp"
@@ -140,19 +146,65 @@ int main(int argc, char** argv) {
       o.stop = &g_stop;
       std::unique_ptr<stride::comms::Participant> participant;
       std::unique_ptr<stride::comms::LocalizationPublisher> localization;
+      // The physics loop is the robot's hardware: it must never wait for Fast DDS, whose write()
+      // allocates and can stall for milliseconds (ARCHITECTURE.md). Estimates go through a ring
+      // to a publisher thread of their own; one that finds the ring full is dropped and counted.
+      stride::comms::SpscRing<stride::firmware::LocalizationPoseCommand> ring(64);
+      std::atomic<bool> publishing{true};
+      std::thread publisher;
       if (dds) {
+        // Started under chrt (tests/hil/hil_run.sh), every thread would inherit the real-time
+        // priority: Fast DDS's own threads and the publisher run at normal priority instead,
+        // created while this thread is at normal priority, which it then gets back.
+        int policy = SCHED_OTHER;
+        sched_param rt{};
+        pthread_getschedparam(pthread_self(), &policy, &rt);
+        const sched_param normal{};
+        pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+        struct Restore {
+          int policy;
+          sched_param param;
+          ~Restore() { pthread_setschedparam(pthread_self(), policy, &param); }
+        } restore{policy, rt};
         const stride::firmware::RobotConfig robot =
             stride::firmware::load_robot_config(scenario.robot_config_path);
         participant = std::make_unique<stride::comms::Participant>(robot.dds, "stride-sim");
         localization = std::make_unique<stride::comms::LocalizationPublisher>(*participant);
-        o.localization = [&localization](const stride::firmware::LocalizationPoseCommand& e) {
-          localization->publish(e);
+        o.localization = [&ring](const stride::firmware::LocalizationPoseCommand& e) {
+          ring.try_push(e);
         };
+        publisher = std::thread([&] {
+          for (;;) {
+            bool any = false;
+            while (const stride::firmware::LocalizationPoseCommand* e = ring.front()) {
+              localization->publish(*e);
+              ring.pop();
+              any = true;
+            }
+            if (!any && !publishing.load()) break;
+            if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          }
+        });
       }
       std::fprintf(stderr, "stride-sim: vcan: running '%s' for %.3f s%s\n", scenario.name.c_str(),
                    scenario.duration_s, dds ? ", localization over Fast DDS" : "");
-      report = stride::sim::run_vcan(scenario, o);
+      struct JoinPublisher {  // also when run_vcan throws: a joinable std::thread terminates
+        std::atomic<bool>& on;
+        std::thread& t;
+        ~JoinPublisher() {
+          on.store(false);
+          if (t.joinable()) t.join();
+        }
+      };
+      {
+        const JoinPublisher join{publishing, publisher};
+        report = stride::sim::run_vcan(scenario, o);
+      }
       if (localization) {
+        if (ring.dropped() > 0) {
+          std::fprintf(stderr, "stride-sim: %llu localization estimates dropped (ring full)\n",
+                       static_cast<unsigned long long>(ring.dropped()));
+        }
         std::fprintf(stderr, "stride-sim: %llu localization estimates published\n",
                      static_cast<unsigned long long>(localization->published()));
       }

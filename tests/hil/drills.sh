@@ -34,6 +34,6 @@ stamp "vcan1 up"
 ip link set vcan1 up
 
 # The operator's Ctrl-C: damping until the joints are still, exit motor mode on every drive, exit 0.
-at_fw 26.0
+at_fw 29.0
 stamp "SIGINT to the firmware (pid $FW_PID)"
 kill -INT "$FW_PID"

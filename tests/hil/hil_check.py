@@ -236,9 +236,6 @@ def main():
 
     if a.mode == "walk":
         c.check(len(fw["faults"]) == 0, "no fault")
-        c.check(fw["timing"]["deadline_misses"] == 0,
-                "no missed deadline at %.0f Hz (%d missed)"
-                % (rate_hz, fw["timing"]["deadline_misses"]))
         if a.steps:
             c.check(steps == a.steps, "walked %d steps (controller report: %s)" % (a.steps, steps))
         shutdown = state_times(fw, "shutdown_damping")

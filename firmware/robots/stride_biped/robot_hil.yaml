@@ -6,8 +6,7 @@
 # Why 250 Hz and two buses: user-mode Linux has one CPU, shared by the firmware, the simulator and
 # candump, and every socket call costs ~35-75 us there (ARCHITECTURE.md). Two interfaces halve the
 # firmware's and the simulator's system calls per cycle against four, and 250 Hz leaves each cycle
-# 4 ms, about ten times what a cycle of either process costs there, so no deadline is missed; the
-# same binaries run robot.yaml (500 Hz, 4 buses) where the host kernel has vcan.
+# 4 ms, about ten times what a cycle of either process costs there; the same binaries run robot.yaml (500 Hz, 4 buses) where the host kernel has vcan.
 # Bus budget at 250 Hz (worst-case frames, 135 bits for 8 data bytes; 70 % = 2800 bits/cycle):
 #   left  6 joints + IMU + l_foot  (12 + 3 + 2) x 135 x 250 = 573 750 bit/s = 57.4 %
 #   right 6 joints + r_foot        (12 + 2)     x 135 x 250 = 472 500 bit/s = 47.3 %
@@ -175,12 +174,14 @@ posture_hold:
 # be descheduled for 20-45 ms while the firmware runs on (measured: drive reply gaps p99.9 22 ms,
 # max 45 ms in a 20 s run next to other builds). Simulated time stops with the simulator, so its
 # drives never time out in such a stall; on the robot, robot.yaml's 5 cycles apply. A drive silent
-# for more than 8 cycles (32 ms) faults; so do 5 consecutive deadline misses.
+# for more than 8 cycles (32 ms) faults; so do 10 consecutive deadline misses (40 ms). The rig's
+# own stalls (measured on an idle host: wake latency p99 2 ms, max 26-31 ms; 20-35 missed
+# deadlines in a 20 s walk, streaks up to 7) are the host's, not the firmware's.
 thresholds:
   joint_missed_reads_max: 8
   imu_missed_reads_max: 8
   ft_missed_reads_max: 10
-  deadline_misses_consecutive_max: 5
+  deadline_misses_consecutive_max: 10
 
 # User-mode Linux has one CPU (0).
 realtime:

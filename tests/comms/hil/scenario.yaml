@@ -5,7 +5,8 @@ duration_s: 60.0
 seed: 5
 start: gantry
 robot: ../../../firmware/robots/stride_biped/robot_hil.yaml
-gantry: {release_s: 6.0, catch_height_m: 0.40, hang_height_m: 0.59}
+# Released at 10 s, as tests/hil/scenarios/walk.yaml (the firmware starts 3-6 s after this).
+gantry: {release_s: 10.0, catch_height_m: 0.40, hang_height_m: 0.59}
 ground_truth: {decimation: 5}
 localization:
   frame: pelvis

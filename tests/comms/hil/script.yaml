@@ -2,4 +2,4 @@
 # between (the walk, the e-stop) comes over Fast DDS from dds_drill.sh.
 commands:
   - {t_s: 1.0, cmd: arm}
-  - {t_s: 30.0, cmd: shutdown}
+  - {t_s: 36.0, cmd: shutdown}
