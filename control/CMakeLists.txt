@@ -10,3 +10,17 @@ stride_target(stride_control)
 # (Eigen::internal::set_is_malloc_allowed(false), see tests/walking_scenarios/walking_alloc_test).
 # Public, so that every translation unit sees the same Eigen allocation functions.
 target_compile_definitions(stride_control PUBLIC $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>)
+
+# Other builds (CI builds release only): a second copy with assertions on and Eigen's malloc check
+# compiled in, for the test that runs the controller's whole step with allocation forbidden
+# (tests/control/test_walking_controller_loop.cpp, built a second time against it). -UNDEBUG
+# comes after the build type's -DNDEBUG on the command line, so the asserts are live.
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_library(stride_control_checked STATIC ${STRIDE_CONTROL_SOURCES})
+  target_include_directories(stride_control_checked PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(stride_control_checked SYSTEM PUBLIC ${urdfdom_INCLUDE_DIRS})
+  target_link_libraries(stride_control_checked PUBLIC Eigen3::Eigen ${urdfdom_LIBRARIES})
+  stride_target(stride_control_checked)
+  target_compile_definitions(stride_control_checked PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(stride_control_checked PUBLIC -UNDEBUG)
+endif()

@@ -1,12 +1,12 @@
 #include "stride/comms/participant.hpp"
 
-#include <unistd.h>
-
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <unistd.h>
+
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -81,14 +81,16 @@ dds::Topic& Participant::create_topic(const std::string& name, dds::TypeSupport&
 
 dds::DataWriter& Participant::create_writer(dds::Topic& topic, QosClass qos, int depth) {
   dds::DataWriter* w = publisher_->create_datawriter(&topic, writer_qos(qos, depth));
-  if (w == nullptr) throw std::runtime_error("Fast DDS: cannot create a writer on " + topic.get_name());
+  if (w == nullptr)
+    throw std::runtime_error("Fast DDS: cannot create a writer on " + topic.get_name());
   return *w;
 }
 
 dds::DataReader& Participant::create_reader(dds::Topic& topic, QosClass qos, int depth,
                                             bool best_effort) {
   dds::DataReader* r = subscriber_->create_datareader(&topic, reader_qos(qos, depth, best_effort));
-  if (r == nullptr) throw std::runtime_error("Fast DDS: cannot create a reader on " + topic.get_name());
+  if (r == nullptr)
+    throw std::runtime_error("Fast DDS: cannot create a reader on " + topic.get_name());
   return *r;
 }
 

@@ -63,8 +63,7 @@ struct TelemetryBridge::Impl {
       : participant(p), config(c), options(std::move(o)), ring(c.ring_capacity) {
     const double hz = options.loop_rate_hz;
     if (options.idle_sleep.count() <= 0) {
-      options.idle_sleep = std::chrono::microseconds(
-          static_cast<long>(1e6 / std::max(hz, 1.0)));
+      options.idle_sleep = std::chrono::microseconds(static_cast<long>(1e6 / std::max(hz, 1.0)));
     }
     auto periodic = [&](Writer& w, const firmware::TopicRate& r) {
       w.rate_hz = r.rate_hz > 0.0 ? r.rate_hz : (r.decimation > 0 ? hz / r.decimation : 0.0);
@@ -162,8 +161,7 @@ struct TelemetryBridge::Impl {
         queue_revision = s.controller.queue_revision;
         queue_published = true;
       }
-      for (std::uint32_t i = 0; i < s.controller.num_corrections && i < kMaxCycleCorrections;
-           ++i) {
+      for (std::uint32_t i = 0; i < s.controller.num_corrections && i < kMaxCycleCorrections; ++i) {
         to_msg(s, s.controller.corrections_this_cycle[i], correction_msg);
         write(corrections, correction_msg);
       }
@@ -244,8 +242,9 @@ struct TelemetryBridge::Impl {
     const auto status_period = comms_status.rate_hz > 0.0
                                    ? std::chrono::duration<double>(1.0 / comms_status.rate_hz)
                                    : std::chrono::duration<double>(0.0);
-    auto next_status = std::chrono::steady_clock::now() +
-                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
+    auto next_status =
+        std::chrono::steady_clock::now() +
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
     for (;;) {
       const Entry* e = ring.front();
       if (e != nullptr) {
@@ -254,7 +253,8 @@ struct TelemetryBridge::Impl {
       }
       if (comms_status.rate_hz > 0.0 && std::chrono::steady_clock::now() >= next_status) {
         publish_status();
-        next_status += std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
+        next_status +=
+            std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
       }
       if (e == nullptr) {
         if (!running.load(std::memory_order_acquire)) break;  // drained
@@ -280,8 +280,8 @@ struct TelemetryBridge::Impl {
     st.high_water = ring.high_water();
     st.capacity = ring.capacity();
     const std::uint64_t n = std::max<std::uint64_t>(st.processed, 1);
-    st.latency_mean_ns = latency_sum_ns.load(std::memory_order_relaxed) /
-                         static_cast<std::int64_t>(n);
+    st.latency_mean_ns =
+        latency_sum_ns.load(std::memory_order_relaxed) / static_cast<std::int64_t>(n);
     st.latency_max_ns = latency_max_ns.load(std::memory_order_relaxed);
     for (const Writer* w : {&robot_info, &joint_states, &imu, &estimator, &controller, &footsteps,
                             &corrections, &cycle_timing, &faults, &supervisor, &comms_status}) {
@@ -300,8 +300,8 @@ struct TelemetryBridge::Impl {
   SpscRing<Entry> ring;
   Entry* claimed = nullptr;
 
-  Writer robot_info, joint_states, imu, estimator, controller, footsteps, corrections,
-      cycle_timing, faults, supervisor, comms_status;
+  Writer robot_info, joint_states, imu, estimator, controller, footsteps, corrections, cycle_timing,
+      faults, supervisor, comms_status;
   // One message of each kind, reused: their strings and sequences keep their buffers.
   msg::JointStates joint_states_msg;
   msg::Imu imu_msg;
@@ -380,7 +380,8 @@ bool TelemetryBridge::wait_idle(std::chrono::milliseconds timeout) {
 BridgeStats TelemetryBridge::stats() const { return impl_->stats(); }
 
 std::size_t TelemetryBridge::backlog() const noexcept {
-  return static_cast<std::size_t>(impl_->ring.pushed() - impl_->processed.load(std::memory_order_acquire));
+  return static_cast<std::size_t>(impl_->ring.pushed() -
+                                  impl_->processed.load(std::memory_order_acquire));
 }
 
 bool TelemetryBridge::wait_for_subscribers(std::uint32_t n,

@@ -344,9 +344,9 @@ class Tap final : public TopicTap {
       std::copy(guid.guidPrefix.value, guid.guidPrefix.value + 12, meta.writer.begin());
       std::copy(guid.entityId.value, guid.entityId.value + 4, meta.writer.begin() + 12);
       meta.sequence = si.sample_identity.sequence_number().to64long();
-      meta.source_timestamp_ns = static_cast<std::int64_t>(si.source_timestamp.seconds()) *
-                                     1'000'000'000 +
-                                 si.source_timestamp.nanosec();
+      meta.source_timestamp_ns =
+          static_cast<std::int64_t>(si.source_timestamp.seconds()) * 1'000'000'000 +
+          si.source_timestamp.nanosec();
       meta.stamp_ns = header_stamp(m_);
       on_sample(meta, [this](RowWriter& w) { rows(m_, w); });
     }
@@ -363,8 +363,7 @@ class Tap final : public TopicTap {
 };
 
 template <class M, class PubSubType>
-std::unique_ptr<TopicTap> tap(Participant& p, const TopicInfo& info, bool best_effort,
-                              int depth) {
+std::unique_ptr<TopicTap> tap(Participant& p, const TopicInfo& info, bool best_effort, int depth) {
   return std::make_unique<Tap<M, PubSubType>>(p, info, best_effort, depth);
 }
 
@@ -373,7 +372,8 @@ std::unique_ptr<TopicTap> tap(Participant& p, const TopicInfo& info, bool best_e
 std::unique_ptr<TopicTap> make_tap(Participant& p, const TopicInfo& t, bool best_effort,
                                    int depth) {
   const std::string_view n = t.name;
-  if (n == "robot_info") return tap<msg::RobotInfo, msg::RobotInfoPubSubType>(p, t, best_effort, depth);
+  if (n == "robot_info")
+    return tap<msg::RobotInfo, msg::RobotInfoPubSubType>(p, t, best_effort, depth);
   if (n == "joint_states")
     return tap<msg::JointStates, msg::JointStatesPubSubType>(p, t, best_effort, depth);
   if (n == "imu") return tap<msg::Imu, msg::ImuPubSubType>(p, t, best_effort, depth);
@@ -394,17 +394,18 @@ std::unique_ptr<TopicTap> make_tap(Participant& p, const TopicInfo& t, bool best
     return tap<msg::CommsStatus, msg::CommsStatusPubSubType>(p, t, best_effort, depth);
   if (n == "command_results")
     return tap<msg::CommandResult, msg::CommandResultPubSubType>(p, t, best_effort, depth);
-  if (n == "cmd/arm") return tap<msg::ArmCommand, msg::ArmCommandPubSubType>(p, t, best_effort, depth);
+  if (n == "cmd/arm")
+    return tap<msg::ArmCommand, msg::ArmCommandPubSubType>(p, t, best_effort, depth);
   if (n == "cmd/mode")
     return tap<msg::ModeCommand, msg::ModeCommandPubSubType>(p, t, best_effort, depth);
   if (n == "cmd/walk_velocity")
     return tap<msg::WalkVelocityCommand, msg::WalkVelocityCommandPubSubType>(p, t, best_effort,
-                                                                            depth);
+                                                                             depth);
   if (n == "cmd/goal")
     return tap<msg::GoalCommand, msg::GoalCommandPubSubType>(p, t, best_effort, depth);
   if (n == "cmd/footstep_plan")
     return tap<msg::FootstepPlanCommand, msg::FootstepPlanCommandPubSubType>(p, t, best_effort,
-                                                                            depth);
+                                                                             depth);
   if (n == "cmd/localization_pose")
     return tap<msg::LocalizationPoseCommand, msg::LocalizationPoseCommandPubSubType>(
         p, t, best_effort, depth);

@@ -97,7 +97,8 @@ stride::firmware::FootstepPlanCommand load_plan(const std::string& path) {
     const YamlReader s = steps.at(i);
     const std::string side = s.get<std::string>("side");
     if (side != "left" && side != "right") throw s.error("side", "must be left or right");
-    p.steps[i].side = side == "left" ? stride::firmware::Side::kLeft : stride::firmware::Side::kRight;
+    p.steps[i].side =
+        side == "left" ? stride::firmware::Side::kLeft : stride::firmware::Side::kRight;
     p.steps[i].world_sole = {s.get<double>("x"), s.get<double>("y"), s.get_or<double>("yaw", 0.0)};
   }
   p.num_steps = steps.size();
@@ -161,7 +162,8 @@ int main(int argc, char** argv) {
         what == "mode") {
       if (what == "arm") {
         if (!nums.empty()) return usage("arm takes no arguments");
-        auto [w, m] = make<msg::ArmCommand, msg::ArmCommandPubSubType>(participant, out, topic::kArm, QosClass::kCommand);
+        auto [w, m] = make<msg::ArmCommand, msg::ArmCommandPubSubType>(
+            participant, out, topic::kArm, QosClass::kCommand);
         out.code = k::COMMAND_ARM;
         out.send = [w, m](std::int64_t t) {
           set_header(m->header(), t, "");
@@ -179,7 +181,8 @@ int main(int argc, char** argv) {
         } else if (!nums.empty()) {
           return usage((what + " takes no arguments").c_str());
         }
-        auto [w, m] = make<msg::ModeCommand, msg::ModeCommandPubSubType>(participant, out, topic::kMode, QosClass::kCommand);
+        auto [w, m] = make<msg::ModeCommand, msg::ModeCommandPubSubType>(
+            participant, out, topic::kMode, QosClass::kCommand);
         m->mode(mode);
         out.code = k::COMMAND_MODE;
         out.send = [w, m](std::int64_t t) {
@@ -190,9 +193,9 @@ int main(int argc, char** argv) {
     } else if (what == "walk_velocity") {
       if (nums.size() < 3 || nums.size() > 4) return usage("walk_velocity VX VY WZ [DURATION_S]");
       const stride::firmware::WalkVelocityCommand c{nums[0], nums[1], nums[2],
-                                                   nums.size() == 4 ? nums[3] : 0.0};
-      auto [w, m] = make<msg::WalkVelocityCommand, msg::WalkVelocityCommandPubSubType>(participant, out, topic::kWalkVelocity,
-                         QosClass::kCommand);
+                                                    nums.size() == 4 ? nums[3] : 0.0};
+      auto [w, m] = make<msg::WalkVelocityCommand, msg::WalkVelocityCommandPubSubType>(
+          participant, out, topic::kWalkVelocity, QosClass::kCommand);
       out.code = k::COMMAND_WALK_VELOCITY;
       out.send = [w, m, c](std::int64_t t) {
         to_msg(c, t, *m);
@@ -201,7 +204,8 @@ int main(int argc, char** argv) {
     } else if (what == "goal") {
       if (nums.size() != 3) return usage("goal X Y YAW");
       const stride::firmware::GoalCommand c{{nums[0], nums[1], nums[2]}};
-      auto [w, m] = make<msg::GoalCommand, msg::GoalCommandPubSubType>(participant, out, topic::kGoal, QosClass::kCommand);
+      auto [w, m] = make<msg::GoalCommand, msg::GoalCommandPubSubType>(
+          participant, out, topic::kGoal, QosClass::kCommand);
       out.code = k::COMMAND_GOAL;
       out.send = [w, m, c](std::int64_t t) {
         to_msg(c, t, *m);
@@ -210,8 +214,8 @@ int main(int argc, char** argv) {
     } else if (what == "footsteps") {
       if (args.size() != 2) return usage("footsteps FILE.yaml");
       const stride::firmware::FootstepPlanCommand c = load_plan(args[1]);
-      auto [w, m] = make<msg::FootstepPlanCommand, msg::FootstepPlanCommandPubSubType>(participant, out, topic::kFootstepPlan,
-                         QosClass::kPlan);
+      auto [w, m] = make<msg::FootstepPlanCommand, msg::FootstepPlanCommandPubSubType>(
+          participant, out, topic::kFootstepPlan, QosClass::kPlan);
       out.code = k::COMMAND_FOOTSTEP_PLAN;
       out.send = [w, m, c](std::int64_t t) {
         to_msg(c, t, *m);
@@ -223,10 +227,11 @@ int main(int argc, char** argv) {
       }
       stride::firmware::LocalizationPoseCommand c;
       c.world_frame_pose = {nums[0], nums[1], nums[2]};
-      const double sxy = nums.size() == 5 ? nums[3] : 0.01, syaw = nums.size() == 5 ? nums[4] : 0.01;
+      const double sxy = nums.size() == 5 ? nums[3] : 0.01,
+                   syaw = nums.size() == 5 ? nums[4] : 0.01;
       c.covariance = {sxy * sxy, 0, 0, 0, sxy * sxy, 0, 0, 0, syaw * syaw};
-      auto [w, m] = make<msg::LocalizationPoseCommand, msg::LocalizationPoseCommandPubSubType>(participant, out, topic::kLocalizationPose,
-                         QosClass::kCommand);
+      auto [w, m] = make<msg::LocalizationPoseCommand, msg::LocalizationPoseCommandPubSubType>(
+          participant, out, topic::kLocalizationPose, QosClass::kCommand);
       out.code = k::COMMAND_LOCALIZATION_POSE;
       out.send = [w, m, c](std::int64_t t) mutable {
         c.stamp_ns = t;

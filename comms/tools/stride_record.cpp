@@ -190,7 +190,8 @@ int main(int argc, char** argv) {
     }
   }
   if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST) {
-    std::fprintf(stderr, "stride-record: cannot create %s: %s\n", out.c_str(), std::strerror(errno));
+    std::fprintf(stderr, "stride-record: cannot create %s: %s\n", out.c_str(),
+                 std::strerror(errno));
     return 1;
   }
   std::signal(SIGINT, on_signal);
@@ -205,13 +206,13 @@ int main(int argc, char** argv) {
       r.csv = std::make_unique<CsvFile>(out + "/" + file_name(t));
       recs.push_back(std::move(r));
     }
-    std::fprintf(stderr, "stride-record: recording %zu topics on domain %u into %s\n",
-                 recs.size(), participant.domain_id(), out.c_str());
+    std::fprintf(stderr, "stride-record: recording %zu topics on domain %u into %s\n", recs.size(),
+                 participant.domain_id(), out.c_str());
     const auto start = std::chrono::steady_clock::now();
     auto last_sample = start;
     bool any = false;
     auto last_flush = start;
-    for (bool last_pass = false;; ) {
+    for (bool last_pass = false;;) {
       // After a stop request, one more pass: what the readers already hold (and have
       // acknowledged to the writers) goes into the files too.
       if (g_stop) last_pass = true;
@@ -224,11 +225,12 @@ int main(int argc, char** argv) {
             w.first = meta.sequence;
           } else if (meta.sequence != w.last + 1) {
             ++r.gaps;
-            const std::uint64_t missing =
-                meta.sequence > w.last ? meta.sequence - w.last - 1 : 0;
+            const std::uint64_t missing = meta.sequence > w.last ? meta.sequence - w.last - 1 : 0;
             r.lost += missing;
-            std::fprintf(stderr, "stride-record: %s: gap: %" PRIu64 " samples missing after seq %"
-                         PRIu64 "\n", r.tap->info().dds_name, missing, w.last);
+            std::fprintf(stderr,
+                         "stride-record: %s: gap: %" PRIu64 " samples missing after seq %" PRIu64
+                         "\n",
+                         r.tap->info().dds_name, missing, w.last);
           }
           w.last = meta.sequence;
           r.csv->set_meta(meta);
@@ -256,7 +258,8 @@ int main(int argc, char** argv) {
     }
 
     std::FILE* sum = std::fopen((out + "/summary.csv").c_str(), "w");
-    if (sum) std::fprintf(sum, "topic,samples,writers,first_seq,last_seq,gaps,lost,shape_mismatches\n");
+    if (sum)
+      std::fprintf(sum, "topic,samples,writers,first_seq,last_seq,gaps,lost,shape_mismatches\n");
     std::uint64_t total_gaps = 0;
     for (Recording& r : recs) {
       r.csv->flush();
@@ -267,14 +270,16 @@ int main(int argc, char** argv) {
       }
       total_gaps += r.gaps;
       if (sum) {
-        std::fprintf(sum, "%s,%" PRIu64 ",%zu,%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64
-                     ",%" PRIu64 "\n",
-                     r.tap->info().name, r.samples, r.writers.size(), first, last, r.gaps, r.lost,
-                     r.csv->shape_mismatches());
+        std::fprintf(
+            sum, "%s,%" PRIu64 ",%zu,%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 "\n",
+            r.tap->info().name, r.samples, r.writers.size(), first, last, r.gaps, r.lost,
+            r.csv->shape_mismatches());
       }
       if (r.samples > 0) {
-        std::fprintf(stderr, "stride-record: %-22s %8" PRIu64 " samples, %" PRIu64 " gaps (%" PRIu64
-                     " lost)\n", r.tap->info().name, r.samples, r.gaps, r.lost);
+        std::fprintf(stderr,
+                     "stride-record: %-22s %8" PRIu64 " samples, %" PRIu64 " gaps (%" PRIu64
+                     " lost)\n",
+                     r.tap->info().name, r.samples, r.gaps, r.lost);
       }
     }
     if (sum) std::fclose(sum);

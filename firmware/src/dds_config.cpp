@@ -48,8 +48,9 @@ DdsConfig parse_dds_config(const std::optional<YamlReader>& r, double loop_rate_
   d.domain_id = r->get_or<std::uint32_t>("domain_id", d.domain_id, at_most<std::uint32_t>(232));
   if (auto ifs = r->optional_seq("interfaces")) {
     if (ifs->size() == 0) {
-      throw r->error("interfaces", "at least one interface address is needed (127.0.0.1: this "
-                                   "machine only)");
+      throw r->error("interfaces",
+                     "at least one interface address is needed (127.0.0.1: this "
+                     "machine only)");
     }
     d.interfaces.clear();
     for (std::size_t i = 0; i < ifs->size(); ++i) {
@@ -62,8 +63,8 @@ DdsConfig parse_dds_config(const std::optional<YamlReader>& r, double loop_rate_
     }
   }
   d.shared_memory = r->get_or<bool>("shared_memory", d.shared_memory);
-  d.ring_capacity = r->get_or<std::size_t>("ring_capacity", d.ring_capacity,
-                                           in_range<std::size_t>(16, 1u << 16));
+  d.ring_capacity =
+      r->get_or<std::size_t>("ring_capacity", d.ring_capacity, in_range<std::size_t>(16, 1u << 16));
   d.history_s = r->get_or<double>("history_s", d.history_s, in_range(0.01, 60.0));
   if (auto rates = r->optional_map("rates_hz")) {
     d.joint_states = parse_rate(*rates, "joint_states", d.joint_states, loop_rate_hz);
@@ -72,10 +73,12 @@ DdsConfig parse_dds_config(const std::optional<YamlReader>& r, double loop_rate_
     d.controller = parse_rate(*rates, "controller", d.controller, loop_rate_hz);
     d.cycle_timing = parse_rate(*rates, "cycle_timing", d.cycle_timing, loop_rate_hz);
     d.supervisor = parse_rate(*rates, "supervisor", d.supervisor, loop_rate_hz);
-    d.comms_status_hz = rates->get_or<double>("comms_status", d.comms_status_hz, in_range(0.0, 100.0));
+    d.comms_status_hz =
+        rates->get_or<double>("comms_status", d.comms_status_hz, in_range(0.0, 100.0));
   }
   if (auto c = r->optional_map("commands")) {
-    d.commands.max_age_s = c->get_or<double>("max_age_s", d.commands.max_age_s, in_range(0.001, 60.0));
+    d.commands.max_age_s =
+        c->get_or<double>("max_age_s", d.commands.max_age_s, in_range(0.001, 60.0));
     d.commands.max_future_s =
         c->get_or<double>("max_future_s", d.commands.max_future_s, in_range(0.0, 10.0));
     d.commands.localization_max_age_s = c->get_or<double>(

@@ -79,8 +79,7 @@ double d(const Row& r, const char* key) { return std::stod(r.at(key)); }
 pid_t spawn(const std::string& cmd, const fs::path& log) {
   const pid_t pid = fork();
   if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >" + log.string() + " 2>&1").c_str(),
-          nullptr);
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >" + log.string() + " 2>&1").c_str(), nullptr);
     _exit(127);
   }
   return pid;
@@ -103,10 +102,10 @@ std::string slurp(const fs::path& p) {
 const std::set<std::pair<int, int>>& allowed_transitions() {
   enum { kStanding, kDouble, kToeOff, kSingle, kHeel, kStopping, kFault };
   static const std::set<std::pair<int, int>> a = {
-      {kStanding, kDouble}, {kDouble, kSingle},  {kDouble, kToeOff},  {kToeOff, kSingle},
+      {kStanding, kDouble}, {kDouble, kSingle},   {kDouble, kToeOff},     {kToeOff, kSingle},
       {kDouble, kStopping}, {kToeOff, kStopping}, {kStopping, kStanding}, {kSingle, kHeel},
-      {kSingle, kDouble},   {kHeel, kDouble},     {kStanding, kFault}, {kDouble, kFault},
-      {kToeOff, kFault},    {kSingle, kFault},    {kHeel, kFault},     {kStopping, kFault},
+      {kSingle, kDouble},   {kHeel, kDouble},     {kStanding, kFault},    {kDouble, kFault},
+      {kToeOff, kFault},    {kSingle, kFault},    {kHeel, kFault},        {kStopping, kFault},
       {kFault, kStanding}};
   return a;
 }
@@ -115,9 +114,9 @@ TEST(LockstepTelemetry, ASeparateProcessRecordsAWalkCompletelyAndCorrectly) {
   const std::uint32_t domain = test_domain_id();
   // STRIDE_COMMS_KEEP=DIR: record into DIR and keep it (the recording and walk.png).
   const char* keep = std::getenv("STRIDE_COMMS_KEEP");
-  const fs::path dir = keep ? fs::path(keep)
-                            : fs::temp_directory_path() /
-                                  ("stride_lockstep_" + std::to_string(getpid()));
+  const fs::path dir =
+      keep ? fs::path(keep)
+           : fs::temp_directory_path() / ("stride_lockstep_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path rec = dir / "recording";
@@ -139,13 +138,14 @@ TEST(LockstepTelemetry, ASeparateProcessRecordsAWalkCompletelyAndCorrectly) {
   TelemetryBridge bridge(participant, dds, bridge_options(robot));
   bridge.start();
 
-  const pid_t recorder = spawn(std::string(STRIDE_COMMS_BIN_DIR) + "/stride-record --domain " +
-                                   std::to_string(domain) + " --out " + rec.string() +
-                                   " --fail-on-gap",
-                               dir / "record.log");
+  const pid_t recorder =
+      spawn(std::string(STRIDE_COMMS_BIN_DIR) + "/stride-record --domain " +
+                std::to_string(domain) + " --out " + rec.string() + " --fail-on-gap",
+            dir / "record.log");
   // The recorder hears everything from the first cycle on: lockstep runs faster than real time,
   // so it must be listening before the run starts.
-  ASSERT_TRUE(bridge.wait_for_subscribers(1, std::chrono::seconds(30))) << slurp(dir / "record.log");
+  ASSERT_TRUE(bridge.wait_for_subscribers(1, std::chrono::seconds(30)))
+      << slurp(dir / "record.log");
 
   ControllerTelemetry controller_telemetry;
   TelemetrySnapshot s;
@@ -249,11 +249,11 @@ TEST(LockstepTelemetry, ASeparateProcessRecordsAWalkCompletelyAndCorrectly) {
   }
   ASSERT_GT(compared, cycle / 2);
   const double err_rms = std::sqrt(err_sq / static_cast<double>(compared));
-  std::printf("CoM telemetry vs simulator: RMS %.4f m, max %.4f m over %zu samples; %llu "
-              "cycles, paced %llu ms; publish latency mean %.2f ms\n",
-              err_rms, err_max, compared, static_cast<unsigned long long>(cycle),
-              static_cast<unsigned long long>(paced),
-              1e-6 * static_cast<double>(st.latency_mean_ns));
+  std::printf(
+      "CoM telemetry vs simulator: RMS %.4f m, max %.4f m over %zu samples; %llu "
+      "cycles, paced %llu ms; publish latency mean %.2f ms\n",
+      err_rms, err_max, compared, static_cast<unsigned long long>(cycle),
+      static_cast<unsigned long long>(paced), 1e-6 * static_cast<double>(st.latency_mean_ns));
   EXPECT_LT(err_rms, 0.02);
   EXPECT_LT(err_max, 0.05);
 
@@ -273,8 +273,7 @@ TEST(LockstepTelemetry, ASeparateProcessRecordsAWalkCompletelyAndCorrectly) {
   // ---- The picture.
   const fs::path png = dir / "walk.png";
   const std::string plot = std::string(STRIDE_COMMS_BIN_DIR) + "/stride-plot " + rec.string() +
-                           " --out " + png.string() + " >" + (dir / "plot.log").string() +
-                           " 2>&1";
+                           " --out " + png.string() + " >" + (dir / "plot.log").string() + " 2>&1";
   EXPECT_EQ(std::system(plot.c_str()), 0) << slurp(dir / "plot.log");
   EXPECT_GT(fs::exists(png) ? fs::file_size(png) : 0u, 10000u);
   if (!::testing::Test::HasFailure() && !keep) fs::remove_all(dir);

@@ -119,9 +119,10 @@ double env_or(const char* name, double fallback) {
 
 // STRIDE_TEST_ROBOT_RATE_HZ (default 500): the stand-in robot's cycle rate; STRIDE_TEST_HISTORY_S
 // (default 2): its writers' history; STRIDE_TEST_TIMEOUT_S (10): how long a tool waits for the
-// robot; STRIDE_TEST_LIGHT=1: fewer tool runs; STRIDE_TEST_NO_SHM=1: UDP on 127.0.0.1 only. Inside user-mode Linux (one slow CPU shared with
-// every process of the test, a second or more to start one, a host that may be busy building)
-// the vcan test runs light, at 20 Hz, with 10 s of history and 60 s timeouts.
+// robot; STRIDE_TEST_LIGHT=1: fewer tool runs; STRIDE_TEST_NO_SHM=1: UDP on 127.0.0.1 only. Inside
+// user-mode Linux (one slow CPU shared with every process of the test, a second or more to start
+// one, a host that may be busy building) the vcan test runs light, at 20 Hz, with 10 s of history
+// and 60 s timeouts.
 TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
   const double rate_hz = env_or("STRIDE_TEST_ROBOT_RATE_HZ", 500.0);
   const double history_s = env_or("STRIDE_TEST_HISTORY_S", 2.0);
@@ -146,8 +147,7 @@ TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
                       (dir / "record.log").string());
   Background robot(bin("comms_test_robot") + dds + " --duration 600 --rate " +
                        std::to_string(rate_hz) + " --history " + std::to_string(history_s) +
-                       " --stop-file " + stop_file + " --ack-timeout " +
-                       (light ? "120" : "5"),
+                       " --stop-file " + stop_file + " --ack-timeout " + (light ? "120" : "5"),
                    (dir / "robot.log").string());
 
   // Commands, once the robot publishes (stride-cmd waits for its telemetry up to --timeout).
@@ -171,7 +171,8 @@ TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
   }
   const Proc estop = run(cmd + "estop");
   EXPECT_EQ(estop.rc, 0) << estop.out;
-  const Proc echo = run(bin("stride-echo") + dds + " /stride/estimator --count 2 --timeout " + timeout);
+  const Proc echo =
+      run(bin("stride-echo") + dds + " /stride/estimator --count 2 --timeout " + timeout);
   EXPECT_EQ(echo.rc, 0) << echo.out;
   EXPECT_NE(echo.out.find("--- rt/stride/estimator seq"), std::string::npos) << echo.out;
   EXPECT_NE(echo.out.find("com_m.x:"), std::string::npos) << echo.out;
@@ -235,10 +236,11 @@ TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
     if (row.at("reason").find("unknown mode") != std::string::npos) saw_unknown = true;
   }
   EXPECT_TRUE(saw_unknown);
-  std::printf("robot pushed %llu snapshots (%llu dropped by the ring); recorded %s estimator "
-              "samples, 0 gaps\n",
-              static_cast<unsigned long long>(pushed), static_cast<unsigned long long>(dropped),
-              summary["estimator"]["samples"].c_str());
+  std::printf(
+      "robot pushed %llu snapshots (%llu dropped by the ring); recorded %s estimator "
+      "samples, 0 gaps\n",
+      static_cast<unsigned long long>(pushed), static_cast<unsigned long long>(dropped),
+      summary["estimator"]["samples"].c_str());
   std::filesystem::remove_all(dir);
 }
 

@@ -35,6 +35,18 @@ stride_control_test(test_walking_control test_walking_control.cpp)
 # control library defines EIGEN_RUNTIME_NO_MALLOC) Eigen's malloc check around every step. No
 # allocator interposer, so it runs with the sanitizers too.
 stride_control_test(test_walking_controller_loop test_walking_controller_loop.cpp)
+# The same test against the control library built with assertions and Eigen's malloc check on
+# (control/CMakeLists.txt): the release build CI runs proves no Eigen temporary in the step too.
+if(TARGET stride_control_checked)
+  add_executable(test_walking_controller_loop_checked test_walking_controller_loop.cpp)
+  stride_target(test_walking_controller_loop_checked)
+  target_link_libraries(test_walking_controller_loop_checked
+    PRIVATE stride_control_checked GTest::gtest_main)
+  target_compile_definitions(test_walking_controller_loop_checked PRIVATE
+    STRIDE_BIPED_URDF="${STRIDE_BIPED_URDF}")
+  gtest_discover_tests(test_walking_controller_loop_checked TEST_PREFIX "control.checked."
+    PROPERTIES LABELS unit)
+endif()
 
 # Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
 if(NOT STRIDE_SANITIZE)

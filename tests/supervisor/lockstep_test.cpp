@@ -244,7 +244,6 @@ TEST_P(SupervisorWalking, WalkingControllerWalksSixStepsFromTheGantry) {
   EXPECT_NEAR(rep.final_base.x_m, 0.5, 0.15);
 }
 
-
 TEST(SupervisorLockstep, WatchdogStandsTheWalkingRobotWhenVelocityCommandsStop) {
   SupervisedRun r(test::scenario(gantry(16.0)), "walking");
   arm_and_stand(r);

@@ -314,6 +314,10 @@ control:
   planner: {cop_inward_shift_m: 0.02}
   swing: {lowering_height_m: 0.0, lowering_speed_mps: 0.1, max_overtravel_m: 0.02}
   stabilizer: {kp_per_s: 3.0, ki_per_s2: 1.0, integral_limit_m_s: 0.05, support_margin_m: 0.01}
+  # COMAN's stabilizer (paper 002): ankle CoP damping D per axis, and the CoM admittance K_com.
+  admittance: {roll_damping_Nms_per_rad: 100.0, pitch_damping_Nms_per_rad: 100.0,
+               ankle_leak_time_s: 1.0, max_ankle_offset_rad: 0.15, min_loaded_force_N: 30.0,
+               com_gain_per_s: 1.0, com_leak_time_s: 1.0, max_com_offset_m: 0.05}
   estimator: {contact_on_N: 50.0, contact_off_N: 12.0, com_velocity_cutoff_hz: 10.0}
   fall: {max_tilt_rad: 0.6, max_dcm_distance_m: 0.25}
   gains:

@@ -66,10 +66,10 @@ struct TopicStats {
 };
 
 struct BridgeStats {
-  std::uint64_t pushed = 0;       // snapshots the real-time side put into the ring
-  std::uint64_t dropped = 0;      // refused because the ring was full (pushed + dropped: offered)
-  std::uint64_t processed = 0;    // taken off the ring by the publisher
-  std::uint64_t high_water = 0;   // most snapshots waiting at once
+  std::uint64_t pushed = 0;      // snapshots the real-time side put into the ring
+  std::uint64_t dropped = 0;     // refused because the ring was full (pushed + dropped: offered)
+  std::uint64_t processed = 0;   // taken off the ring by the publisher
+  std::uint64_t high_water = 0;  // most snapshots waiting at once
   std::size_t capacity = 0;
   std::int64_t latency_mean_ns = 0;  // push -> write() returned, over processed snapshots
   std::int64_t latency_max_ns = 0;

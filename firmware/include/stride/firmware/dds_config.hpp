@@ -23,9 +23,9 @@ struct TopicRate {
 };
 
 struct DdsCommandSettings {
-  double max_age_s = 0.5;                // a command stamped longer ago is stale
-  double max_future_s = 0.05;            // ... or further in the future (clock mismatch)
-  double localization_max_age_s = 1.0;   // estimates describe the past: their latency is allowed
+  double max_age_s = 0.5;               // a command stamped longer ago is stale
+  double max_future_s = 0.05;           // ... or further in the future (clock mismatch)
+  double localization_max_age_s = 1.0;  // estimates describe the past: their latency is allowed
 };
 
 struct DdsConfig {
