@@ -44,9 +44,16 @@ TEST(WalkingScenario, StandsThirtySecondsWithoutComDrift) {
   // The first seconds are the start-up: the blend from the posture hold (which sags without
   // gravity feed-forward) and the CoM moving over the feet centre. Drift is measured after it.
   std::array<double, 3> com_at_3s{};
-  double drift = 0.0;
+  double drift = 0.0, drift_from_0 = 0.0, t_end = 0.0;
+  std::array<double, 3> com_at_0{};
+  bool first = true;
   const sim::ScenarioReport r = run.run([&](WalkRun& w) {
     const sim::GroundTruthSample& g = w.truth();
+    if (first) com_at_0 = g.com_m;
+    first = false;
+    t_end = g.t_s;
+    drift_from_0 =
+        std::max(drift_from_0, std::hypot(g.com_m[0] - com_at_0[0], g.com_m[1] - com_at_0[1]));
     if (g.t_s < 3.0) {
       com_at_3s = g.com_m;
       return;
@@ -54,7 +61,12 @@ TEST(WalkingScenario, StandsThirtySecondsWithoutComDrift) {
     drift = std::max(drift, std::hypot(g.com_m[0] - com_at_3s[0], g.com_m[1] - com_at_3s[1]));
   });
   print(r);
-  std::printf("[ scenario ] stand: CoM drift from 3 s to 30 s %.5f m\n", drift);
+  std::printf(
+      "[ scenario ] stand: CoM drift over the %.1f s after start-up %.5f m; from t = 0 %.5f m\n",
+      t_end - 3.0, drift, drift_from_0);
+  // From t = 0 the CoM moves on purpose (1.7 cm measured): the start-up brings it from where the
+  // posture hold left it over the centre of the feet. Printed, not judged.
+  EXPECT_GE(t_end - 3.0, 29.99);
   EXPECT_FALSE(r.fell);
   EXPECT_LT(drift, 0.01);
   EXPECT_EQ(r.controller.steps_taken.value_or(0), 0u);
