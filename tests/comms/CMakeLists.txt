@@ -24,6 +24,7 @@ add_executable(test_comms_unit
   dds_config_test.cpp
   listener_fuzz_test.cpp
   listener_test.cpp
+  qos_test.cpp
   spsc_ring_test.cpp)
 target_link_libraries(test_comms_unit PRIVATE stride_comms GTest::gtest_main)
 target_compile_definitions(test_comms_unit

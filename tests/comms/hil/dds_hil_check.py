@@ -80,6 +80,10 @@ def main():
     check(published >= 20, "stride-sim published %d localization estimates" % published)
     check(len(loc) >= 20, "%d localization verdicts from the robot's listener (%d accepted)"
           % (len(loc), len(loc_ok)))
+    # Verdicts alone could all be refusals (stale stamps, a wrong frame): most must pass the
+    # listener's validation.
+    check(len(loc_ok) >= 0.9 * len(loc), "%d of %d localization estimates accepted by the listener"
+          % (len(loc_ok), len(loc)))
 
     faults = rows(os.path.join(rec, "faults.csv"))
     check(any(r.get("issue_name") == "estop" for r in faults),
