@@ -208,9 +208,10 @@ FootstepPlanCommand six_steps() {
 
 class SupervisorWalking : public ::testing::TestWithParam<const char*> {};
 
-// At robot.yaml's 500 Hz and at the HIL rig's 250 Hz (robot_hil.yaml), the rate the vcan demo runs.
+// At robot.yaml's 500 Hz, at the HIL rig's 250 Hz (robot_hil.yaml, the rate the vcan demo runs)
+// and at 1 kHz on eight buses (robot_1khz.yaml).
 INSTANTIATE_TEST_SUITE_P(Rates, SupervisorWalking,
-                         ::testing::Values("robot.yaml", "robot_hil.yaml"));
+                         ::testing::Values("robot.yaml", "robot_hil.yaml", "robot_1khz.yaml"));
 
 TEST_P(SupervisorWalking, WalkingControllerWalksSixStepsFromTheGantry) {
   SupervisedRun r(test::scenario(gantry(16.0, std::string("robot: ") + GetParam() + "\n")),
