@@ -8,7 +8,7 @@ InProcessCanBus::InProcessCanBus(InProcessCanWire& wire, std::string name, std::
     : wire_(wire), name_(std::move(name)), ring_(capacity) {}
 
 CanBusState InProcessCanBus::state() const {
-  return wire_.down() ? CanBusState::kDown : CanBusState::kActive;
+  return wire_.down() ? CanBusState::kDown : wire_.controller_state_;
 }
 
 std::size_t InProcessCanBus::send(std::span<const CanFrame> frames) {

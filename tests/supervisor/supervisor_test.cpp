@@ -340,6 +340,32 @@ TEST(Supervisor, BusDownFaultsAndAReArmWaitsForIt) {
   ASSERT_TRUE(rig.arm());
 }
 
+// What the controller reports from error frames: error-passive and bus-off fault as a downed
+// interface does, naming the bus and the state; a warning does not; a re-arm waits for
+// error-active again.
+TEST(Supervisor, ErrorPassiveAndBusOffFaultNamingTheBus) {
+  for (const hal::CanBusState bad : {hal::CanBusState::kErrorPassive, hal::CanBusState::kBusOff}) {
+    SupervisorRig rig;
+    ASSERT_TRUE(rig.arm());
+    rig.wires[1]->set_controller_state(hal::CanBusState::kErrorWarning);
+    rig.cycles(3);
+    EXPECT_EQ(rig.supervisor->state(), SupervisorState::kActive) << hal::to_string(bad);
+    rig.wires[1]->set_controller_state(bad);
+    rig.cycles(3);
+    EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault) << hal::to_string(bad);
+    EXPECT_EQ(last_fault(rig).issue, Issue::kBusError);
+    EXPECT_EQ(describe(last_fault(rig), rig.robot),
+              std::string("bus left_lower (can1): ") + std::string(hal::to_string(bad)));
+    expect_damping(rig);
+    rig.submit(ArmCommand{});
+    rig.cycles(200);
+    EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault) << "re-armed on a failed bus";
+    rig.wires[1]->set_controller_state(hal::CanBusState::kActive);
+    rig.cycles(2);
+    ASSERT_TRUE(rig.arm()) << hal::to_string(bad);
+  }
+}
+
 TEST(Supervisor, DeadlineMissesFault) {
   SupervisorRig rig;
   CycleTiming timing;

@@ -50,6 +50,10 @@ class InProcessCanWire {
   // A downed wire refuses every send (counted as tx_dropped_netdown), like ENETDOWN.
   void set_down(bool down) { down_ = down; }
   bool down() const { return down_; }
+  // What the CAN controller reports while the interface is up (a real one learns it from error
+  // frames): error-active, warning, error-passive or bus-off. Frames still flow; the firmware's
+  // supervisor decides what the state means.
+  void set_controller_state(CanBusState s) { controller_state_ = s; }
   const std::string& name() const { return name_; }
 
  private:
@@ -59,6 +63,7 @@ class InProcessCanWire {
   std::string name_;
   std::size_t capacity_;
   bool down_ = false;
+  CanBusState controller_state_ = CanBusState::kActive;
   std::vector<std::unique_ptr<InProcessCanBus>> endpoints_;
 };
 
