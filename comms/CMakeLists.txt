@@ -73,3 +73,6 @@ stride_target(stride-cmd)
 configure_file(tools/stride-plot ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/stride-plot COPYONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
                    WORLD_EXECUTE)
+
+install(TARGETS stride-echo stride-record stride-cmd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS tools/stride-plot DESTINATION ${CMAKE_INSTALL_BINDIR})

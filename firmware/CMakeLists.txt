@@ -32,6 +32,7 @@ add_library(stride_firmware_runtime STATIC
   src/reporter.cpp
   src/rt_loop.cpp
   src/script.cpp
+  src/sd_notify.cpp
   src/supervisor.cpp
 )
 target_link_libraries(stride_firmware_runtime PUBLIC stride_firmware_core Threads::Threads)
@@ -41,3 +42,20 @@ stride_target(stride_firmware_runtime)
 add_executable(stride src/main.cpp)
 target_link_libraries(stride PRIVATE stride_firmware_runtime stride_comms)
 stride_target(stride)
+
+# ---- Install: the firmware, its checker, the example robot and scripts, the systemd service.
+install(TARGETS stride stride-config-check RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY robots/stride_biped DESTINATION ${CMAKE_INSTALL_DATADIR}/stride/robots
+  FILES_MATCHING PATTERN "*.yaml" PATTERN "*.urdf" PATTERN "*.md")
+install(DIRECTORY scripts/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stride/scripts
+  FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")
+install(FILES systemd/stride.sysusers.conf DESTINATION lib/sysusers.d RENAME stride.conf)
+install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/stride)
+# /etc/stride/robot.yaml and stride.service name paths only known at install time (the prefix).
+install(CODE "
+  set(STRIDE_SRC_ROBOT_YAML \"${CMAKE_CURRENT_SOURCE_DIR}/robots/stride_biped/robot.yaml\")
+  set(STRIDE_SRC_SERVICE \"${CMAKE_CURRENT_SOURCE_DIR}/systemd/stride.service.in\")
+  set(STRIDE_BINDIR \"${CMAKE_INSTALL_BINDIR}\")
+  set(STRIDE_DATADIR \"${CMAKE_INSTALL_DATADIR}\")
+  include(\"${CMAKE_CURRENT_SOURCE_DIR}/systemd/install_generated.cmake\")
+")

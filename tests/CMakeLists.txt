@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Labels: unit (fast, any build), vcan (through toolchain/vcan-run, release only),
 # scenario (closed-loop MuJoCo, release), long (limit sweeps, never in CI).
-foreach(sub hal control walking sim firmware comms walking_scenarios supervisor hil)
+foreach(sub hal control walking sim firmware comms walking_scenarios supervisor hil install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -8,7 +8,10 @@
 // supervisor (disarmed) around the inner controller, the real-time loop on its SCHED_FIFO thread,
 // the reporter thread, and on the main thread the script feeder. It arms only when told (a script
 // `arm`, --arm). SIGINT/SIGTERM, a script `shutdown` or --duration: damping until the joints are
-// still, exit motor mode, the black box and the report written, exit 0.
+// still, exit motor mode, the black box and the report written, exit 0. Under systemd
+// (Type=notify, WatchdogSec=) it reports READY=1 once the loop runs and feeds the watchdog from the
+// main thread while the real-time loop keeps cycling; nothing arms on start, so a restart after a
+// crash or a missed watchdog comes back disarmed.
 //
 // Exit status: 0 clean shutdown (whatever faults happened: the report says), 1 a run-time failure
 // (a bus that cannot be opened, ...), 2 bad usage, config or script.
@@ -42,6 +45,7 @@
 #include "stride/firmware/reporter.hpp"
 #include "stride/firmware/rt_loop.hpp"
 #include "stride/firmware/script.hpp"
+#include "stride/firmware/sd_notify.hpp"
 #include "stride/firmware/supervisor.hpp"
 #include "stride/hal/can_robot_hal.hpp"
 #include "stride/hal/socketcan_bus.hpp"
@@ -555,8 +559,22 @@ int run(const Options& o) {
   const std::int64_t origin = loop.start_ns();
   const std::vector<ScriptEvent> timeline = expand(script);
   std::size_t next = 0;
+  // Fed only while the cycle count advances: a stalled real-time loop stops the feeding and
+  // systemd restarts the process, which is all that can still be done for it from here.
+  const SystemdNotifier systemd;
+  systemd.notify("READY=1\nSTATUS=running at " + std::to_string(config.loop_rate_hz) + " Hz");
+  const std::int64_t watchdog_ns = systemd.watchdog_interval_ns();
+  std::int64_t next_watchdog_ns = origin;
+  std::uint64_t watchdog_cycles = 0;
+  bool stopping_sent = false;
   while (!supervisor->finished()) {
     const std::int64_t now = monotonic_now_ns();
+    if (watchdog_ns > 0 && now >= next_watchdog_ns) {
+      const std::uint64_t cycles = loop.stats().cycles;
+      if (cycles != watchdog_cycles) systemd.notify("WATCHDOG=1");
+      watchdog_cycles = cycles;
+      next_watchdog_ns = now + watchdog_ns;
+    }
     const double t = 1e-9 * static_cast<double>(now - origin);
     if (!stop.load()) {
       if (const int sig = g_signal.load()) {
@@ -583,12 +601,18 @@ int run(const Options& o) {
         reporter.log("script: " + e.path + " " + e.name + " refused: " + reason);
       }
     }
+    // Shutdown damping can take seconds: systemd should show it as stopping, not running.
+    if (stop.load() && !stopping_sent) {
+      systemd.notify("STOPPING=1");
+      stopping_sent = true;
+    }
     // Next script command, or 20 ms for the stop conditions (signal, --duration).
     std::int64_t wake = now + 20'000'000;
     if (next < timeline.size()) {
       const auto due = origin + static_cast<std::int64_t>(timeline[next].t_s * 1e9);
       if (due < wake) wake = due;
     }
+    if (watchdog_ns > 0 && next_watchdog_ns < wake) wake = next_watchdog_ns;
     sleep_until_ns(wake);
   }
   rt->join();
