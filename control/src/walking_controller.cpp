@@ -98,6 +98,7 @@ const char* validate(const WalkingControllerParams& p) {
   }
   if (!finite_positive(p.toe_off.release_s)) return "toe_off.release_s must be > 0";
   if (!gains_ok(p.swing_gains)) return "swing gains must be finite and >= 0";
+  if (const char* e = validate(p.step_adjustment); e[0] != '\0') return e;
   if (const char* e = validate(p.limits); e[0] != '\0') return e;
   if (!finite_positive(p.gait.default_timing.single_support_s) ||
       !(p.gait.default_timing.double_support_s >= 0.0)) {
@@ -226,12 +227,12 @@ void WalkingController::initialise(double t_s) {
   initialised_ = true;
 }
 
-void WalkingController::replan(double t_s, const WalkingFsmOutput& fo) {
+void WalkingController::replan(double t_s, const WalkingFsmOutput& fo, bool from_estimate) {
   DcmPlanStart s;
   s.t_s = t_s;
   const DcmReference r = planner_.at(t_s);
-  s.xi_m = r.xi_m;
-  s.com_m = r.com_m;
+  s.xi_m = from_estimate ? estimator_.state().dcm_m : r.xi_m;
+  s.com_m = from_estimate ? Eigen::Vector2d(estimator_.state().com_m.head<2>()) : r.com_m;
   s.feet = queue_.start();
   switch (fo.state) {
     case WalkingState::kStanding:
@@ -270,6 +271,9 @@ void WalkingController::start_swing(double t_s) {
   swing_.reset(feet.of(front.side), liftoff_z, front.world_T_sole, ground_z,
                queue_.timing(0).single_support_s);
   swing_t0_s_ = t_s;
+  nominal_swing_ = front;
+  swing_adjusted_ = false;
+  swing_refused_ = false;
 }
 
 Pose2 WalkingController::stance_target(int i, double t_s, double* z_m) const {
@@ -521,6 +525,12 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     const Pose2 landed = pose2_of(e.feet[i].world_T_sole);
     queue_.pop(&landed);
     ++stats_.steps_taken;
+    if (swing_adjusted_) {
+      // The steps still queued move with the adjusted one (rejected by the limits: kept).
+      const Pose2 dx{swing_.touchdown().x_m - nominal_swing_.world_T_sole.x_m,
+                     swing_.touchdown().y_m - nominal_swing_.world_T_sole.y_m, 0.0};
+      if (!queue_.empty()) queue_.transform_pending(dx, 0);
+    }
     landing_[i] = !e.feet[i].anchored;
     if (e.feet[i].anchored) {
       td_offset_p_[i] =
@@ -529,7 +539,7 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
       td_offset_yaw_[i] = wrap_angle(last_sole_yaw_[i] - e.feet[i].anchor.yaw_rad);
       td_time_s_[i] = t;
     }
-    replan(t, fo);
+    replan(t, fo, swing_adjusted_);
   }
   if (fo.transitioned && fo.state == WalkingState::kStopping) {
     // Stopping on request: the rest of the queue is dropped; the final transfer is replanned.
@@ -562,6 +572,31 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     dcm_sq_sum_ += err * err;
     ++stats_.dcm_samples;
     stats_.dcm_error_max_m = std::max(stats_.dcm_error_max_m, err);
+  }
+
+  // Step adjustment (ESCHER Eq. 5): the swing target follows the planned step moved by the
+  // deadbanded DCM error; the swing is retargeted from its current state (continuous position,
+  // velocity, acceleration), not within min_retarget_s of the end of its motion.
+  if (fo.state == WalkingState::kSingleSupport && params_.step_adjustment.enabled) {
+    const Side stance_side = opposite(swing_side_);
+    const FootEstimate& sf = e.foot(stance_side);
+    if (sf.anchored) {
+      const Eigen::Vector3d err(e.dcm_m.x() - ref.xi_m.x(), e.dcm_m.y() - ref.xi_m.y(), 0.0);
+      const StepAdjustmentResult adj =
+          adjust_step(err, nominal_swing_, Footstep{stance_side, sf.anchor, {}}, queue_.limits(),
+                      params_.step_adjustment);
+      if (adj.infeasible && !swing_refused_) {
+        swing_refused_ = true;
+        ++stats_.step_adjustments_refused;
+      }
+      if (pose_distance(adj.target.world_T_sole, swing_.touchdown()) >
+              params_.step_adjustment.retarget_tolerance_m &&
+          swing_.retarget(adj.target.world_T_sole, t - swing_t0_s_) && adj.adjusted) {
+        if (!swing_adjusted_) ++stats_.step_adjustments;
+        swing_adjusted_ = true;
+        stats_.step_adjustment_max_m = std::max(stats_.step_adjustment_max_m, adj.offset_m.norm());
+      }
+    }
   }
 
   std::array<Pose2, 2> stance_pose;

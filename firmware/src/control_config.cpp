@@ -99,6 +99,19 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
                                       yaml_detail::format_number(p.release_s) + ")");
     }
   }
+  if (auto a = r.optional_map("step_adjustment")) {
+    control::StepAdjustmentParams& p = w.step_adjustment;
+    p.enabled = a->get_or<bool>("enabled", p.enabled);
+    p.deadband_m = a->get_or<double>("deadband_m", p.deadband_m, in_range(0.0, 0.5));
+    p.gain = a->get_or<double>("gain", p.gain, in_range(0.0, 10.0));
+    p.min_radius_m = a->get_or<double>("min_radius_m", p.min_radius_m, in_range(0.01, 1.0));
+    p.max_radius_m = a->get_or<double>("max_radius_m", p.max_radius_m, in_range(0.01, 2.0));
+    if (!(p.max_radius_m > p.min_radius_m)) {
+      throw a->error("max_radius_m", "must be larger than min_radius_m (got " +
+                                         yaml_detail::format_number(p.max_radius_m) + ")");
+    }
+    p.half_angle_rad = a->get_or<double>("half_angle_rad", p.half_angle_rad, in_range(0.1, 3.0));
+  }
   if (auto p = r.optional_map("planner")) {
     w.planner.cop_inward_shift_m =
         p->get_or<double>("cop_inward_shift_m", w.planner.cop_inward_shift_m, in_range(0.0, 0.05));

@@ -31,6 +31,9 @@ stride_control_test(test_leg_ik test_leg_ik.cpp)
 # estimator.
 stride_control_test(test_walking_control test_walking_control.cpp)
 
+# Step adjustment (ESCHER Eq. 5): deadband, sector, stepping limits.
+stride_control_test(test_step_adjustment test_step_adjustment.cpp)
+
 # The controller's whole step() in a kinematic closed loop: toe-off, and (Debug, where the
 # control library defines EIGEN_RUNTIME_NO_MALLOC) Eigen's malloc check around every step. No
 # allocator interposer, so it runs with the sanitizers too.

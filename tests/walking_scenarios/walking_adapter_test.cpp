@@ -77,6 +77,37 @@ TEST(ControlConfig, ErrorsNameTheKey) {
   }
 }
 
+TEST(ControlConfig, StepAdjustmentIsOnWithADeadbandAboveTheWalksDcmError) {
+  const RobotConfig c = load_robot_config(kRobotYaml);
+  ASSERT_TRUE(c.control.has_value());
+  const control::StepAdjustmentParams& a = c.control->walking.step_adjustment;
+  EXPECT_TRUE(a.enabled);
+  EXPECT_DOUBLE_EQ(a.deadband_m, 0.05);
+  EXPECT_DOUBLE_EQ(a.gain, 1.0);
+  EXPECT_STREQ(control::validate(a), "");
+  const RobotConfig off =
+      parse_with("  step_adjustment: {enabled: true,", "  step_adjustment: {enabled: false,");
+  EXPECT_FALSE(off.control->walking.step_adjustment.enabled);
+  try {
+    parse_with("deadband_m: 0.05,", "deadband_m: -0.01,");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.step_adjustment.deadband_m") << e.what();
+  }
+  try {
+    parse_with("max_radius_m: 0.40,", "max_radius_m: 0.10,");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.step_adjustment.max_radius_m") << e.what();
+  }
+  try {
+    parse_with("half_angle_rad: 1.3}", "half_angle: 1.3}");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("control.step_adjustment"), std::string::npos) << e.what();
+  }
+}
+
 struct AdapterFixture : ::testing::Test {
   AdapterFixture()
       : robot(load_robot_config(kRobotYaml)),

@@ -75,6 +75,10 @@ bool apply(stride::firmware::ControlConfig& c, const std::string& kv) {
     w.pelvis_attitude_ki_per_s = v;
   else if (k == "inertia_ff")
     w.swing_inertia_feed_forward = v != 0.0;
+  else if (k == "adj")
+    w.step_adjustment.enabled = v != 0.0;
+  else if (k == "deadband")
+    w.step_adjustment.deadband_m = v;
   else if (k == "margin")
     w.stabilizer.support_margin_m = v;
   else

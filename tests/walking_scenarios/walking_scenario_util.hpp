@@ -23,8 +23,11 @@ inline sim::Scenario load(const std::string& name) {
 
 // A lockstep run of the walking controller. `period` is called after every control period.
 struct WalkRun {
-  explicit WalkRun(const sim::Scenario& s)
-      : robot(firmware::load_robot_config(s.robot_config_path)),
+  explicit WalkRun(const sim::Scenario& s) : WalkRun(s, {}) {}
+
+  // `edit` changes the robot config (e.g. its control section) before the controller is made.
+  WalkRun(const sim::Scenario& s, const std::function<void(firmware::RobotConfig&)>& edit)
+      : robot(edited(firmware::load_robot_config(s.robot_config_path), edit)),
         bundle(sim::make_walking_controller(robot, s)),
         adapter(dynamic_cast<firmware::WalkingControllerAdapter*>(bundle.controller.get())) {
     runner = std::make_unique<sim::LockstepRunner>(s, robot, *bundle.controller, bundle.sink);
@@ -35,6 +38,12 @@ struct WalkRun {
       if (period) period(*this);
     }
     return runner->report();
+  }
+
+  static firmware::RobotConfig edited(firmware::RobotConfig c,
+                                      const std::function<void(firmware::RobotConfig&)>& edit) {
+    if (edit) edit(c);
+    return c;
   }
 
   const control::WalkingController& walking() const { return adapter->walking(); }

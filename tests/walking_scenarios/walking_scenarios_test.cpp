@@ -5,7 +5,9 @@
 // mismatch.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -17,8 +19,22 @@ namespace {
 constexpr double kFinalPositionTol_m = 0.03;
 constexpr double kFinalYawTol_rad = 0.05;
 
-void expect_walked_to_plan(const sim::ScenarioReport& r, std::uint64_t min_steps) {
+// The DCM tracking error and step adjustment of a run, from the controller's stats.
+void print_step_adjustment(const WalkRun& run) {
+  const control::WalkingStats st = run.walking().stats();
+  std::printf(
+      "[ scenario ] DCM error RMS %.4f m, max %.4f m (step adjustment deadband %.3f m, %s); "
+      "step adjustments %llu (refused %llu), largest %.4f m\n",
+      st.dcm_error_rms_m, st.dcm_error_max_m, run.walking().params().step_adjustment.deadband_m,
+      run.walking().params().step_adjustment.enabled ? "on" : "off",
+      static_cast<unsigned long long>(st.step_adjustments),
+      static_cast<unsigned long long>(st.step_adjustments_refused), st.step_adjustment_max_m);
+}
+
+void expect_walked_to_plan(const WalkRun& run, const sim::ScenarioReport& r,
+                           std::uint64_t min_steps) {
   print(r);
+  print_step_adjustment(run);
   EXPECT_FALSE(r.fell) << "fell at " << r.fell_at_s.value_or(-1.0) << " s";
   EXPECT_TRUE(r.walk_command_delivered) << r.walk_command_rejected.value_or("");
   ASSERT_TRUE(r.controller.steps_taken.has_value());
@@ -33,7 +49,8 @@ void expect_walked_to_plan(const sim::ScenarioReport& r, std::uint64_t min_steps
   // The state machine really stepped (standing -> double support -> single support ...).
   ASSERT_TRUE(r.controller.fsm_transitions.has_value());
   EXPECT_GT(*r.controller.fsm_transitions, 0u);
-  // No balance step adjustment or localization correction exists yet: the counters report 0.
+  // The undisturbed walks stay inside the step adjustment's deadband (no step is moved); no
+  // localization correction exists yet: both counters report 0.
   EXPECT_EQ(r.controller.step_adjustments.value_or(1), 0u);
   EXPECT_EQ(r.controller.corrections.value_or(1), 0u);
   EXPECT_GT(r.min_pelvis_height_m, 0.45);
@@ -75,25 +92,25 @@ TEST(WalkingScenario, StandsThirtySecondsWithoutComDrift) {
 
 TEST(WalkingScenario, EscherWalkEightStepsOfFifteenCentimetres) {
   WalkRun run(load("escher_walk"));
-  expect_walked_to_plan(run.run(), 8);
+  expect_walked_to_plan(run, run.run(), 8);
 }
 
 TEST(WalkingScenario, BriskWalkSixteenStepsOfTwentyCentimetres) {
   WalkRun run(load("brisk_walk"));
-  expect_walked_to_plan(run.run(), 16);
+  expect_walked_to_plan(run, run.run(), 16);
 }
 
 TEST(WalkingScenario, TurnsNinetyDegreesInPlace) {
   WalkRun run(load("turn_in_place"));
   const sim::ScenarioReport r = run.run();
-  expect_walked_to_plan(r, 4);
+  expect_walked_to_plan(run, r, 4);
   EXPECT_NEAR(r.final_base.yaw_rad, 1.5707963, kFinalYawTol_rad);
 }
 
 TEST(WalkingScenario, SideStepsHalfAMetre) {
   WalkRun run(load("sideways"));
   const sim::ScenarioReport r = run.run();
-  expect_walked_to_plan(r, 8);
+  expect_walked_to_plan(run, r, 8);
   EXPECT_NEAR(r.final_base.y_m, 0.5, kFinalPositionTol_m);
   EXPECT_NEAR(r.final_base.yaw_rad, 0.0, kFinalYawTol_rad);
 }
@@ -101,14 +118,65 @@ TEST(WalkingScenario, SideStepsHalfAMetre) {
 TEST(WalkingScenario, WalksToAGoalTwoMetresAway) {
   WalkRun run(load("goal_2m"));
   const sim::ScenarioReport r = run.run();
-  expect_walked_to_plan(r, 8);
+  expect_walked_to_plan(run, r, 8);
   EXPECT_NEAR(r.final_base.x_m, 2.0, kFinalPositionTol_m);
   EXPECT_NEAR(r.final_base.y_m, 0.5, kFinalPositionTol_m);
 }
 
 TEST(WalkingScenario, BriskWalkWithModelMismatch) {
   WalkRun run(load("brisk_walk_mismatch"));
-  expect_walked_to_plan(run.run(), 16);
+  expect_walked_to_plan(run, run.run(), 16);
+}
+
+// Step adjustment (ESCHER Eq. 5, issue 7): a lateral push of 10.5 N*s (0.34 N*s/kg) on the pelvis
+// in mid-swing of the brisk walk, toward the swing foot's side. Judged by the ground truth.
+// Measured (lockstep, seed 13): survived with adjustment at 10.0, 10.5 and 11.0 N*s (falls at
+// 12); without it the robot survives 9.0 N*s and falls from 10.0 N*s on.
+TEST(WalkingScenario, LateralPushMidSwingIsSurvivedWithStepAdjustment) {
+  const sim::Scenario s = load("push_walk_lateral");
+  double impulse = 0.0;
+  for (const sim::PushSpec& p : s.pushes) {
+    impulse += std::hypot(p.force_N[0], p.force_N[1], p.force_N[2]) * p.duration_s;
+  }
+  std::printf("[ scenario ] push: %.2f N*s\n", impulse);
+  WalkRun run(s);
+  // The retargeted swing foot must not jump: the largest change of the commanded swing-sole
+  // position between two control periods of one single support.
+  double max_swing_jump_m = 0.0;
+  bool was_single = false;
+  std::array<Eigen::Vector3d, 2> last{};
+  const sim::ScenarioReport r = run.run([&](WalkRun& w) {
+    const bool single = w.walking().state() == control::WalkingState::kSingleSupport;
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d p = w.walking().target().world_T_sole[i].translation();
+      if (single && was_single) max_swing_jump_m = std::max(max_swing_jump_m, (p - last[i]).norm());
+      last[i] = p;
+    }
+    was_single = single;
+  });
+  print(r);
+  print_step_adjustment(run);
+  std::printf("[ scenario ] largest sole command change per period in single support: %.4f m\n",
+              max_swing_jump_m);
+  EXPECT_LT(max_swing_jump_m, 0.005);
+  EXPECT_FALSE(r.fell) << "fell at " << r.fell_at_s.value_or(-1.0) << " s";
+  EXPECT_GT(r.controller.step_adjustments.value_or(0), 0u);
+  EXPECT_GE(r.controller.steps_taken.value_or(0), 12u);
+  EXPECT_EQ(r.controller.faults.value_or(1), 0u);
+  EXPECT_GT(r.min_pelvis_height_m, 0.45);
+}
+
+// The same push with step adjustment disabled: the robot falls (the mechanism earns its place).
+TEST(WalkingScenario, LateralPushMidSwingFallsWithoutStepAdjustment) {
+  WalkRun run(load("push_walk_lateral"), [](firmware::RobotConfig& c) {
+    ASSERT_TRUE(c.control.has_value());
+    c.control->walking.step_adjustment.enabled = false;
+  });
+  const sim::ScenarioReport r = run.run();
+  print(r);
+  print_step_adjustment(run);
+  EXPECT_TRUE(r.fell);
+  EXPECT_EQ(r.controller.step_adjustments.value_or(1), 0u);
 }
 
 // The estimate against the ground truth while walking briskly with the model mismatch: CoM and

@@ -282,6 +282,13 @@ supervisor:
 #                           to a limit at the end of the double support lifts its heel;
 #                           max_pitch_rad (0.4) about the toe line; release_s (0.15, < half the
 #                           single support): the swing brings the foot back flat
+#   step_adjustment         (optional) ESCHER's step adjustment (Eq. 5, step_adjustment.hpp): in
+#                           single support the swing target moves by the horizontal DCM error
+#                           beyond deadband_m (0.05; m) times gain (1.0, the paper's), projected
+#                           onto the sector around the stance sole (min_radius_m 0.14,
+#                           max_radius_m 0.40 > min_radius_m, half_angle_rad 1.3 about its outward
+#                           axis) and the stepping limits; the steps still queued move with an
+#                           adjusted step; enabled (true)
 #   planner                 (optional) cop_inward_shift_m (ESCHER: 0.02)
 #   swing                   (optional) apex_fraction, lowering_height_m, lowering_speed_mps,
 #                           max_overtravel_m
@@ -311,6 +318,10 @@ control:
     final_transfer_s: 0.6
     goal_path: turn_walk_turn
   toe_off: {enabled: true, limit_margin_rad: 0.05, max_pitch_rad: 0.4, release_s: 0.15}
+  # Above the DCM error of the undisturbed walks (max 0.036 m, the brisk walk with the model
+  # mismatch; RMS 0.005-0.020 m): they never adjust a step.
+  step_adjustment: {enabled: true, deadband_m: 0.05, gain: 1.0, min_radius_m: 0.14,
+                    max_radius_m: 0.40, half_angle_rad: 1.3}
   planner: {cop_inward_shift_m: 0.02}
   swing: {lowering_height_m: 0.0, lowering_speed_mps: 0.1, max_overtravel_m: 0.02}
   stabilizer: {kp_per_s: 3.0, ki_per_s2: 1.0, integral_limit_m_s: 0.05, support_margin_m: 0.01}

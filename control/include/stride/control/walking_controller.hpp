@@ -26,6 +26,15 @@
 //      returns the foot flat, still pivoting about the toe, over toe_off.release_s
 //   -> swing foot (swing_trajectory: minimum jerk, apex, constant-velocity lowering; in
 //      heel-strike the foot goes on down at the lowering speed until loaded, ESCHER Sec. IV-A)
+//   -> step adjustment (step_adjustment, ESCHER Eq. 5): in single support the swing target is
+//      the planned step moved by the deadbanded horizontal DCM error, projected onto the sector
+//      around the stance foot and the stepping limits; the swing is retargeted from its current
+//      position, velocity and acceleration (SwingTrajectory::retarget). The DCM reference is not
+//      replanned mid-swing (the error stays measured against the plan). At the touchdown of an
+//      adjusted step the steps still queued move with it (ESCHER: "the future foothold positions
+//      are specified relative to the current support foot position"; the drift is left to the
+//      footstep planner) and the DCM is replanned from the estimate, so the tracking error the
+//      push left is not fought back toward the old plan
 //   -> pelvis attitude feedback (the IK's pelvis orientation leans against the measured error)
 //   -> whole-body reference (whole_body_reference): pelvis from the CoM by fixed-point iteration,
 //      leg IK, joint velocities, gravity/contact and swing-leg inertia feed-forward torques
@@ -53,6 +62,7 @@
 #include "stride/control/footstep_queue.hpp"
 #include "stride/control/robot_model.hpp"
 #include "stride/control/state_estimator.hpp"
+#include "stride/control/step_adjustment.hpp"
 #include "stride/control/stepping_limits.hpp"
 #include "stride/control/swing_trajectory.hpp"
 #include "stride/control/walking_fsm.hpp"
@@ -106,6 +116,7 @@ struct WalkingControllerParams {
   DcmStabilizerParams stabilizer{};
   CopAdmittanceParams admittance{};
   SwingParams swing{};
+  StepAdjustmentParams step_adjustment{};
   WalkingFsmParams fsm{};
   WholeBodyParams whole_body{};
 };
@@ -136,15 +147,17 @@ struct WalkingOutput {
 struct WalkingStats {
   std::uint64_t steps_taken = 0;
   std::uint64_t fsm_transitions = 0;
-  std::uint64_t step_adjustments = 0;  // steps moved by balance recovery (not implemented: 0)
-  std::uint64_t corrections = 0;       // localization corrections applied (not implemented: 0)
-  std::uint64_t toe_offs = 0;          // double supports that went through toe-off
+  std::uint64_t step_adjustments = 0;  // swings retargeted by step adjustment (ESCHER Eq. 5)
+  std::uint64_t step_adjustments_refused = 0;  // swings with an adjustment the limits refused
+  std::uint64_t corrections = 0;  // localization corrections applied (not implemented: 0)
+  std::uint64_t toe_offs = 0;     // double supports that went through toe-off
   std::uint64_t faults = 0;
   std::uint64_t replans = 0;
   std::uint64_t replan_failures = 0;
   std::uint64_t dcm_samples = 0;
   double dcm_error_rms_m = 0.0;  // while stepping (walking states and stopping)
   double dcm_error_max_m = 0.0;
+  double step_adjustment_max_m = 0.0;  // largest target offset from the planned step
 };
 
 class WalkingController {
@@ -195,7 +208,9 @@ class WalkingController {
 
  private:
   void initialise(double t_s);
-  void replan(double t_s, const WalkingFsmOutput& fo);
+  // from_estimate: the plan starts from the estimated DCM and CoM (after an adjusted step), else
+  // from the previous reference at t_s (seamless).
+  void replan(double t_s, const WalkingFsmOutput& fo, bool from_estimate = false);
   void start_swing(double t_s);
   bool swinging(Side s) const;
   QueueResult accept(const QueueResult& r);
@@ -233,6 +248,9 @@ class WalkingController {
   bool replan_requested_ = false;
   Side swing_side_ = Side::kLeft;
   double swing_t0_s_ = 0.0;
+  Footstep nominal_swing_{};     // the swing's step as planned (step adjustment moves from it)
+  bool swing_adjusted_ = false;  // this swing was retargeted (counted once)
+  bool swing_refused_ = false;   // an adjustment of this swing was refused (counted once)
   Eigen::Vector2d com_cmd_ = Eigen::Vector2d::Zero();  // LIPM command state
   Eigen::Vector2d com_cmd_vel_ = Eigen::Vector2d::Zero();
   std::array<Eigen::Vector3d, 2> last_sole_p_{};  // last commanded sole positions (world)
