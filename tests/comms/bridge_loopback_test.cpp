@@ -203,12 +203,15 @@ class ArrivalClock : public dds::DataReaderListener {
 
 TEST(BridgeLoopback, EndToEndLatencyOnOneMachine) {
   const std::uint32_t domain = test_domain_id();
+  // Before the participants: the listener must outlive the reader. Fast DDS calls it on its own
+  // threads, and set_listener(nullptr) does not wait for a call already under way; deleting the
+  // reader (with the participant) does.
+  ArrivalClock clock;
   Participant robot(loopback_config(domain), "latency_robot");
   Participant ground(loopback_config(domain), "latency_ground");
   TelemetryBridgeOptions o;
   o.idle_sleep = std::chrono::microseconds(100);
   TelemetryBridge bridge(robot, loopback_config(domain), o);
-  ArrivalClock clock;
   dds::DataReader& r = ground.reader<stride_msgs::msg::EstimatorStatePubSubType>(
       topic::kEstimator, QosClass::kTelemetry, 100);
   r.set_listener(&clock);
@@ -229,13 +232,17 @@ TEST(BridgeLoopback, EndToEndLatencyOnOneMachine) {
     s.cycle = static_cast<std::uint64_t>(k);
     bridge.push(s);
   }
-  bridge.stop();
-  r.set_listener(nullptr);
+  bridge.stop();  // waits for the reader's acknowledgements, not for its listener to have run
   std::vector<std::int64_t> lat;
-  {
-    const std::lock_guard<std::mutex> lock(clock.mutex);
-    lat = clock.latencies;
+  for (int i = 0; i < 500; ++i) {
+    {
+      const std::lock_guard<std::mutex> lock(clock.mutex);
+      lat = clock.latencies;
+    }
+    if (lat.size() >= 1000u) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  r.set_listener(nullptr);
   ASSERT_EQ(lat.size(), 1000u);
   std::sort(lat.begin(), lat.end());
   std::printf("push -> reader (includes the publisher's idle poll of 0.1 ms): p50 %.3f ms, p99 "

@@ -145,9 +145,11 @@ class SlowReader : public dds::DataReaderListener {
 };
 
 TEST(RtHandoff, ASlowReliableSubscriberDoesNotReachTheRealTimeSide) {
+  // Before the participants: the listener must outlive the reader (set_listener(nullptr) does not
+  // wait for a call under way, and this one sleeps 5 ms per sample; deleting the reader does).
+  SlowReader slow;
   Participant p(loopback_config(test_domain_id()), "rt_handoff_slow");
   Participant sub(loopback_config(p.domain_id()), "rt_handoff_slow_reader");
-  SlowReader slow;
   dds::DataReader& r = sub.reader<stride_msgs::msg::EstimatorStatePubSubType>(
       topic::kEstimator, QosClass::kTelemetry, 10);
   r.set_listener(&slow);
