@@ -13,7 +13,11 @@
 //
 // The command is stamped with the robot's clock, read from its telemetry (so the robot must be
 // publishing), then written (reliable; footstep plans transient-local) once the robot's listener
-// is matched; the verdict comes back on rt/stride/command_results. FILE.yaml for footsteps:
+// is matched; the verdict comes back on rt/stride/command_results. With no verdict after 2 s the
+// command is sent again, freshly stamped (a first sample can be lost while the robot's side of
+// discovery is still completing, seen inside user-mode Linux); a verdict on any of the copies
+// counts. Every command is a latest value, so a copy the robot also took changes nothing.
+// FILE.yaml for footsteps:
 //   steps: [{side: left, x: 0.1, y: 0.1, yaw: 0.0}, ...]   step_duration_s: 0.8 (optional)
 //   double_support_s: 0.2 (optional)
 // Exit status: 0 accepted, 1 refused (the reason is printed), 2 bad usage, 3 no robot / no answer.
@@ -276,17 +280,28 @@ int main(int argc, char** argv) {
       const auto t_send = Clock::now();
       last_stamp = *clock.now_ns() - static_cast<std::int64_t>(stamp_age_s * 1e9);
       out.send(last_stamp);
-      // Wait for the verdict on this command (same command kind and stamp).
+      // Wait for the verdict on this command (same command kind and one of its stamps).
+      constexpr std::size_t kMaxCopies = 16;
+      std::int64_t stamps[kMaxCopies] = {last_stamp};
+      std::size_t copies = 1;
+      const auto resend_every = std::chrono::seconds(2);
+      auto next_copy = Clock::now() + resend_every;
       const auto end = Clock::now() + timeout;
       bool answered = false;
       while (!answered && Clock::now() < end) {
+        if (Clock::now() >= next_copy && copies < kMaxCopies) {
+          last_stamp = *clock.now_ns() - static_cast<std::int64_t>(stamp_age_s * 1e9);
+          stamps[copies++] = last_stamp;
+          out.send(last_stamp);
+          next_copy = Clock::now() + resend_every;
+        }
         msg::CommandResult r;
         fdds::SampleInfo info;
         while (results.take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK) {
-          if (!info.valid_data || r.command() != out.code ||
-              to_ns(r.command_stamp()) != last_stamp) {
-            continue;
-          }
+          const std::int64_t st = to_ns(r.command_stamp());
+          bool ours = false;
+          for (std::size_t c = 0; c < copies; ++c) ours = ours || stamps[c] == st;
+          if (!info.valid_data || r.command() != out.code || !ours) continue;
           answered = true;
           rc = r.accepted() ? 0 : 1;
           if (n == repeats - 1 || !r.accepted()) {
