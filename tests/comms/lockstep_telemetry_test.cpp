@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "csv_rows.hpp"
 #include "stride/comms/participant.hpp"
 #include "stride/comms/snapshot_fill.hpp"
 #include "stride/comms/telemetry_bridge.hpp"
@@ -40,39 +41,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Row = std::map<std::string, std::string>;
+using Row = test::CsvRow;
 
-std::vector<Row> read_csv(const fs::path& path) {
-  std::ifstream f(path);
-  std::vector<Row> rows;
-  std::string line;
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::string cur;
-    bool quoted = false;
-    for (char c : s) {
-      if (c == '"') {
-        quoted = !quoted;
-      } else if (c == ',' && !quoted) {
-        out.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    out.push_back(cur);
-    return out;
-  };
-  if (!std::getline(f, line)) return rows;
-  const std::vector<std::string> header = split(line);
-  while (std::getline(f, line)) {
-    const std::vector<std::string> v = split(line);
-    Row row;
-    for (std::size_t i = 0; i < header.size() && i < v.size(); ++i) row[header[i]] = v[i];
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
+std::vector<Row> read_csv(const fs::path& path) { return test::read_csv(path.string()); }
 
 double d(const Row& r, const char* key) { return std::stod(r.at(key)); }
 

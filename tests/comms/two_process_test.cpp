@@ -21,6 +21,8 @@
 #include <thread>
 #include <vector>
 
+#include "csv_rows.hpp"
+
 namespace {
 
 struct Proc {
@@ -73,38 +75,7 @@ class Background {
 
 std::string bin(const char* name) { return std::string(STRIDE_COMMS_BIN_DIR) + "/" + name; }
 
-std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<std::map<std::string, std::string>> rows;
-  std::string line;
-  std::vector<std::string> header;
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::string cur;
-    bool quoted = false;
-    for (char c : s) {
-      if (c == '"') {
-        quoted = !quoted;
-      } else if (c == ',' && !quoted) {
-        out.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    out.push_back(cur);
-    return out;
-  };
-  if (!std::getline(f, line)) return rows;
-  header = split(line);
-  while (std::getline(f, line)) {
-    const std::vector<std::string> v = split(line);
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < header.size() && i < v.size(); ++i) row[header[i]] = v[i];
-    rows.push_back(row);
-  }
-  return rows;
-}
+using stride::comms::test::read_csv;
 
 std::uint64_t stat_of(const std::string& out, const std::string& key) {
   const std::size_t at = out.find(key + "=");

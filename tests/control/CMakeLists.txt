@@ -13,13 +13,18 @@ target_include_directories(stride_control_kdl_reference SYSTEM INTERFACE
 target_link_libraries(stride_control_kdl_reference INTERFACE
   ${STRIDE_KDL_PARSER_LIBRARY} ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model)
 
-function(stride_control_test name)
+# A test executable against one build of the control library (`lib`), its test names prefixed.
+function(stride_control_test_against lib prefix name)
   add_executable(${name} ${ARGN})
   stride_target(${name})
-  target_link_libraries(${name} PRIVATE stride_control GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE STRIDE_BIPED_URDF="${STRIDE_BIPED_URDF}")
-  # Test names start with "control.": `ctest -R '^control[.]'` selects this directory.
-  gtest_discover_tests(${name} TEST_PREFIX "control." PROPERTIES LABELS unit)
+  gtest_discover_tests(${name} TEST_PREFIX "${prefix}" PROPERTIES LABELS unit)
+endfunction()
+
+# Test names start with "control.": `ctest -R '^control[.]'` selects this directory.
+function(stride_control_test name)
+  stride_control_test_against(stride_control "control." ${name} ${ARGN})
 endfunction()
 
 stride_control_test(test_robot_model test_robot_model.cpp)
@@ -41,14 +46,8 @@ stride_control_test(test_walking_controller_loop test_walking_controller_loop.cp
 # The same test against the control library built with assertions and Eigen's malloc check on
 # (control/CMakeLists.txt): the release build CI runs proves no Eigen temporary in the step too.
 if(TARGET stride_control_checked)
-  add_executable(test_walking_controller_loop_checked test_walking_controller_loop.cpp)
-  stride_target(test_walking_controller_loop_checked)
-  target_link_libraries(test_walking_controller_loop_checked
-    PRIVATE stride_control_checked GTest::gtest_main)
-  target_compile_definitions(test_walking_controller_loop_checked PRIVATE
-    STRIDE_BIPED_URDF="${STRIDE_BIPED_URDF}")
-  gtest_discover_tests(test_walking_controller_loop_checked TEST_PREFIX "control.checked."
-    PROPERTIES LABELS unit)
+  stride_control_test_against(stride_control_checked "control.checked."
+    test_walking_controller_loop_checked test_walking_controller_loop.cpp)
 endif()
 
 # Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
