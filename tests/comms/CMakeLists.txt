@@ -55,8 +55,12 @@ target_compile_definitions(test_comms_two_process
 add_dependencies(test_comms_two_process comms_test_robot stride-record stride-cmd stride-echo)
 stride_target(test_comms_two_process)
 add_test(NAME comms_two_process COMMAND test_comms_two_process)
+# The two tests that record a robot with stride-record (--fail-on-gap) never run side by side:
+# next to each other on two cores the recorder fell behind and the writers' bounded histories
+# overwrote samples it had not yet acknowledged (seen once in CI: single-sample gaps).
 set_tests_properties(comms_two_process
-  PROPERTIES LABELS unit TIMEOUT 180 ENVIRONMENT "${STRIDE_COMMS_TEST_ENV}")
+  PROPERTIES LABELS unit TIMEOUT 180 ENVIRONMENT "${STRIDE_COMMS_TEST_ENV}"
+  RESOURCE_LOCK stride_recorder)
 
 if(NOT STRIDE_SANITIZE)
   # The same inside the vcan runner: user-mode Linux, one CPU, lo and a tmpfs /dev/shm.
@@ -79,7 +83,8 @@ target_compile_definitions(test_comms_lockstep PRIVATE
   STRIDE_COMMS_SCENARIO="${CMAKE_CURRENT_SOURCE_DIR}/scenarios/telemetry_walk.yaml")
 add_dependencies(test_comms_lockstep stride-record)
 stride_target(test_comms_lockstep)
-gtest_discover_tests(test_comms_lockstep PROPERTIES LABELS scenario TIMEOUT 600)
+gtest_discover_tests(test_comms_lockstep
+  PROPERTIES LABELS scenario TIMEOUT 600 RESOURCE_LOCK stride_recorder)
 
 if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim)
   # The vcan demo commanded over Fast DDS: a footstep plan walks the robot, the simulator's
