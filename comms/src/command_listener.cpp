@@ -61,7 +61,7 @@ struct CommandListener::Impl {
     add<msg::FootstepPlanCommand, msg::FootstepPlanCommandPubSubType>(topic::kFootstepPlan,
                                                                       QosClass::kPlan);
     add<msg::LocalizationPoseCommand, msg::LocalizationPoseCommandPubSubType>(
-        topic::kLocalizationPose, QosClass::kCommand);
+        topic::kLocalizationPose, QosClass::kStream, kStreamDepth);
     waitset.attach_condition(wake);
   }
 

@@ -10,7 +10,7 @@ struct LocalizationPublisher::Impl {
   explicit Impl(Participant& p)
       : participant(p),
         writer(&p.writer<stride_msgs::msg::LocalizationPoseCommandPubSubType>(
-            topic::kLocalizationPose, QosClass::kCommand)) {}
+            topic::kLocalizationPose, QosClass::kStream)) {}
   ~Impl() { participant.publisher().delete_datawriter(writer); }
   Participant& participant;
   dds::DataWriter* writer;

@@ -119,6 +119,9 @@ dds::DataWriterQos writer_qos(QosClass qos, int depth) {
     case QosClass::kCommand:
       q.history().depth = 1;
       break;
+    case QosClass::kStream:
+      q.history().depth = std::max(depth, kStreamDepth);
+      break;
   }
   // A sample lost on the way (a full receive queue) is repaired after the reader's NACK, which
   // the writer's heartbeat prompts: every 3 s by default, by when a 2 s history has dropped it.
@@ -161,6 +164,17 @@ dds::DataReaderQos reader_qos(QosClass qos, int depth, bool best_effort) {
       break;
     case QosClass::kCommand:
       q.history().depth = std::max(depth, 1);
+      break;
+    case QosClass::kStream:
+      if (depth <= 0) {
+        // A recorder: keep everything it has not written yet (it reads as fast as it can).
+        q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+        q.resource_limits().max_samples = 50'000;
+        q.resource_limits().max_samples_per_instance = 50'000;
+        q.resource_limits().max_instances = 1;
+      } else {
+        q.history().depth = std::max(depth, kStreamDepth);
+      }
       break;
   }
   return q;

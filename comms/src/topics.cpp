@@ -39,7 +39,7 @@ constexpr std::array<TopicInfo, 18> kTopics = {{
     {"cmd/footstep_plan", topic::kFootstepPlan, "stride_msgs/msg/FootstepPlanCommand",
      QosClass::kPlan, Direction::kCommand},
     {"cmd/localization_pose", topic::kLocalizationPose, "stride_msgs/msg/LocalizationPoseCommand",
-     QosClass::kCommand, Direction::kCommand},
+     QosClass::kStream, Direction::kCommand},
 }};
 
 constexpr std::string_view kDdsPrefix = "rt/stride/";

@@ -235,7 +235,7 @@ int main(int argc, char** argv) {
                    syaw = nums.size() == 5 ? nums[4] : 0.01;
       c.covariance = {sxy * sxy, 0, 0, 0, sxy * sxy, 0, 0, 0, syaw * syaw};
       auto [w, m] = make<msg::LocalizationPoseCommand, msg::LocalizationPoseCommandPubSubType>(
-          participant, out, topic::kLocalizationPose, QosClass::kCommand);
+          participant, out, topic::kLocalizationPose, QosClass::kStream);
       out.code = k::COMMAND_LOCALIZATION_POSE;
       out.send = [w, m, c](std::int64_t t) mutable {
         c.stamp_ns = t;

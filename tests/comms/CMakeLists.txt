@@ -93,11 +93,8 @@ if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim)
     COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
             bash ${CMAKE_CURRENT_SOURCE_DIR}/hil/dds_hil_test.sh ${CMAKE_BINARY_DIR}/bin
             ${CMAKE_CURRENT_BINARY_DIR}/dds_hil)
-  # Disabled until it passes inside user-mode Linux (issue 6, open): there the localization
-  # stream, the recorder and stride-cmd's commands share one slow CPU with two real-time
-  # processes; measured: footstep plans refused as stale (stamped 3 s before they arrived),
-  # sequence gaps in the recording, an IMU-stale fault from a 36 ms stall. The walk and the e-stop
-  # over DDS pass without the localization stream.
-  set_tests_properties(comms_dds_hil PROPERTIES LABELS vcan TIMEOUT 300 RUN_SERIAL TRUE
-    DISABLED TRUE)
+  # Inside user-mode Linux the localization stream, the recorder and stride-cmd share one slow CPU
+  # with two real-time processes: robot_hil.yaml decimates the topics and keeps 10 s of history,
+  # the localization stream keeps kStreamDepth estimates (comms/include/stride/comms/topics.hpp).
+  set_tests_properties(comms_dds_hil PROPERTIES LABELS vcan TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

@@ -32,6 +32,22 @@ TEST(Qos, CommandsAreReliableKeepLastOne) {
   EXPECT_EQ(r.history().depth, 1);
 }
 
+TEST(Qos, LocalizationStreamsKeepAHistorySoAStalledReaderLosesNone) {
+  const d::DataWriterQos w = writer_qos(QosClass::kStream, 1);
+  EXPECT_EQ(w.reliability().kind, d::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(w.history().kind, d::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(w.history().depth, kStreamDepth);
+  EXPECT_EQ(w.resource_limits().max_samples, kStreamDepth);       // bounded
+  EXPECT_EQ(w.durability().kind, d::VOLATILE_DURABILITY_QOS);  // an old estimate is never replayed
+  const d::DataReaderQos listener = reader_qos(QosClass::kStream, kStreamDepth, false);
+  EXPECT_EQ(listener.history().depth, kStreamDepth);
+  const d::DataReaderQos rec = reader_qos(QosClass::kStream, 0, false);
+  EXPECT_EQ(rec.history().kind, d::KEEP_ALL_HISTORY_QOS);
+  EXPECT_EQ(rec.reliability().kind, d::RELIABLE_RELIABILITY_QOS);
+  ASSERT_TRUE(find_topic("cmd/localization_pose").has_value());
+  EXPECT_EQ(find_topic("cmd/localization_pose")->qos, QosClass::kStream);
+}
+
 TEST(Qos, FootstepPlansAreReliableAndTransientLocal) {
   const d::DataWriterQos w = writer_qos(QosClass::kPlan, 1);
   EXPECT_EQ(w.reliability().kind, d::RELIABLE_RELIABILITY_QOS);

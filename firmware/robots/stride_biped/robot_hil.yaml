@@ -224,8 +224,12 @@ supervisor:
 # one CPU the real-time loop shares with the simulator, so the topics are decimated (recording
 # and dashboards at 50 Hz); UDP on 127.0.0.1 only: the shared-memory transport stops delivering
 # there under load. Commands may be a little older (a tool's start takes seconds in UML).
+# History: 10 s, not 2. A reliable recorder starved of the UML CPU by the two real-time processes
+# has been measured to lose single samples with a 2 s history (the writer had dropped them before
+# the recorder's repair request came); 10 s of these decimated topics is < 2 MB.
 dds:
   shared_memory: false
+  history_s: 10.0
   rates_hz: {joint_states: 25, imu: 25, estimator: 50, controller: 50, cycle_timing: 25,
              supervisor: 25, comms_status: 1}
   commands: {max_age_s: 2.0}

@@ -12,6 +12,12 @@
 //               corrections, command results, footstep queue changes).
 //   kLatched    RELIABLE, KEEP_LAST(1), TRANSIENT_LOCAL: state a late joiner needs (robot info).
 //   kCommand    RELIABLE, KEEP_LAST(1), VOLATILE: only the newest command counts.
+//   kStream     RELIABLE, KEEP_LAST(kStreamDepth), VOLATILE: a stream of measurements sent as
+//               commands (localization poses): each one is an observation the firmware's gate
+//               judges in order (its consistency window needs them all), so a reader stalled for
+//               less than the history (10 s at 16 Hz) loses none; an old one is never replayed.
+//               Measured inside user-mode Linux: a recorder lost 10 of 600 estimates with a
+//               3 s history (32 at 10 Hz) while another participant joined; none with 16 s.
 //   kPlan       RELIABLE, KEEP_LAST(1), TRANSIENT_LOCAL: footstep plans (a listener that starts
 //               after the planner published still gets the plan; its stamp says if it is stale).
 // A reliable writer serves best-effort readers too (stride-echo --best-effort).
@@ -24,7 +30,10 @@
 
 namespace stride::comms {
 
-enum class QosClass { kTelemetry, kEvent, kLatched, kCommand, kPlan };
+enum class QosClass { kTelemetry, kEvent, kLatched, kCommand, kPlan, kStream };
+
+// History of a kStream writer and reader.
+inline constexpr int kStreamDepth = 160;
 enum class Direction { kTelemetry, kCommand };
 
 struct TopicInfo {
