@@ -41,10 +41,12 @@ stride_target(test_comms_rt_handoff)
 gtest_discover_tests(test_comms_rt_handoff
   PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "${STRIDE_COMMS_TEST_ENV}")
 
-# The ROS 2 twins: comms/msg/*.msg say field for field what the IDL says.
+# The ROS 2 twins: comms/msg/*.msg say field for field what the IDL says, and the ROS 2 package
+# around them (comms/ros2/stride_msgs) declares what they use.
 add_test(NAME comms_msg_twins
-  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/msg_twins_test.py
-          ${CMAKE_SOURCE_DIR}/comms/idl/stride_msgs.idl ${CMAKE_SOURCE_DIR}/comms/msg)
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/msg_twins_test.py
+          ${CMAKE_SOURCE_DIR}/comms/idl/stride_msgs.idl ${CMAKE_SOURCE_DIR}/comms/msg
+          ${CMAKE_SOURCE_DIR}/comms/ros2/stride_msgs)
 set_tests_properties(comms_msg_twins PROPERTIES LABELS unit TIMEOUT 60)
 
 # Processes: the stand-in robot, stride-record, stride-cmd, stride-echo on loopback.

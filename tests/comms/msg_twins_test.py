@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 """The ROS 2 .msg twins say what the IDL says.
 
-    msg_twins_test.py comms/idl/stride_msgs.idl comms/msg
+    msg_twins_test.py comms/idl/stride_msgs.idl comms/msg [comms/ros2/stride_msgs]
 
 Parses the IDL (a tokenizer of its own, not the generator's line reader) and every .msg file
 (ROS 2's grammar), and checks: one .msg per struct and no other; the same fields in the same order
 with the same types (array sizes and sequence bounds included); the same constants with the same
 types and values; and the names ROS 2 accepts (rosidl refuses upper-case field names, for one).
+With a ROS 2 package folder: its package.xml names the IDL's package and depends on every
+package the .msg files use, and its msg/ is the .msg folder checked.
 Exit status 0 when they agree, 1 with every difference listed.
 """
 import os
@@ -142,8 +144,35 @@ def parse_msg(path, package):
     return fields, constants
 
 
+def check_package(pkg_dir, package, msg_dir):
+    """The ROS 2 package around the .msg files builds them: right name, every dependency."""
+    import xml.etree.ElementTree as ET
+    errors = []
+    root = ET.parse(os.path.join(pkg_dir, "package.xml")).getroot()
+    if root.findtext("name") != package:
+        errors.append("package.xml: name %r, the IDL's package is %r"
+                      % (root.findtext("name"), package))
+    declared = {e.text for tag in ("depend", "build_depend") for e in root.findall(tag)}
+    used = set()
+    for n in os.listdir(msg_dir):
+        if n.endswith(".msg"):
+            with open(os.path.join(msg_dir, n)) as f:
+                for line in f:
+                    m = re.match(r"\s*([a-z_][a-z0-9_]*)/[A-Z]\w*", line)
+                    if m and m.group(1) != package:
+                        used.add(m.group(1))
+    for dep in sorted(used - declared):
+        errors.append("package.xml: the messages use %s but it is not a <depend>" % dep)
+    if os.path.realpath(os.path.join(pkg_dir, "msg")) != os.path.realpath(msg_dir):
+        errors.append("%s/msg is not %s" % (pkg_dir, msg_dir))
+    groups = {e.text for e in root.findall("member_of_group")}
+    if "rosidl_interface_packages" not in groups:
+        errors.append("package.xml: not a member of rosidl_interface_packages")
+    return errors
+
+
 def main():
-    if len(sys.argv) != 3:
+    if len(sys.argv) not in (3, 4):
         sys.exit(__doc__)
     idl_path, msg_dir = sys.argv[1], sys.argv[2]
     with open(idl_path) as f:
@@ -179,6 +208,8 @@ def main():
         for cname, _, _ in constants:
             if not CONSTANT_NAME.match(cname):
                 errors.append("%s.%s: not a ROS 2 constant name" % (name, cname))
+    if len(sys.argv) == 4:
+        errors += check_package(sys.argv[3], package, msg_dir)
     for e in errors:
         print("msg twins: " + e)
     n_fields = sum(len(v) for v in idl.structs.values())
