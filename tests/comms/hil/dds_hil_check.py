@@ -2,7 +2,7 @@
 """Judges a DDS demo run (dds_hil_test.sh): OUT holds hil_run.sh's artifacts, the drill's log and
 the recording (OUT/recording, stride-record).
 
-    dds_hil_check.py OUT
+    dds_hil_check.py OUT ROBOT_CONFIG
 
 Checks, each printed with its numbers:
   1. the footstep plan and the e-stop sent over DDS were accepted (the drill's stride-cmd);
@@ -12,13 +12,19 @@ Checks, each printed with its numbers:
      for them are in the recording (>= 20);
   4. the e-stop damped the robot: the supervisor's telemetry went to FAULT with issue ESTOP, the
      faults topic says estop, and the joints' setpoints after it have kp = 0 and kd > 0;
-  5. the recording lost nothing: no sequence gap on any topic.
+  5. the recording lost nothing: no sequence gap on any topic;
+  6. the SIGTERM at the end shut the firmware down cleanly: exit reason SIGTERM, final state off,
+     exit motor mode on every drive in the candump log after the signal.
 Exit status 0 when all hold.
 """
 import csv
+import json
 import os
 import re
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "hil"))
+import hil_check  # noqa: E402  (the candump reader and the config's joint map)
 
 
 def rows(path):
@@ -37,6 +43,7 @@ def f(r, k, d=float("nan")):
 
 def main():
     out = sys.argv[1]
+    config = sys.argv[2]
     rec = os.path.join(out, "recording")
     ok = True
 
@@ -107,6 +114,25 @@ def main():
     est = [r for r in summary if r["topic"] == "estimator"]
     check(bool(summary) and not gaps, "recording: no gaps (%s estimator samples)%s"
           % (est[0]["samples"] if est else "?", "" if not gaps else " gaps: %s" % gaps))
+
+    fw_path = os.path.join(out, "firmware.json")
+    fw = json.load(open(fw_path)) if os.path.exists(fw_path) else {}
+    check(fw.get("exit_reason") == "SIGTERM" and fw.get("final_state") == "off",
+          "SIGTERM: the firmware shut down cleanly (exit %s, final state %s)"
+          % (fw.get("exit_reason"), fw.get("final_state")))
+    drill_sigterm = re.search(r"^(\d+\.\d+) SIGTERM to the firmware", drill, re.M)
+    if fw.get("buses") and drill_sigterm:
+        t_term = float(drill_sigterm.group(1))
+        _, joints = hil_check.load_config(config)
+        frames = hil_check.read_candump(os.path.join(out, "candump.log"),
+                                        [b["interface"] for b in fw["buses"]])
+        missing = [j["name"] for j in joints if not any(
+            fr[0] >= t_term and fr[1] == j["id"] and fr[2] == b"\xff" * 7 + b"\xfd"
+            for fr in frames[j["bus"]])]
+        check(not missing, "SIGTERM: exit motor mode sent to every drive after the signal%s"
+              % ("" if not missing else " (missing: %s)" % ", ".join(missing)))
+    else:
+        check(False, "SIGTERM: no signal in the drill log or no buses in the firmware's report")
     return 0 if ok else 1
 
 

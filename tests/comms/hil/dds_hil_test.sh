@@ -20,7 +20,7 @@ echo "== drill"
 cat "$out/drill.log"
 echo "== recorder"
 grep -v "^\s*$" "$out/record.log" | tail -n 25
-/usr/bin/python3 "$here/dds_hil_check.py" "$out"
+/usr/bin/python3 "$here/dds_hil_check.py" "$out" "$config"
 check=$?
 "$bin/stride-plot" "$out/recording" --ground-truth "$out/ground_truth.csv" \
   --out "$out/walk.png" --title "stride: a walk and an e-stop commanded over Fast DDS (vcan)"
