@@ -54,6 +54,8 @@ void CycleTiming::record(const CycleSample& s) noexcept {
   compute_.record(s.compute_ns);
   if (s.wake_latency_ns >= 0) wake_latency_.record(s.wake_latency_ns);
   if (s.deadline_missed) {
+    if (misses_ == 0) first_miss_ = cycles_ - 1;
+    last_miss_ = cycles_ - 1;
     ++misses_;
     ++consecutive_;
     max_consecutive_ = std::max(max_consecutive_, consecutive_);

@@ -252,6 +252,10 @@ std::string run_report(const RunContext& c) {
   j.value("measured_rate_hz", span_s > 0.0 ? static_cast<double>(ls.cycles - 1) / span_s : 0.0);
   j.value("deadline_misses", timing.deadline_misses());
   j.value("max_consecutive_misses", static_cast<std::uint64_t>(timing.max_consecutive_misses()));
+  if (timing.deadline_misses() > 0) {
+    j.value("first_miss_cycle", timing.first_miss_cycle());
+    j.value("last_miss_cycle", timing.last_miss_cycle());
+  }
   j.value("skipped_periods", ls.skipped_periods);
   timing_json(j, "wake_latency_us", timing.wake_latency_stats());
   timing_json(j, "compute_us", timing.compute_stats());

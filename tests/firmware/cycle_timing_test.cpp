@@ -54,8 +54,11 @@ TEST(CycleTiming, CountsMissesAndStreaks) {
   EXPECT_EQ(t.deadline_misses(), 5u);
   EXPECT_EQ(t.max_consecutive_misses(), 3u);
   EXPECT_EQ(t.consecutive_misses(), 0u);
+  EXPECT_EQ(t.first_miss_cycle(), 1u);
+  EXPECT_EQ(t.last_miss_cycle(), 6u);
   t.record({10'000, -1, true});  // wake latency not measured
   EXPECT_EQ(t.consecutive_misses(), 1u);
+  EXPECT_EQ(t.last_miss_cycle(), 8u);
   EXPECT_EQ(t.wake_latency().count(), 8u);
   EXPECT_EQ(t.compute().count(), 9u);
   const TimingStats c = t.compute_stats();

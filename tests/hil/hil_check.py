@@ -236,6 +236,15 @@ def main():
 
     if a.mode == "walk":
         c.check(len(fw["faults"]) == 0, "no fault")
+        # The rig sustains its loop rate: toolchain/vcan-run runs UML under the host's SCHED_FIFO
+        # (measured: 0 misses in 6300 cycles on an idle host, 2 in one run with builds beside it,
+        # at start-up). One stall of the host (a streak of at most 2) is tolerated, no more.
+        t = fw["timing"]
+        c.check(t["deadline_misses"] <= 2 and t["max_consecutive_misses"] <= 2,
+                "the loop kept its deadlines: %d missed in %d cycles at %.0f Hz%s"
+                % (t["deadline_misses"], t["cycles"], rate_hz,
+                   "" if not t["deadline_misses"] else " (cycles %d..%d)"
+                   % (t["first_miss_cycle"], t["last_miss_cycle"])))
         if a.steps:
             c.check(steps == a.steps, "walked %d steps (controller report: %s)" % (a.steps, steps))
         shutdown = state_times(fw, "shutdown_damping")

@@ -175,8 +175,10 @@ posture_hold:
 # max 45 ms in a 20 s run next to other builds). Simulated time stops with the simulator, so its
 # drives never time out in such a stall; on the robot, robot.yaml's 5 cycles apply. A drive silent
 # for more than 8 cycles (32 ms) faults; so do 10 consecutive deadline misses (40 ms). The rig's
-# own stalls (measured on an idle host: wake latency p99 2 ms, max 26-31 ms; 20-35 missed
-# deadlines in a 20 s walk, streaks up to 7) are the host's, not the firmware's.
+# own stalls are the host's, not the firmware's: with UML under normal host scheduling, wake
+# latency max 26-31 ms and 20-35 missed deadlines in a 20 s walk on an idle host; since
+# toolchain/vcan-run runs UML under the host's SCHED_FIFO, 0-2 misses in 6300 cycles, wake latency
+# max 1.8-7.6 ms, with builds running beside it. The margins stay for hosts that refuse SCHED_FIFO.
 thresholds:
   joint_missed_reads_max: 8
   imu_missed_reads_max: 8

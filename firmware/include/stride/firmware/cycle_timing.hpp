@@ -66,6 +66,10 @@ class CycleTiming {
   std::uint64_t deadline_misses() const { return misses_; }
   std::uint32_t consecutive_misses() const { return consecutive_; }  // current streak
   std::uint32_t max_consecutive_misses() const { return max_consecutive_; }
+  // Cycle numbers (from 0) of the first and the last missed deadline; meaningless without misses.
+  // They say whether misses are a start-up transient or spread over the run.
+  std::uint64_t first_miss_cycle() const { return first_miss_; }
+  std::uint64_t last_miss_cycle() const { return last_miss_; }
   const LogHistogram& compute() const { return compute_; }
   const LogHistogram& wake_latency() const { return wake_latency_; }
   TimingStats compute_stats() const { return stats_of(compute_); }
@@ -83,6 +87,8 @@ class CycleTiming {
   std::uint64_t misses_ = 0;
   std::uint32_t consecutive_ = 0;
   std::uint32_t max_consecutive_ = 0;
+  std::uint64_t first_miss_ = 0;
+  std::uint64_t last_miss_ = 0;
 };
 
 }  // namespace stride::firmware
