@@ -175,6 +175,9 @@ def main():
     interfaces = [b["interface"] for b in fw["buses"]]
     frames = read_candump(os.path.join(a.run, "candump.log"), interfaces)
     c = Checks()
+    with open(os.path.join(a.run, "candump.log")) as f:
+        drops = [line.strip() for line in f if "DROPCOUNT" in line]
+    c.check(not drops, "the bus capture is complete (%s)" % (drops[0] if drops else "no drops"))
     numbers = {"mode": a.mode, "loop_rate_hz": rate_hz, "timing": fw["timing"]}
 
     print("firmware: exit %s, final state %s, %d faults, %d arms completed, %d refused" % (

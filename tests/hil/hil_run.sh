@@ -7,9 +7,11 @@
 #              [--controller NAME] [--buses vcan0,vcan1] [--drill FILE] [--settle S]
 #              [--recorder stride-canlog|candump] [--sim-arg ARG]...
 #
-# Leaves in --out: candump.log (candump -L format, every bus; recorded by stride-canlog, which
-# batches its reads, or by candump itself: inside user-mode Linux candump's one system call per
-# frame takes most of the CPU the rig has and it falls behind and drops frames), sim.json + ground_truth.csv (the
+# Leaves in --out: candump.log (every bus, `candump -L -d`: can-utils' own capture, dropped frames
+# reported in it; measured inside user-mode Linux under the host's SCHED_FIFO: 195731 frames of a
+# 25 s walk, 0 dropped. Under normal host scheduling candump's one system call per frame fell
+# behind there: --recorder stride-canlog batches its reads and writes the same format), sim.json +
+# ground_truth.csv (the
 # simulator's report and time series), firmware.json (the firmware's report), blackbox/ (its
 # black-box CSVs), sim.log, firmware.log, drill.log. A --drill file is sourced in the background
 # once the firmware runs, with FW_T0 (its start, seconds since the epoch), FW_PID (its process) and
@@ -18,7 +20,7 @@
 set -uo pipefail
 
 bin="" out="" scenario="" config="" script="" controller="posture_hold" buses="vcan0,vcan1"
-drill="" settle=2 recorder="stride-canlog"
+drill="" settle=2 recorder="candump"
 sim_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -63,13 +65,28 @@ trap cleanup EXIT
 # caps SO_RCVBUF at rmem_max): while user-mode Linux's one CPU is busy with the firmware and the
 # simulator, frames wait in the recorder's socket instead of being lost (both report drops).
 sysctl -q -w net.core.rmem_max=8388608 2>/dev/null || true
+# candump exits when an interface goes down (a drill takes vcan1 down and up): one candump per
+# interface, started again whenever it ends, each appending to its own log; merged at the end
+# (the checks sort by kernel stamp).
+capture_pids=()
 if [[ "$recorder" == candump ]]; then
-  candump -L -d -r 8388608 "${ifaces[@]}" >"$out/candump.log" 2>"$out/candump.err" &
+  for i in "${ifaces[@]}"; do
+    (
+      trap 'kill -TERM $cpid 2>/dev/null; exit 0' TERM
+      while :; do
+        candump -L -d -r 8388608 "$i" >>"$out/candump_$i.log" 2>>"$out/candump.err" &
+        cpid=$!
+        wait "$cpid"
+        sleep 0.1
+      done
+    ) &
+    capture_pids+=($!)
+  done
 else
   "$bin/stride-canlog" "${ifaces[@]}" >"$out/candump.log" 2>"$out/candump.err" &
+  capture_pids+=($!)
 fi
-candump_pid=$!
-pids+=("$candump_pid")
+pids+=("${capture_pids[@]}")
 
 # 2. The simulated robot, hanging in the gantry with its drives off. At the firmware's real-time
 # priority (robot_hil.yaml: SCHED_FIFO 80): the drives and sensors are hardware on the robot, they
@@ -139,8 +156,12 @@ sleep "$settle"
 kill -TERM "$sim_pid" 2>/dev/null
 wait "$sim_pid"
 sim_status=$?
-kill -TERM "$candump_pid" 2>/dev/null
-wait "$candump_pid" 2>/dev/null
+for p in "${capture_pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
+for p in "${capture_pids[@]}"; do wait "$p" 2>/dev/null; done
+if [[ "$recorder" == candump ]]; then
+  for i in "${ifaces[@]}"; do cat "$out/candump_$i.log" 2>/dev/null; done >"$out/candump.log"
+  rm -f "$out"/candump_*.log
+fi
 trap - EXIT
 if [[ "$out" != "$final_out" ]]; then
   cp -r "$out"/. "$final_out"/
