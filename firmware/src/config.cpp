@@ -250,6 +250,12 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   }
 
   if (auto imu = root.optional_map("imu")) c.imu = parse_imu(*imu, c.buses);
+  if (auto g = root.optional_map("gantry")) {
+    GantryConfig gantry;
+    gantry.bus = resolve_bus(*g, "bus", c.buses);
+    gantry.id = g->get<std::uint32_t>("id", at_most<std::uint32_t>(0x7FF));
+    c.gantry = gantry;
+  }
   if (auto fts = root.optional_seq("ft_sensors")) {
     std::set<std::string> names;
     for (std::size_t i = 0; i < fts->size(); ++i) {
@@ -336,6 +342,8 @@ hal::CanRobotConfig to_can_robot_config(const RobotConfig& c) {
   }
   h.has_imu = c.imu.has_value();
   if (c.imu) h.imu = {c.imu->bus, c.imu->base_id, c.imu->rate_hz};
+  h.has_gantry = c.gantry.has_value();
+  if (c.gantry) h.gantry = {c.gantry->bus, c.gantry->id};
   for (const FtSensorConfig& ft : c.ft_sensors) {
     h.ft_sensors.push_back({ft.name, ft.bus, ft.base_id, ft.rate_hz});
   }
@@ -368,6 +376,7 @@ std::string summary(const RobotConfig& c) {
     for (const FtSensorConfig& ft : c.ft_sensors) {
       if (ft.bus == b) out += "; ft " + ft.name + " @" + hex_id(ft.base_id);
     }
+    if (c.gantry && c.gantry->bus == b) out += "; gantry @" + hex_id(c.gantry->id);
     out += "\n";
   }
   out += "posture hold: ramp " + num(c.posture_hold.ramp_time_s) + " s; realtime: priority " +

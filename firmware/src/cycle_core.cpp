@@ -42,6 +42,7 @@ CycleReport CycleCore::run_once(std::int64_t now_ns) {
   for (std::size_t i = 0; i < command_.num_joints; ++i) {
     command_.joints[i].request = hal::DriveRequest::kNone;
   }
+  command_.gantry = hal::GantryRequest::kNone;
   controller_.step(now_ns, state_, command_);
 
   report.write = hal_.write(command_);

@@ -266,6 +266,11 @@ std::string run_report(const RunContext& c) {
   j.value("arm_requests", sc.arm_requests);
   j.value("arms_refused", sc.arms_refused);
   j.value("arms_completed", sc.arms_completed);
+  j.value("gantry_releases", sc.gantry_releases);
+  if (sc.gantry_release_ns >= 0) {
+    j.value("gantry_release_realtime_s",
+            1e-9 * static_cast<double>(sc.gantry_release_ns + c.mono_to_real_ns));
+  }
   j.value("faults", sc.faults);
   j.value("commands_forwarded", sc.commands_forwarded);
   j.value("commands_rejected", sc.commands_rejected);

@@ -802,6 +802,13 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
         active_issue_.store(Issue::kNone);
         if (hooks_) hooks_->engage(now_ns, st);
         set_state(now_ns, SupervisorState::kActive);
+        if (config_.gantry) {
+          // Standing on its own legs at full stiffness: let the hoist go. The controller then
+          // waits for the feet to carry the weight before it balances.
+          gantry_release_cycles_ = kGantryReleaseCycles;
+          ++counters_.gantry_releases;
+          counters_.gantry_release_ns = now_ns;
+        }
       }
       break;
 
@@ -817,6 +824,10 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
         if (inner_sink_) forward(now_ns, Command{StandCommand{}}, CommandKind::kStand);
       }
       inner_.step(now_ns, st, cmd);
+      if (gantry_release_cycles_ > 0) {
+        --gantry_release_cycles_;
+        cmd.gantry = hal::GantryRequest::kRelease;
+      }
       Finding f;
       f.t_ns = now_ns;
       if (check_inner(st, cmd, f)) {

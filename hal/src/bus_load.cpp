@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "stride/hal/can_robot_hal.hpp"
+#include "stride/hal/gantry_protocol.hpp"
 #include "stride/hal/sensor_protocol.hpp"
 
 namespace stride::hal {
@@ -89,6 +90,12 @@ std::vector<BusLoad> compute_bus_loads(const CanRobotConfig& config) {
     loads[ft.bus].streams.push_back({"F/T frames (" + ft.name + ")",
                                      kFtFrameCount * sensor_rate(ft.rate_hz, config.loop_rate_hz),
                                      8, false});
+  }
+  // The gantry's frame is sent on a few cycles only, but counted as if every cycle: the budget is
+  // a worst case.
+  if (config.has_gantry && config.gantry.bus < loads.size()) {
+    loads[config.gantry.bus].streams.push_back(
+        {"gantry frames", config.loop_rate_hz, kGantryFrameBytes, false});
   }
   return loads;
 }

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "stride/hal/gantry_protocol.hpp"
+
 namespace stride::hal {
 namespace {
 
@@ -220,6 +222,16 @@ std::vector<CanConfigIssue> validate(const CanRobotConfig& c) {
     check_sensor("ft_sensors[" + std::to_string(i) + "]", ft.bus, ft.base_id, kFtFrameCount,
                  ft.rate_hz);
   }
+  if (c.has_gantry) {
+    if (c.gantry.bus >= c.buses.size()) {
+      issues.add("gantry.bus", "no such bus (index " + std::to_string(c.gantry.bus) + ")");
+    } else if (c.gantry.id > kMaxStandardId) {
+      issues.add("gantry.id", "id " + hex_id(c.gantry.id) + " does not fit in 11 bits");
+    } else if (auto prev = ids[c.gantry.bus].claim(c.gantry.id, "gantry.id")) {
+      issues.add("gantry.id", "id " + hex_id(c.gantry.id) + " on bus '" +
+                                  c.buses[c.gantry.bus].name + "' is already used by " + *prev);
+    }
+  }
 
   // The load is only meaningful once rates and bitrates are sane.
   if (c.loop_rate_hz > 0.0) {
@@ -262,7 +274,7 @@ CanRobotHal::CanRobotHal(CanRobotConfig config, std::vector<CanBus*> buses)
   for (BusRuntime& b : buses_) {
     std::size_t n = 0;
     for (std::int16_t j : b.joint_of_drive) n += j >= 0 ? 1 : 0;
-    b.tx.resize(n);
+    b.tx.resize(n + 1);  // + the gantry's frame, whichever bus it is on
   }
   if (config_.has_imu) {
     imu_.emplace_back(config_.imu.base_id);
@@ -467,6 +479,11 @@ HalIoStats CanRobotHal::write(const RobotCommand& command) {
     }
     ++tx_stats_[i].sent;
     ++bus.tx_count;
+  }
+
+  if (config_.has_gantry && command.gantry != GantryRequest::kNone) {
+    BusRuntime& bus = buses_[config_.gantry.bus];
+    bus.tx[bus.tx_count++] = gantry_frame(config_.gantry.id, command.gantry);
   }
 
   for (BusRuntime& b : buses_) {

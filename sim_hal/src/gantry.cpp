@@ -14,6 +14,14 @@ void Gantry::engage(const Eigen::Vector3d& anchor_pos, const Eigen::Quaterniond&
   anchor_q_ = anchor_q.normalized();
 }
 
+void Gantry::command_release(double t_s) {
+  if (!spec_.enabled || !spec_.release_on_command || released_) return;
+  if (t_s < spec_.release_s) {
+    spec_.release_s = t_s;
+    released_by_command_ = true;
+  }
+}
+
 void Gantry::apply(double t_s, const mjModel* m, mjData* d) {
   if (!spec_.enabled) return;
   const mjtNum* xp = d->xpos + 3 * pelvis_;
@@ -21,6 +29,7 @@ void Gantry::apply(double t_s, const mjModel* m, mjData* d) {
   if (engaged_ && !released_ && t_s >= spec_.release_s) {
     engaged_ = false;
     released_ = true;
+    released_at_s_ = t_s;
   }
   if (!engaged_ && released_ && spec_.catch_height_m && pos.z() < *spec_.catch_height_m) {
     // The rope catches: the trolley is above the robot, the hoist pulls to the hanging height

@@ -20,6 +20,8 @@ void fill_from_simulator(const Simulator& sim, ScenarioReport& r) {
   r.touchdowns = s.touchdowns;
   r.drift_events = s.drift_events;
   r.gantry_catches = s.gantry_catches;
+  r.gantry_released_at_s = s.gantry_released_at_s;
+  r.gantry_released_by_command = s.gantry_released_by_command;
   const mjModel* m = sim.model().model();
   auto body_name = [m](int b) {
     const char* n = mj_id2name(m, mjOBJ_BODY, b);
@@ -113,6 +115,8 @@ std::string report_to_json(const ScenarioReport& r, bool with_timing) {
   w.key("touchdowns").value(r.touchdowns);
   w.key("drift_events").value(r.drift_events);
   w.key("gantry_catches").value(r.gantry_catches);
+  w.key("gantry_released_at_s").value(r.gantry_released_at_s);
+  w.key("gantry_released_by_command").value(r.gantry_released_by_command);
   w.key("non_foot_contact_bodies").begin_array();
   for (const auto& b : r.non_foot_contact_bodies) w.value(b);
   w.end_array();

@@ -172,6 +172,9 @@ Scenario parse(const YamlDocument& doc) {
   s.gantry.release_s = s.start == StartMode::kGantry ? s.duration_s + 1.0 : 0.0;
   if (auto g = root.optional_map("gantry")) {
     s.gantry.enabled = true;
+    s.gantry.release_on_command = g->get_or("release_on_command", false);
+    // On command only, unless a time is given as well.
+    if (s.gantry.release_on_command) s.gantry.release_s = s.duration_s + 1.0;
     s.gantry.release_s = g->get_or("release_s", s.gantry.release_s, at_least(0.0));
     if (g->has("catch_height_m")) {
       s.gantry.catch_height_m = g->get<double>("catch_height_m", in_range(0.05, 2.0));

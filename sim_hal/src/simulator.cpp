@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "stride/firmware/yaml_reader.hpp"
+#include "stride/hal/gantry_protocol.hpp"
 
 namespace stride::sim {
 namespace {
@@ -113,6 +114,11 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
       ports_.push_back(std::move(port));
     }
     port_of_bus[b] = p;
+  }
+
+  if (robot.has_gantry && robot.gantry.bus < buses.size()) {
+    gantry_port_ = static_cast<int>(port_of_bus[robot.gantry.bus]);
+    gantry_id_ = robot.gantry.id;
   }
 
   // Drives, by joint name (never by index).
@@ -375,6 +381,9 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
         const std::int16_t j = (!f.extended && f.id < 2048) ? b.drive_of_id[f.id] : -1;
         if (j >= 0) {
           drives_[static_cast<std::size_t>(j)].drive.receive(f, step_);
+        } else if (gantry_port_ == static_cast<int>(&b - ports_.data()) &&
+                   hal::decode_gantry_frame(gantry_id_, f) == hal::GantryRequest::kRelease) {
+          gantry_->command_release(t_s);
         } else {
           ++summary_.frames_not_for_us;
         }
@@ -461,6 +470,8 @@ void Simulator::after_period() {
   }
   summary_.non_foot_contact_bodies |= s.non_foot_contact_bodies;
   summary_.gantry_catches = gantry_->catches();
+  summary_.gantry_released_at_s = gantry_->released_at_s();
+  summary_.gantry_released_by_command = gantry_->released_by_command();
 
   if (have_truth_) {
     // A touchdown ends a swing: the foot must have been unloaded for min_swing_s, so that a

@@ -44,6 +44,10 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
       for (const auto& j : setup.robot.joints) {
         if (iface[j.bus] == iface[i]) o.filters.push_back(hal::SocketCanFilter{j.drive_id, 0x7FF});
       }
+      // The rig's hoist is simulated too: it hears its own id.
+      if (setup.robot.has_gantry && iface[setup.robot.gantry.bus] == iface[i]) {
+        o.filters.push_back(hal::SocketCanFilter{setup.robot.gantry.id, 0x7FF});
+      }
       if (o.filters.empty()) o.filters.push_back(hal::SocketCanFilter{0, 0x7FF, false, true});
       sockets.push_back(std::make_unique<hal::SocketCanBus>(o));
       socket_iface.push_back(iface[i]);

@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "fake_drives.hpp"
+#include "stride/hal/bus_load.hpp"
+#include "stride/hal/gantry_protocol.hpp"
 #include "stride/hal/in_process_can.hpp"
 #include "stride/hal/sensor_protocol.hpp"
 
@@ -481,6 +483,66 @@ TEST(CanRobotHalValidate, ReportsEveryProblemWithItsPath) {
   EXPECT_TRUE(has("imu.base_id"));
   EXPECT_TRUE(has("joints[2].reply_bytes"));
   EXPECT_TRUE(validate(test_config()).empty());
+}
+
+
+TEST(CanRobotHalGantry, ReleaseGoesOnTheGantrysBusOnlyWhenRequested) {
+  CanRobotConfig c = test_config();
+  c.has_gantry = true;
+  c.gantry = {1, 0x060};
+  InProcessCanWire w0("w0"), w1("w1");
+  InProcessCanBus& h0 = w0.open_endpoint("host");
+  InProcessCanBus& h1 = w1.open_endpoint("host");
+  InProcessCanBus& s0 = w0.open_endpoint("sniffer");
+  InProcessCanBus& s1 = w1.open_endpoint("sniffer");
+  CanRobotHal hal(c, {&h0, &h1});
+  std::array<CanFrame, 8> rx{};
+
+  RobotCommand cmd;
+  cmd.num_joints = 3;  // every joint kNone: only the gantry could be on the wire
+  hal.write(cmd);
+  EXPECT_EQ(s0.receive(rx), 0u);
+  EXPECT_EQ(s1.receive(rx), 0u);
+
+  cmd.gantry = GantryRequest::kRelease;
+  const HalIoStats io = hal.write(cmd);
+  EXPECT_EQ(io.frames_sent, 1u);
+  EXPECT_EQ(s0.receive(rx), 0u);
+  ASSERT_EQ(s1.receive(rx), 1u);
+  EXPECT_EQ(decode_gantry_frame(0x060, rx[0]), GantryRequest::kRelease);
+
+  // With every joint commanded as well, the gantry's frame still fits in the batch.
+  cmd = RobotCommand{};
+  cmd.num_joints = 3;
+  for (std::size_t i = 0; i < 3; ++i) cmd.joints[i].request = DriveRequest::kCommand;
+  cmd.gantry = GantryRequest::kRelease;
+  EXPECT_EQ(hal.write(cmd).frames_sent, 4u);
+  ASSERT_EQ(s1.receive(rx), 2u);
+  EXPECT_EQ(decode_gantry_frame(0x060, rx[1]), GantryRequest::kRelease);
+}
+
+TEST(CanRobotHalGantry, ConfigIsValidatedAndCountedInTheBusLoad) {
+  CanRobotConfig c = test_config();
+  c.has_gantry = true;
+  c.gantry = {1, 0x060};
+  EXPECT_TRUE(validate(c).empty());
+  const std::vector<BusLoad> loads = compute_bus_loads(c);
+  bool counted = false;
+  for (const FrameStream& f : loads[1].streams) counted = counted || f.label == "gantry frames";
+  EXPECT_TRUE(counted);
+  auto paths = [](const CanRobotConfig& bad) {
+    std::string all;
+    for (const CanConfigIssue& i : validate(bad)) all += i.path + ": " + i.message + "\n";
+    return all;
+  };
+  c.gantry = {1, 0x050};  // the F/T sensor's first id on bus 1
+  EXPECT_NE(paths(c).find("gantry.id: id 0x050 on bus 'b1' is already used by"),
+            std::string::npos)
+      << paths(c);
+  c.gantry = {2, 0x060};
+  EXPECT_NE(paths(c).find("gantry.bus"), std::string::npos) << paths(c);
+  c.gantry = {0, 0x800};
+  EXPECT_NE(paths(c).find("gantry.id"), std::string::npos) << paths(c);
 }
 
 }  // namespace

@@ -10,7 +10,8 @@ add_executable(test_hal_unit
   can_bus_test.cpp
   in_process_can_test.cpp
   mit_protocol_test.cpp
-  sensor_protocol_test.cpp)
+  sensor_protocol_test.cpp
+  gantry_protocol_test.cpp)
 # The allocation counter replaces global operator new; an object library so that it always links.
 target_link_libraries(test_hal_unit PRIVATE stride_hal stride_test_alloc_counter GTest::gtest_main)
 stride_target(test_hal_unit)

@@ -239,6 +239,19 @@ def main():
 
     if a.mode == "walk":
         c.check(len(fw["faults"]) == 0, "no fault")
+        # The supervisor released the gantry at the end of its arm, and the hoist obeyed.
+        g = cfg.get("gantry")
+        if g:
+            bus = [b["name"] for b in cfg["buses"]].index(g["bus"])
+            gid = int(g["id"])
+            rel = [f[0] for f in frames[bus] if f[1] == gid and f[2] == b"\xa5\x02"]
+            t_active = active[0] if active else float("inf")
+            c.check(bool(rel) and rel[0] >= t_active - 0.01,
+                    "gantry: release sent by the supervisor once standing (%d frames, first %+.3f s "
+                    "after active)" % (len(rel), (rel[0] - t_active) if rel else float("nan")))
+            c.check(sim.get("gantry_released_by_command") is True,
+                    "gantry: the hoist let go on the firmware's command (sim time %.3f s)"
+                    % sim.get("gantry_released_at_s", -1.0))
         # The rig sustains its loop rate: toolchain/vcan-run runs UML under the host's SCHED_FIFO
         # (measured: 0 misses in 6300 cycles on an idle host, 2 in one run with builds beside it,
         # at start-up). One stall of the host (a streak of at most 2) is tolerated, no more.

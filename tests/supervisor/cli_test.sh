@@ -25,6 +25,8 @@ sed 's/^  arm_probe_timeout_s: 0.2$/  arm_probe_timeout_s: -0.2/' "$base" >"$wor
 sed 's/^    l_knee: 5.0$/    l_knee: 9.0/' "$base" >"$work/bad_kd.yaml"
 sed 's/^  tilt_max_rad: 0.8$/  tilt_max_rad: 0.8\n  tilt_mx_rad: 0.8/' "$base" >"$work/bad_key.yaml"
 sed 's/^loop_rate_hz: 500$/loop_rate_hz: 2000/' "$base" >"$work/bad_load.yaml"
+{ cat "$base"; echo "gantry: {bus: left_hip, id: 0x001}"; } >"$work/bad_gantry_id.yaml"
+{ cat "$base"; echo "gantry: {bus: ceiling, id: 0x060}"; } >"$work/bad_gantry_bus.yaml"
 printf 'commands:\n  - {t_s: 1, cmd: arm}\n  - {t_s: 2, cmd: walk_velocity, args: {vx_mps: fast}}\n' >"$work/bad_script.yaml"
 
 expect 2 "bad_probe\.yaml:[0-9]+: supervisor\.arm_probe_timeout_s: must be > 0" -- --config "$work/bad_probe.yaml"
@@ -33,6 +35,8 @@ expect 2 "supervisor\.tilt_mx_rad" -- --config "$work/bad_key.yaml"
 expect 2 "buses\[0\].*budget" -- --config "$work/bad_load.yaml"
 expect 2 "bad_script\.yaml:3: commands\[1\]\.args\.vx_mps: expected a number" -- \
   --config "$base" --script "$work/bad_script.yaml"
+expect 2 "gantry\.id: id 0x001 on bus 'left_hip' is already used" -- --config "$work/bad_gantry_id.yaml"
+expect 2 "gantry\.bus.*unknown bus 'ceiling'" -- --config "$work/bad_gantry_bus.yaml"
 expect 2 "no such file|cannot|No such" -- --config "$work/missing.yaml"
 expect 2 "unknown controller 'dance'" -- --config "$base" --controller dance
 expect 2 "unknown argument '--fast'" -- --config "$base" --fast

@@ -83,6 +83,44 @@ TEST(Supervisor, ArmingProbesEnablesDriveByDriveRampsThenHandsOver) {
   EXPECT_EQ(rig.supervisor->counters().arms_completed, 1u);
 }
 
+TEST(Supervisor, WithAGantryTheArmEndsByReleasingItAndOnlyThen) {
+  RobotConfig config = test::shipped_robot();
+  config.gantry = GantryConfig{0, 0x060};
+  SupervisorRig rig(config, false);
+  rig.cycles(10);
+  ASSERT_TRUE(rig.submit(ArmCommand{}));
+  int released_before_active = 0;
+  for (int i = 0; i < 5000 && rig.supervisor->state() != SupervisorState::kActive; ++i) {
+    rig.cycle();
+    if (rig.command().gantry != hal::GantryRequest::kNone) ++released_before_active;
+  }
+  ASSERT_EQ(rig.supervisor->state(), SupervisorState::kActive);
+  EXPECT_EQ(released_before_active, 0);  // never while the legs are limp or ramping
+  int released = 0;
+  for (int i = 0; i < 50; ++i) {
+    rig.cycle();
+    if (rig.command().gantry == hal::GantryRequest::kRelease) {
+      ++released;
+      EXPECT_EQ(i, released - 1) << "the release frames come on consecutive cycles";
+    }
+  }
+  EXPECT_EQ(released, Supervisor::kGantryReleaseCycles);
+  EXPECT_EQ(rig.supervisor->counters().gantry_releases, 1u);
+  EXPECT_GE(rig.supervisor->counters().gantry_release_ns, 0);
+}
+
+TEST(Supervisor, WithoutAGantryNothingIsSentToOne) {
+  SupervisorRig rig;
+  ASSERT_FALSE(rig.robot.gantry.has_value());
+  ASSERT_TRUE(rig.submit(ArmCommand{}));
+  ASSERT_TRUE(rig.until(SupervisorState::kActive));
+  for (int i = 0; i < 20; ++i) {
+    rig.cycle();
+    EXPECT_EQ(rig.command().gantry, hal::GantryRequest::kNone);
+  }
+  EXPECT_EQ(rig.supervisor->counters().gantry_releases, 0u);
+}
+
 TEST(Supervisor, NeverArmsByItself) {
   SupervisorRig rig;
   rig.cycles(2000);

@@ -23,6 +23,10 @@ buses:
 
 imu: {bus: left, base_id: 0x040}
 
+# The rig's hoist (hal/PROTOCOLS.md, "Rig devices"): released by the supervisor at the end of
+# arming. A robot without one leaves this out; the operator lowers it by hand.
+gantry: {bus: left, id: 0x060}
+
 ft_sensors:
   - {name: l_foot, bus: left, base_id: 0x050}
   - {name: r_foot, bus: right, base_id: 0x052}

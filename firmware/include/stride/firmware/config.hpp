@@ -59,6 +59,14 @@ struct JointConfig {
   JointGains gains{};
 };
 
+// A test rig's gantry hoist on CAN (hal/gantry_protocol.hpp). With one, the supervisor releases
+// the robot at the end of arming; without, the operator does and the controller waits for the
+// feet to carry the weight.
+struct GantryConfig {
+  std::size_t bus = 0;
+  std::uint32_t id = 0;
+};
+
 struct ImuConfig {
   std::size_t bus = 0;
   std::uint32_t base_id = 0;
@@ -124,6 +132,7 @@ struct RobotConfig {
   std::vector<BusConfig> buses;
   std::vector<JointConfig> joints;
   std::optional<ImuConfig> imu;
+  std::optional<GantryConfig> gantry;
   std::vector<FtSensorConfig> ft_sensors;
   PlausibilityConfig plausibility{};
   PostureHoldSettings posture_hold{};

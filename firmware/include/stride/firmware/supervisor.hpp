@@ -152,11 +152,18 @@ struct SupervisorCounters {
   std::uint64_t watchdog_stops = 0;
   std::uint64_t setpoints_clamped = 0;  // inner controller's q/tau_ff clamped into the limits
   std::uint64_t drive_gaps = 0;         // inner controller sent no setpoint to an armed joint
+  // With a gantry hoist in the config: arms that ended by releasing the robot, and when the last
+  // release was sent (monotonic; -1 never).
+  std::uint64_t gantry_releases = 0;
+  std::int64_t gantry_release_ns = -1;
 };
 
 class Supervisor final : public Controller {
  public:
   static constexpr int kExitCycles = 3;  // "exit motor mode" is sent this many times
+  // The gantry's release is sent on this many cycles: a lost frame must not leave the robot
+  // hanging (the hoist treats repeats as one).
+  static constexpr int kGantryReleaseCycles = 5;
   static constexpr std::size_t kHistoryCapacity = 256;
 
   // `inner` is called while active; `inner_sink` (may be null) takes walking, stand and
@@ -257,6 +264,7 @@ class Supervisor final : public Controller {
   std::int64_t shutdown_start_ns_ = 0;
   std::int64_t still_since_ns_ = -1;
   int exit_cycles_ = 0;
+  int gantry_release_cycles_ = 0;
 
   SpscRing<SupervisorEvent> events_{1024};
   std::vector<Finding> faults_, refusals_;

@@ -76,12 +76,20 @@ struct CanFtConfig {
   double rate_hz = 0.0;          // 0 = one sample per control cycle
 };
 
+// A rig's gantry hoist on one of the buses (gantry_protocol.hpp): one id, commands only.
+struct CanGantryConfig {
+  std::size_t bus = 0;
+  std::uint32_t id = 0x060;
+};
+
 struct CanRobotConfig {
   std::vector<CanBusConfig> buses;
   std::vector<CanJointConfig> joints;  // RobotState::joints uses this order
   bool has_imu = false;
   CanImuConfig imu{};
   std::vector<CanFtConfig> ft_sensors;  // RobotState::ft uses this order
+  bool has_gantry = false;
+  CanGantryConfig gantry{};
   double loop_rate_hz = 500.0;
   double bus_load_budget = kDefaultBusLoadBudget;
   double position_margin_rad = 0.2;

@@ -87,9 +87,13 @@ struct JointCommand {
   double tau_ff_Nm = 0.0;
 };
 
+// A test rig's gantry hoist (where the robot has one): hold the robot, or release it.
+enum class GantryRequest : std::uint8_t { kNone = 0, kHold = 1, kRelease = 2 };
+
 struct RobotCommand {
   std::size_t num_joints = 0;
   std::array<JointCommand, kMaxJoints> joints{};
+  GantryRequest gantry = GantryRequest::kNone;  // kNone: nothing to the hoist this cycle
 };
 
 struct HalIoStats {

@@ -26,7 +26,14 @@ class Gantry {
   // position and velocity stages of the step).
   void apply(double t_s, const mjModel* m, mjData* d);
 
+  // The firmware's release frame arrived at t_s: let go now (once; a hoist that already let go
+  // ignores it). Only when the scenario asks for release on command.
+  void command_release(double t_s);
+
   bool engaged() const { return engaged_; }
+  // Simulated time at which the hoist let go first (-1: still holding), and whether by command.
+  double released_at_s() const { return released_at_s_; }
+  bool released_by_command() const { return released_by_command_; }
   std::uint64_t catches() const { return catches_; }
   // Pelvis height at which a limp robot hangs in equilibrium under this harness, given the anchor
   // height: the spring sags by m·g/k.
@@ -39,6 +46,8 @@ class Gantry {
   double hang_height_m_;
   bool engaged_ = false;
   bool released_ = false;
+  double released_at_s_ = -1.0;
+  bool released_by_command_ = false;
   std::uint64_t catches_ = 0;
   Eigen::Vector3d anchor_pos_{0.0, 0.0, 0.0};
   Eigen::Quaterniond anchor_q_{1.0, 0.0, 0.0, 0.0};

@@ -33,6 +33,8 @@ struct ScenarioReport {
   std::uint64_t touchdowns = 0;
   std::uint64_t drift_events = 0;
   std::uint64_t gantry_catches = 0;
+  double gantry_released_at_s = -1.0;
+  bool gantry_released_by_command = false;
   // Bodies other than the feet that touched the ground (by MuJoCo body id), and the first one.
   std::vector<std::string> non_foot_contact_bodies;
   struct BodyContact {

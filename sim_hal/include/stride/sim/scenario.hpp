@@ -57,6 +57,9 @@ struct DriftSpec {
 struct GantrySpec {
   bool enabled = false;
   double release_s = 0.0;
+  // The hoist lets go when the firmware says so (a release frame on the robot config's gantry
+  // id, hal/gantry_protocol.hpp), and at release_s only if that is given too.
+  bool release_on_command = false;
   std::optional<double> catch_height_m;  // re-engage below this pelvis height
   std::optional<double> hang_height_m;   // pelvis height while hanging; default: feet just clear
 };

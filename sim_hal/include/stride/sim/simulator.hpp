@@ -56,6 +56,8 @@ struct SimSummary {
   std::uint64_t touchdowns = 0;
   std::uint64_t drift_events = 0;
   std::uint64_t gantry_catches = 0;
+  double gantry_released_at_s = -1.0;  // -1: never released
+  bool gantry_released_by_command = false;
   // Every body other than the feet that touched the ground during the run (mask as in
   // GroundTruthSample), and the first of them: lowest body id among those touching in the first
   // sample that had any.
@@ -182,6 +184,8 @@ class Simulator {
   std::optional<ImuSlot> imu_;
   std::vector<FtSlot> fts_;
   std::vector<Port> ports_;
+  int gantry_port_ = -1;  // the port the robot config's gantry hoist listens on (-1: none)
+  std::uint32_t gantry_id_ = 0;
   std::vector<hal::CanFrame> rx_;
   std::vector<PushSlot> pushes_;
   std::vector<FaultSlot> faults_;
