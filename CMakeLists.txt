@@ -75,7 +75,8 @@ if(stride_deb_arch)
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE ${stride_deb_arch})
 endif()
 find_program(STRIDE_DPKG_SHLIBDEPS dpkg-shlibdeps)
-if(STRIDE_DPKG_SHLIBDEPS)
+# Cross-compiled, dpkg-shlibdeps would look the target's libraries up in the host's dpkg database.
+if(STRIDE_DPKG_SHLIBDEPS AND NOT CMAKE_CROSSCOMPILING)
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
   # Appended to what dpkg-shlibdeps finds: postinst creates the user with one or the other.
   set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd | adduser")

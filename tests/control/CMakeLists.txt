@@ -25,6 +25,8 @@ endfunction()
 # Test names start with "control.": `ctest -R '^control[.]'` selects this directory.
 function(stride_control_test name)
   stride_control_test_against(stride_control "control." ${name} ${ARGN})
+  # Every control/ unit test also runs on the target ISA (tests/aarch64).
+  set_property(GLOBAL APPEND PROPERTY STRIDE_CONTROL_UNIT_TESTS ${name})
 endfunction()
 
 stride_control_test(test_robot_model test_robot_model.cpp)
@@ -62,3 +64,8 @@ if(STRIDE_BUILD_BENCHMARKS)
   target_link_libraries(bench_model PRIVATE stride_control stride_control_kdl_reference benchmark::benchmark)
   target_compile_definitions(bench_model PRIVATE STRIDE_BIPED_URDF="${STRIDE_BIPED_URDF}")
 endif()
+
+# COMAN balance recovery (issue 7): compliant attitude control (A3), the disturbance vector and
+# S1/S2 machine (A1), the one-or-two-step strategy (A2).
+stride_control_test(test_attitude_compliance test_attitude_compliance.cpp)
+stride_control_test(test_stepping_strategy test_stepping_strategy.cpp)

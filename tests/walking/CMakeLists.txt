@@ -5,6 +5,8 @@ function(stride_walking_test name)
   stride_target(${name})
   target_link_libraries(${name} PRIVATE stride_control GTest::gtest_main)
   gtest_discover_tests(${name} PROPERTIES LABELS unit)
+  # Every control/ unit test also runs on the target ISA (tests/aarch64).
+  set_property(GLOBAL APPEND PROPERTY STRIDE_CONTROL_UNIT_TESTS ${name})
 endfunction()
 
 stride_walking_test(test_walking
@@ -16,6 +18,9 @@ stride_walking_test(test_walking
   test_dcm_stabilizer.cpp
   test_cop_admittance.cpp
   test_walking_fsm.cpp)
+
+# Trajectory following from localization (issue 8): pose history, gate, Algorithm 1's pieces.
+stride_walking_test(test_trajectory_following test_trajectory_following.cpp)
 
 # Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
 if(NOT STRIDE_SANITIZE)

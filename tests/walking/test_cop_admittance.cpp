@@ -21,14 +21,18 @@ CopAdmittanceInput balanced() {
   return in;
 }
 
+// "Nothing to correct" is zero up to the rounding of one product: GCC fuses a*b - c*d into a
+// multiply-add on AArch64 (-ffp-contract=fast), leaving ~1e-21 where x86-64 gets exactly 0.
+constexpr double kZero = 1e-15;
+
 TEST(CopAdmittance, NoErrorNoOffset) {
   CopAdmittance ad;
   CopAdmittanceOutput out;
   for (int i = 0; i < 100; ++i) out = ad.update(balanced());
-  EXPECT_EQ(out.left.roll_rad, 0.0);
-  EXPECT_EQ(out.left.pitch_rad, 0.0);
-  EXPECT_EQ(out.right.roll_rad, 0.0);
-  EXPECT_EQ(out.com_offset_m.norm(), 0.0);
+  EXPECT_NEAR(out.left.roll_rad, 0.0, kZero);
+  EXPECT_NEAR(out.left.pitch_rad, 0.0, kZero);
+  EXPECT_NEAR(out.right.roll_rad, 0.0, kZero);
+  EXPECT_NEAR(out.com_offset_m.norm(), 0.0, kZero);
 }
 
 TEST(CopAdmittance, FootYieldsToLiftTheOverloadedEdge) {
@@ -41,7 +45,7 @@ TEST(CopAdmittance, FootYieldsToLiftTheOverloadedEdge) {
   // where the CoP went, so it comes back.
   EXPECT_GT(out.left.roll_rad, 0.0);
   EXPECT_LT(out.left.pitch_rad, 0.0);
-  EXPECT_EQ(out.right.roll_rad, 0.0);
+  EXPECT_NEAR(out.right.roll_rad, 0.0, kZero);
   // Rate from the law: (tau_meas - tau_des) / D at theta = 0.
   const CopAdmittanceParams& p = ad.params();
   EXPECT_NEAR(out.left.roll_rate_radps,
@@ -80,12 +84,12 @@ TEST(CopAdmittance, UnloadedFootIsNotControlled) {
   in.left_measured.fz_N = 5.0;  // swinging
   in.left_measured.cop_sole_m = {0.1, 0.05};
   const CopAdmittanceOutput out = ad.update(in);
-  EXPECT_EQ(out.left.roll_rad, 0.0);
-  EXPECT_EQ(out.left.pitch_rad, 0.0);
+  EXPECT_NEAR(out.left.roll_rad, 0.0, kZero);
+  EXPECT_NEAR(out.left.pitch_rad, 0.0, kZero);
   in = balanced();
   in.right_contact = false;
   in.right_measured.cop_sole_m = {0.1, 0.05};
-  EXPECT_EQ(ad.update(in).right.roll_rad, 0.0);
+  EXPECT_NEAR(ad.update(in).right.roll_rad, 0.0, kZero);
 }
 
 TEST(CopAdmittance, ComOffsetYieldsInTheDirectionOfTheZmpError) {
