@@ -33,6 +33,6 @@ target_link_libraries(stride_sim
 target_compile_definitions(stride_sim PRIVATE STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}")
 stride_target(stride_sim)
 
-add_executable(stride-sim tools/stride_sim.cpp)
+add_executable(stride-sim tools/stride_sim.cpp tools/stepping_map.cpp)
 target_link_libraries(stride-sim PRIVATE stride_sim stride_comms)
 stride_target(stride-sim)

@@ -158,7 +158,7 @@ void ControllerTelemetry::fill(const control::WalkingController& walking, std::u
   c.transitions = stats.fsm_transitions;
   c.steps_taken = stats.steps_taken;
   c.step_adjustments = stats.step_adjustments;
-  c.corrections = 0;  // the controller has no trajectory-following correction yet
+  c.corrections = stats.corrections;  // trajectory-following corrections applied
   c.replans = stats.replans;
   c.output_valid = out.valid;
   c.falling = out.fall.falling;
@@ -221,11 +221,15 @@ void ControllerTelemetry::track_queue(const control::WalkingStats& stats,
       // Same steps, moved: step adjustment moves the swing target (one step); the
       // trajectory-following correction moves every pending step by one transform.
       const bool adjusted = stats.step_adjustments > last_adjustments_;
-      e.kind = adjusted || moved == 1 ? CorrectionKind::kAdjustment : CorrectionKind::kCorrection;
-      e.reason = adjusted ? "step adjustment: the DCM left its expected region"
-                 : moved == 1
-                     ? "step moved"
-                     : "trajectory following: pending steps moved by the localization correction";
+      const bool corrected = stats.corrections > last_corrections_;
+      const char* const following =
+          "trajectory following: pending steps moved by the localization correction";
+      e.kind = !corrected && (adjusted || moved == 1) ? CorrectionKind::kAdjustment
+                                                      : CorrectionKind::kCorrection;
+      e.reason = corrected    ? following
+                 : adjusted   ? "step adjustment: the DCM left its expected region"
+                 : moved == 1 ? "step moved"
+                              : following;
       e.steps_changed = static_cast<std::uint32_t>(moved);
       e.step_number = c.steps_taken + first_moved;
       e.side = c.steps[first_moved].side;
@@ -235,6 +239,7 @@ void ControllerTelemetry::track_queue(const control::WalkingStats& stats,
   }
   last_steps_taken_ = c.steps_taken;
   last_adjustments_ = stats.step_adjustments;
+  last_corrections_ = stats.corrections;
   last_num_steps_ = c.num_steps;
   std::copy_n(c.steps.begin(), c.num_steps, last_steps_.begin());
 }

@@ -100,6 +100,11 @@ const char* validate(const WalkingControllerParams& p) {
   if (!gains_ok(p.swing_gains)) return "swing gains must be finite and >= 0";
   if (const char* e = validate(p.step_adjustment); e[0] != '\0') return e;
   if (const char* e = validate(p.limits); e[0] != '\0') return e;
+  if (const char* e = validate(p.localization); e[0] != '\0') return e;
+  if (const char* e = validate(p.correction); e[0] != '\0') return e;
+  if (const char* e = validate(p.attitude_compliance); e[0] != '\0') return e;
+  if (const char* e = validate(p.disturbance); e[0] != '\0') return e;
+  if (const char* e = validate(p.stepping_strategy); e[0] != '\0') return e;
   if (!finite_positive(p.gait.default_timing.single_support_s) ||
       !(p.gait.default_timing.double_support_s >= 0.0)) {
     return "gait timing must be positive";
@@ -140,9 +145,16 @@ WalkingController::WalkingController(const RobotModel& model, const WalkingContr
       admittance_(params_.admittance),
       swing_(params_.swing),
       fsm_(params_.fsm),
-      whole_body_(model, params_.whole_body) {
+      whole_body_(model, params_.whole_body),
+      gate_(params_.localization),
+      correction_(params_.correction),
+      balance_(params_.disturbance) {
   if (const char* e = validate(params_); e[0] != '\0') {
     throw std::invalid_argument(std::string("WalkingController: ") + e);
+  }
+  localization_frame_ = estimator_.model().require_frame(params_.localization_frame);
+  for (int i = 0; i < 2; ++i) {
+    sole_frame_[i] = estimator_.model().require_frame(params_.estimator.frames.sole[i]);
   }
   JointTargets& j = out_.joints;
   j.q_rad.setZero(n_);
@@ -187,6 +199,7 @@ WalkingStats WalkingController::stats() const {
   s.fsm_transitions = stats_.fsm_transitions + fsm_.transition_count();
   s.dcm_error_rms_m =
       s.dcm_samples > 0 ? std::sqrt(dcm_sq_sum_ / static_cast<double>(s.dcm_samples)) : 0.0;
+  s.corrections = correction_.stats().applied;
   return s;
 }
 
@@ -218,7 +231,17 @@ void WalkingController::initialise(double t_s) {
   stabilizer_.reset();
   admittance_.reset();
   whole_body_.reset();
+  // A new start: the estimator's world is the plan's again.
+  history_.clear();
+  gate_.reset();
+  correction_.reset();
+  estimator_T_plan_ = {};
+  pending_offset_ = {};
+  swing_offset_ = {};
   attitude_integral_.setZero();
+  attitude_filtered_ = pitch_roll_of(e.world_T_pelvis.linear());
+  balance_.reset();
+  recovering_ = false;
   toe_off_ = false;
   toe_release_s_ = 0.0;
   stop_requested_ = false;
@@ -268,7 +291,13 @@ void WalkingController::start_swing(double t_s) {
   const double liftoff_z = e.feet[i].anchored ? e.feet[i].anchor_z_m : last_sole_p_[i].z();
   const double ground_z =
       e.feet[stance].anchored ? e.feet[stance].anchor_z_m : last_sole_p_[stance].z();
-  swing_.reset(feet.of(front.side), liftoff_z, front.world_T_sole, ground_z,
+  // A corrected step: the swing is planned to the original target and the correction added
+  // along Eq. 7's cubic (see the foot targets in step()).
+  swing_offset_ = pending_offset_[0];
+  const Pose2 original{front.world_T_sole.x_m - swing_offset_.x_m,
+                       front.world_T_sole.y_m - swing_offset_.y_m,
+                       wrap_angle(front.world_T_sole.yaw_rad - swing_offset_.yaw_rad)};
+  swing_.reset(feet.of(front.side), liftoff_z, original, ground_z,
                queue_.timing(0).single_support_s);
   swing_t0_s_ = t_s;
   nominal_swing_ = front;
@@ -370,6 +399,11 @@ double WalkingController::toe_pitch(int i, double t_s, double* rate_radps) const
 QueueResult WalkingController::accept(const QueueResult& r) {
   if (!r.ok()) return r;
   planned_final_base_ = predicted_final_base();
+  // A new plan: its steps are taken as given; corrections start again from it.
+  estimator_T_plan_ = {};
+  pending_offset_ = {};
+  final_armed_ = true;
+  final_corrections_ = 0;
   if (is_walking(fsm_.state())) replan_requested_ = true;
   return r;
 }
@@ -405,6 +439,7 @@ QueueResult WalkingController::command_goal(const Pose2& world_T_goal, GoalPath 
 
 void WalkingController::command_stop() {
   if (is_walking(fsm_.state())) stop_requested_ = true;
+  final_armed_ = false;  // stopped short of the plan on purpose: no final correction toward it
 }
 
 void WalkingController::reset_fault() {
@@ -421,6 +456,171 @@ void WalkingController::restart() {
   queue_.clear();
   initialised_ = false;
   fault_reset_requested_ = false;
+  final_armed_ = false;
+}
+
+void WalkingController::balance_recovery(double t_s) {
+  // Judged only standing still after the start-up recentring, on the last cycle's admittance.
+  const bool standing = fsm_.state() == WalkingState::kStanding && queue_.empty() &&
+                        t_s - init_t_s_ > params_.standing_recentre_s;
+  DisturbanceInput di;
+  di.t_s = t_s;
+  di.delta_com_m = admittance_.com_offset_m();
+  di.delta_com_rate_mps = admittance_.com_offset_rate_mps();
+  di.standing = standing;
+  di.steps_done = !recovering_;
+  const DisturbanceOutput d = balance_.update(di);
+  disturbance_m_ = d.d_m;
+  if (standing) stats_.disturbance_max_m = std::max(stats_.disturbance_max_m, d.d_m.norm());
+  if (!d.trigger) return;
+  const StanceFeet feet = current_feet();
+  last_recovery_ = decide_steps(feet, d.d_m, &queue_.limits(), params_.stepping_strategy);
+  const SteppingCandidate& c = last_recovery_.chosen();
+  queue_.set_start(feet);
+  const QueueResult r =
+      queue_.replace(std::span<const Footstep>(c.steps.data(), last_recovery_.count()));
+  if (!r.ok()) {
+    ++stats_.recovery_rejected;  // S1 stays: tried again next cycle
+    return;
+  }
+  balance_.begin_stepping(t_s, last_recovery_.duration_s);
+  recovering_ = true;
+  recovery_transfer_s_ = c.steps[0].timing ? c.steps[0].timing->double_support_s : 0.0;
+  ++stats_.recovery_triggers;
+  ++stats_.recovery_actions[static_cast<int>(last_recovery_.action)];
+}
+
+LocalizationVerdict WalkingController::command_localization(const LocalizationEstimate& est) {
+  const GateResult g = gate_.check(est, last_t_s_, history_);
+  if (accepted(g.verdict)) {
+    // x_planned: the reference body where the plan puts it, in the original plan's frame.
+    const Pose2 planned = compose(inverse(estimator_T_plan_), g.estimator_T_reference);
+    // Standing after the plan (the final correction): the error against the original plan's
+    // final pose itself, which also holds what the feet missed of their targets.
+    const bool final_stand = final_armed_ && planned_final_base_ &&
+                             fsm_.state() == WalkingState::kStanding && queue_.empty() &&
+                             est.t_s >= standing_since_s_;
+    correction_.add_error(
+        est.t_s, relative(g.world_T_reference, final_stand ? *planned_final_base_ : planned));
+  }
+  return g.verdict;
+}
+
+bool WalkingController::reference_zmp_supported(double t_s, double ds_end_s) const {
+  const StanceFeet feet = current_feet();
+  const double L = params_.limits.foot_length_m, W = params_.limits.foot_width_m;
+  const ConvexPolygon both = ConvexPolygon::hull(ConvexPolygon::rectangle(feet.left, L, W),
+                                                 ConvexPolygon::rectangle(feet.right, L, W));
+  const ConvexPolygon stance =
+      ConvexPolygon::rectangle(feet.of(opposite(queue_.front().side)), L, W);
+  const double ds_end = std::isfinite(ds_end_s) ? std::max(ds_end_s, t_s) : t_s;
+  const double t_end = ds_end + queue_.timing(0).single_support_s;
+  // 10 ms: a fraction of the shortest double support the limits allow.
+  for (double tau = t_s; tau <= t_end; tau += 0.01) {
+    const ConvexPolygon& support = tau < ds_end ? both : stance;
+    if (support.signed_distance(planner_.at(tau).cop_m) > 1e-6 - params_.correction.zmp_margin_m) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo) {
+  const bool double_support =
+      (fo.state == WalkingState::kDoubleSupport || fo.state == WalkingState::kToeOff) &&
+      !stop_requested_;
+  if (!correction_.due(t, double_support, fo.phase_end_s, !queue_.empty())) return;
+  CorrectionRecord rec = correction_.decide(t);
+  if (rec.outcome != CorrectionOutcome::kApplied) {
+    correction_.reject(rec);
+    return;
+  }
+  // dx in the estimator's world: the robot moved by the bounded error in its own frame.
+  const Pose2 dx = world_correction(estimator_.state().base_pose(), rec.applied);
+  rec.world_delta = dx;
+  const Footstep& front = queue_.front();
+  if (!moves_outward(front.side, front.world_T_sole, compose(dx, front.world_T_sole),
+                     params_.correction.outward_tolerance_m)) {
+    rec.outcome = CorrectionOutcome::kInward;
+    correction_.reject(rec);
+    return;
+  }
+  std::array<Pose2, 2> before{};
+  for (std::size_t k = 0; k < 2 && k < queue_.size(); ++k) before[k] = queue_[k].world_T_sole;
+  const QueueResult q = queue_.transform_pending(dx, 0);
+  if (!q.ok()) {
+    rec.outcome = CorrectionOutcome::kInfeasible;
+    rec.step_rejection = static_cast<std::uint8_t>(q.step.reason);
+    correction_.reject(rec);
+    return;
+  }
+  replan(t, fo);
+  if (!reference_zmp_supported(t, fo.phase_end_s)) {
+    queue_.transform_pending(inverse(dx), 0);  // back to the steps that were feasible
+    replan(t, fo);
+    rec.outcome = CorrectionOutcome::kZmpOutside;
+    correction_.reject(rec);
+    return;
+  }
+  for (std::size_t k = 0; k < 2 && k < queue_.size(); ++k) {
+    const Pose2& a = queue_[k].world_T_sole;
+    pending_offset_[k].x_m += a.x_m - before[k].x_m;
+    pending_offset_[k].y_m += a.y_m - before[k].y_m;
+    pending_offset_[k].yaw_rad =
+        wrap_angle(pending_offset_[k].yaw_rad + wrap_angle(a.yaw_rad - before[k].yaw_rad));
+  }
+  estimator_T_plan_ = compose(dx, estimator_T_plan_);
+  const StepTiming st = queue_.timing(0);
+  correction_.commit(rec, st.double_support_s + st.single_support_s);
+}
+
+void WalkingController::final_correction(double t) {
+  const TrajectoryCorrectionParams& p = params_.correction;
+  const bool standing = fsm_.state() == WalkingState::kStanding && queue_.empty() && !recovering_;
+  if (!standing) {
+    standing_since_s_ = t;
+    return;
+  }
+  if (!p.enabled || !final_armed_ || final_corrections_ >= p.final_max_corrections ||
+      !planned_final_base_) {
+    return;
+  }
+  const double from = standing_since_s_ + p.final_settle_s;
+  if (t < from + p.final_pool_s) return;
+  CorrectionRecord rec = correction_.decide_final(t, from, final_corrections_ > 0);
+  if (rec.outcome != CorrectionOutcome::kApplied) {
+    // At the goal (or nothing to judge it by: never a guess): the walk is done.
+    correction_.reject(rec);
+    final_armed_ = false;
+    return;
+  }
+  // Each foot to dx . foot (s <- dx . s), the one moved outward first (the paper's rule).
+  const Pose2 dx = world_correction(estimator_.state().base_pose(), rec.applied);
+  rec.world_delta = dx;
+  const StanceFeet feet = current_feet();
+  const Pose2 left = compose(dx, feet.left), right = compose(dx, feet.right);
+  const double out_left = outward_sign(Side::kLeft) * relative(feet.left, left).y_m;
+  const double out_right = outward_sign(Side::kRight) * relative(feet.right, right).y_m;
+  const Side first = out_left >= out_right ? Side::kLeft : Side::kRight;
+  const std::array<Footstep, 2> steps{
+      Footstep{first, first == Side::kLeft ? left : right, std::nullopt},
+      Footstep{opposite(first), first == Side::kLeft ? right : left, std::nullopt}};
+  queue_.set_start(feet);
+  const QueueResult q = queue_.replace(std::span<const Footstep>(steps.data(), steps.size()));
+  if (!q.ok()) {
+    queue_.clear();
+    queue_.set_start(feet);
+    rec.outcome = CorrectionOutcome::kInfeasible;
+    rec.step_rejection = static_cast<std::uint8_t>(q.step.reason);
+    correction_.reject(rec);
+    final_armed_ = false;
+    return;
+  }
+  pending_offset_ = {};
+  estimator_T_plan_ = compose(dx, estimator_T_plan_);
+  ++final_corrections_;
+  const StepTiming st = queue_.timing(0);
+  correction_.commit_final(rec, st.double_support_s + st.single_support_s);
 }
 
 const WalkingOutput& WalkingController::step(const SensorInput& in) {
@@ -431,6 +631,31 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   if (!initialised_) initialise(t);
   const double dt = std::clamp(t - last_t_s_, 0.0, 0.05);
   last_t_s_ = t;
+  {
+    // Where the reference body and the localized frame are, for estimates stamped now: through
+    // the kinematics from the most loaded settled anchor (its sole flat on the ground), so that
+    // what an estimate sees beyond it is the offset of the anchors' world alone, not the
+    // transients of the estimator's gyro-integrated attitude.
+    int k = -1;
+    double fz = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      const FootEstimate& f = e.feet[i];
+      if (f.anchored && f.settled && f.wrench.fz_N > fz) {
+        fz = f.wrench.fz_N;
+        k = i;
+      }
+    }
+    Eigen::Isometry3d world_T_pelvis = e.world_T_pelvis;
+    if (k >= 0) {
+      const FootEstimate& f = e.feet[k];
+      world_T_pelvis =
+          pose3(Eigen::Vector3d(f.anchor.x_m, f.anchor.y_m, f.anchor_z_m), f.anchor.yaw_rad) *
+          estimator_.model().world_T_frame(sole_frame_[k]).inverse();
+    }
+    const Eigen::Isometry3d world_T_frame =
+        world_T_pelvis * estimator_.model().world_T_frame(localization_frame_);
+    history_.push({t, pose2_of(world_T_pelvis), pose2_of(world_T_frame)});
+  }
 
   // A foot that becomes an anchor while standing on it (not at a swing's touchdown, which sets
   // its own blend) starts from where it was commanded.
@@ -460,6 +685,9 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
                                                     : (loaded == 1 ? soles[0] : ConvexPolygon{});
   out_.fall = fall_.update(dt, e.tilt_rad, e.dcm_m, contact_polygon);
 
+  balance_recovery(t);
+  final_correction(t);
+
   // State machine.
   WalkingFsmInput fi;
   fi.t_s = t;
@@ -480,11 +708,13 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   fi.stop_requested = stop_requested_;
   fi.fault_reset = fault_reset_requested_;
   fault_reset_requested_ = false;
+  if (recovering_) fi.initial_transfer_s = recovery_transfer_s_;
   const WalkingFsmOutput fo = fsm_.step(fi);
 
   if (fo.events.fault) ++stats_.faults;
   if (fo.transitioned && fo.previous == WalkingState::kFault) initialise(t);
-  if (fo.events.started) replan(t, fo);
+  // A recovery step plans from where the push left the DCM, not from the standing reference.
+  if (fo.events.started) replan(t, fo, recovering_);
   if (fo.transitioned && fo.state == WalkingState::kToeOff) {
     // The heel rises over the rest of the double support to the pitch the liftoff pose needs.
     toe_foot_ = static_cast<int>(queue_.front().side);
@@ -524,11 +754,16 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     const int i = static_cast<int>(swing_side_);
     const Pose2 landed = pose2_of(e.feet[i].world_T_sole);
     queue_.pop(&landed);
+    pending_offset_[0] = pending_offset_[1];
+    pending_offset_[1] = {};
+    // A slip moves the robot at a touchdown: the estimates before it describe another robot.
+    correction_.restart_window(t);
     ++stats_.steps_taken;
     if (swing_adjusted_) {
       // The steps still queued move with the adjusted one (rejected by the limits: kept).
-      const Pose2 dx{swing_.touchdown().x_m - nominal_swing_.world_T_sole.x_m,
-                     swing_.touchdown().y_m - nominal_swing_.world_T_sole.y_m, 0.0};
+      const Pose2 dx{swing_.touchdown().x_m + swing_offset_.x_m - nominal_swing_.world_T_sole.x_m,
+                     swing_.touchdown().y_m + swing_offset_.y_m - nominal_swing_.world_T_sole.y_m,
+                     0.0};
       if (!queue_.empty()) queue_.transform_pending(dx, 0);
     }
     landing_[i] = !e.feet[i].anchored;
@@ -548,6 +783,9 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     replan(t, fo);
   }
   if (fo.events.stopped) stop_requested_ = false;
+  if (fo.events.stopped || fo.state == WalkingState::kFault) recovering_ = false;
+  if (fo.state == WalkingState::kFault) final_armed_ = false;  // no final correction after a fault
+  correct_trajectory(t, fo);
   if (replan_requested_ && !fo.events.touchdown && !fo.events.started) {
     if (is_walking(fo.state)) replan(t, fo);
   }
@@ -589,9 +827,13 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
         swing_refused_ = true;
         ++stats_.step_adjustments_refused;
       }
-      if (pose_distance(adj.target.world_T_sole, swing_.touchdown()) >
+      // The swing trajectory runs to the target less the Eq. 7 correction added on top of it.
+      const Pose2 swing_target{adj.target.world_T_sole.x_m - swing_offset_.x_m,
+                               adj.target.world_T_sole.y_m - swing_offset_.y_m,
+                               wrap_angle(adj.target.world_T_sole.yaw_rad - swing_offset_.yaw_rad)};
+      if (pose_distance(swing_target, swing_.touchdown()) >
               params_.step_adjustment.retarget_tolerance_m &&
-          swing_.retarget(adj.target.world_T_sole, t - swing_t0_s_) && adj.adjusted) {
+          swing_.retarget(swing_target, t - swing_t0_s_) && adj.adjusted) {
         if (!swing_adjusted_) ++stats_.step_adjustments;
         swing_adjusted_ = true;
         stats_.step_adjustment_max_m = std::max(stats_.step_adjustment_max_m, adj.offset_m.norm());
@@ -690,6 +932,16 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
       v = sm.velocity_mps;
       yaw[i] = sm.yaw_rad;
       yaw_rate[i] = sm.yaw_rate_radps;
+      // Eq. 7: the correction of this step, zero at liftoff, reached at rest at touchdown.
+      const double t2 = swing_t0_s_ + swing_.duration_s();
+      const double k = correction_profile(t, swing_t0_s_, t2);
+      const double k_rate = correction_profile_rate(t, swing_t0_s_, t2);
+      p.x() += k * swing_offset_.x_m;
+      p.y() += k * swing_offset_.y_m;
+      v.x() += k_rate * swing_offset_.x_m;
+      v.y() += k_rate * swing_offset_.y_m;
+      yaw[i] = wrap_angle(yaw[i] + k * swing_offset_.yaw_rad);
+      yaw_rate[i] += k_rate * swing_offset_.yaw_rad;
       // Heel-strike without a lowering segment in the swing: the foot arrived at the nominal
       // touchdown height at rest and is not loaded yet (the stance leg sags, the ground is
       // higher): go on down at the lowering speed until it is, at most the overtravel.
@@ -721,8 +973,24 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     last_sole_yaw_[i] = yaw[i];
   }
   const double pelvis_yaw = wrap_angle(yaw[0] + 0.5 * wrap_angle(yaw[1] - yaw[0]));
-  const Eigen::Matrix3d R_des =
+  // Compliant attitude control (COMAN A3): the triple follows mu times the averaged IMU pitch and
+  // roll; the feet stay on their targets, so the triple's translation moves the CoM target.
+  const AttitudeComplianceParams& ac = params_.attitude_compliance;
+  const PitchRoll imu = pitch_roll_of(e.world_T_pelvis.linear());
+  const double f = ac.filter_s > 0.0 ? 1.0 - std::exp(-dt / ac.filter_s) : 1.0;
+  attitude_filtered_.pitch_rad += f * (imu.pitch_rad - attitude_filtered_.pitch_rad);
+  attitude_filtered_.roll_rad += f * (imu.roll_rad - attitude_filtered_.roll_rad);
+  Eigen::Matrix3d R_des =
       Eigen::AngleAxisd(pelvis_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  if (ac.mu > 0.0) {
+    ReferenceTriple ref;
+    ref.world_T_pelvis = whole_body_.solution().world_T_pelvis;
+    ref.world_T_pelvis.linear() = R_des;
+    ref.world_T_lfoot = target_.world_T_sole[0];
+    ref.world_T_rfoot = target_.world_T_sole[1];
+    R_des = compliance_rotation(attitude_filtered_, ac.mu, pelvis_yaw) * R_des;
+    target_.com_m.head<2>() += pelvis_shift_m(ref, attitude_filtered_, ac.mu).head<2>();
+  }
   {
     // Attitude feedback: lean the commanded orientation against the measured error.
     const Eigen::AngleAxisd aa(R_des * e.world_T_pelvis.linear().transpose());

@@ -67,7 +67,8 @@ WalkingFsmOutput WalkingFsm::step(const WalkingFsmInput& in) {
       case WalkingState::kStanding:
         if (in.steps_queued > 0 && !in.stop_requested) {
           first_step_ = true;
-          enter(WalkingState::kDoubleSupport, t, p.initial_transfer_s);
+          enter(WalkingState::kDoubleSupport, t,
+                in.initial_transfer_s >= 0.0 ? in.initial_transfer_s : p.initial_transfer_s);
           ev.started = true;
         }
         break;

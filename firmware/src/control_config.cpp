@@ -112,6 +112,37 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
     }
     p.half_angle_rad = a->get_or<double>("half_angle_rad", p.half_angle_rad, in_range(0.1, 3.0));
   }
+  // COMAN balance recovery (issue 7): compliant attitude (A3), disturbance and S1/S2 (A1),
+  // one or two steps (A2).
+  if (auto a = r.optional_map("attitude_compliance")) {
+    control::AttitudeComplianceParams& p = w.attitude_compliance;
+    p.mu = a->get_or<double>("mu", p.mu, in_range(0.0, 0.95));
+    p.filter_s = a->get_or<double>("filter_s", p.filter_s, in_range(0.0, 1.0));
+  }
+  if (auto a = r.optional_map("disturbance")) {
+    control::DisturbanceParams& p = w.disturbance;
+    p.enabled = a->get_or<bool>("enabled", p.enabled);
+    p.k_s = a->get_or<double>("k_s", p.k_s, in_range(0.0, 1.0));
+    p.d_max_m = a->get_or<double>("d_max_m", p.d_max_m, in_range(0.001, 0.2));
+    p.t_wait_s = a->get_or<double>("t_wait_s", p.t_wait_s, in_range(0.0, 2.0));
+  }
+  if (auto a = r.optional_map("stepping_strategy")) {
+    control::SteppingStrategyParams& p = w.stepping_strategy;
+    p.beta_rad = a->get_or<double>("beta_rad", p.beta_rad, in_range(0.05, 1.5));
+    p.l_min_m = a->get_or<double>("l_min_m", p.l_min_m, in_range(0.05, 1.0));
+    p.l_max_m = a->get_or<double>("l_max_m", p.l_max_m, in_range(0.05, 1.0));
+    if (!(p.l_max_m > p.l_min_m)) {
+      throw a->error("l_max_m", "must be larger than l_min_m (got " +
+                                    yaml_detail::format_number(p.l_max_m) + ")");
+    }
+    p.lambda = a->get_or<double>("lambda", p.lambda, in_range(1.0, 10000.0));
+    p.delta_m = a->get_or<double>("delta_m", p.delta_m, in_range(0.0, 1.0));
+    p.single_step_s = a->get_or<double>("single_step_s", p.single_step_s, in_range(0.2, 5.0));
+    p.two_step_s = a->get_or<double>("two_step_s", p.two_step_s, in_range(0.4, 5.0));
+    p.double_support_fraction = a->get_or<double>(
+        "double_support_fraction", p.double_support_fraction, in_range(0.05, 0.9));
+    p.two_steps_enabled = a->get_or<bool>("two_steps_enabled", p.two_steps_enabled);
+  }
   if (auto p = r.optional_map("planner")) {
     w.planner.cop_inward_shift_m =
         p->get_or<double>("cop_inward_shift_m", w.planner.cop_inward_shift_m, in_range(0.0, 0.05));
@@ -171,6 +202,55 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
     w.fall.max_dcm_distance_m = f.get<double>("max_dcm_distance_m", in_range(0.01, 2.0));
     w.fall.min_duration_s =
         f.get_or<double>("min_duration_s", w.fall.min_duration_s, in_range(0.0, 1.0));
+  }
+  if (auto f = r.optional_map("trajectory_following")) {
+    // Moulard et al. (BioRob 2012) Algorithm 1 from a localization estimate (issue 8).
+    w.localization_frame = f->get_or<std::string>("frame", w.localization_frame);
+    if (w.localization_frame.empty()) throw f->error("frame", "must name a frame of the model");
+    control::TrajectoryCorrectionParams& c = w.correction;
+    c.enabled = f->get_or<bool>("enabled", c.enabled);
+    if (auto b = f->optional_map("bound")) {
+      c.bound.forward_m = b->get_or<double>("forward_m", c.bound.forward_m, in_range(0.0, 0.2));
+      c.bound.lateral_m = b->get_or<double>("lateral_m", c.bound.lateral_m, in_range(0.0, 0.2));
+      c.bound.yaw_rad = b->get_or<double>("yaw_rad", c.bound.yaw_rad, in_range(0.0, 0.5));
+    }
+    c.target_samples = f->get_or<int>("target_samples", c.target_samples);
+    if (c.target_samples < 1 || c.target_samples > 64) {
+      throw f->error("target_samples",
+                     "must be in [1, 64] (got " + std::to_string(c.target_samples) + ")");
+    }
+    c.decide_lead_s = f->get_or<double>("decide_lead_s", c.decide_lead_s, in_range(0.0, 1.0));
+    c.window_max_s = f->get_or<double>("window_max_s", c.window_max_s, in_range(0.01, 10.0));
+    c.deadband_m = f->get_or<double>("deadband_m", c.deadband_m, in_range(0.0, 0.05));
+    c.deadband_rad = f->get_or<double>("deadband_rad", c.deadband_rad, in_range(0.0, 0.05));
+    c.zmp_margin_m = f->get_or<double>("zmp_margin_m", c.zmp_margin_m, in_range(0.0, 0.05));
+    c.drift_gain = f->get_or<double>("drift_gain", c.drift_gain, in_range(0.0, 1.0));
+    c.pool_s = f->get_or<double>("pool_s", c.pool_s, in_range(0.0, 10.0));
+    c.final_max_corrections = f->get_or<int>("final_max_corrections", c.final_max_corrections);
+    if (c.final_max_corrections < 0 || c.final_max_corrections > 10) {
+      throw f->error("final_max_corrections",
+                     "must be in [0, 10] (got " + std::to_string(c.final_max_corrections) + ")");
+    }
+    c.final_settle_s = f->get_or<double>("final_settle_s", c.final_settle_s, in_range(0.0, 10.0));
+    c.final_pool_s = f->get_or<double>("final_pool_s", c.final_pool_s, in_range(0.01, 3.0));
+    c.final_threshold_m =
+        f->get_or<double>("final_threshold_m", c.final_threshold_m, in_range(0.0, 0.05));
+    c.final_threshold_rad =
+        f->get_or<double>("final_threshold_rad", c.final_threshold_rad, in_range(0.0, 0.05));
+    if (auto g = f->optional_map("gate")) {
+      control::LocalizationGateParams& p = w.localization;
+      p.max_age_s = g->get_or<double>("max_age_s", p.max_age_s, in_range(0.001, 1.0));
+      p.chi2_gate = g->get_or<double>("chi2_gate", p.chi2_gate, positive);
+      p.prior_m = g->get_or<double>("prior_m", p.prior_m, positive);
+      p.prior_rad = g->get_or<double>("prior_rad", p.prior_rad, positive);
+      p.slip_accept_s = g->get_or<double>("slip_accept_s", p.slip_accept_s, in_range(0.01, 10.0));
+      p.slip_min_samples = g->get_or<int>("slip_min_samples", p.slip_min_samples);
+      if (p.slip_min_samples < 1) {
+        throw g->error("slip_min_samples",
+                       "must be >= 1 (got " + std::to_string(p.slip_min_samples) + ")");
+      }
+      p.filter_gain = g->get_or<double>("filter_gain", p.filter_gain, in_range(0.01, 1.0));
+    }
   }
   if (auto l = r.optional_map("stepping_limits")) {
     control::SteppingLimitsParams& p = w.limits;

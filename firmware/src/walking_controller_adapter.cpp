@@ -216,8 +216,18 @@ bool WalkingControllerAdapter::submit(std::int64_t /*now_ns*/, const Command& co
     pending_.reset();
     return true;
   }
-  if (std::holds_alternative<LocalizationPoseCommand>(command)) {
-    reject("localization corrections are not implemented by the walking controller", reason);
+  if (const auto* l = std::get_if<LocalizationPoseCommand>(&command)) {
+    if (mode_ == Mode::kStartup || mode_ == Mode::kDamping || !walking_->initialised()) {
+      reject("localization: the walking controller is not running", reason);
+      return false;
+    }
+    control::LocalizationEstimate est;
+    est.t_s = static_cast<double>(l->stamp_ns) * 1e-9;
+    est.world_T_frame = to_control(l->world_frame_pose);
+    est.covariance = l->covariance;
+    const control::LocalizationVerdict v = walking_->command_localization(est);
+    if (control::accepted(v)) return true;
+    reject(control::to_string(v), reason);
     return false;
   }
   if (mode_ == Mode::kDamping) {
@@ -373,6 +383,30 @@ void WalkingControllerAdapter::fill_report(ControllerReport& report) const {
   report.fsm_transitions = st.fsm_transitions;
   report.step_adjustments = st.step_adjustments;
   report.corrections = st.corrections;
+  const control::CorrectionStats& cs = walking_->trajectory_correction().stats();
+  const control::LocalizationGateStats& gs = walking_->localization_gate().stats();
+  ControllerReport::TrajectoryFollowing tf;
+  tf.corrections_applied = cs.applied;
+  tf.corrections_bounded = cs.bounded;
+  tf.rejected_no_estimate = cs.no_estimate;
+  tf.rejected_infeasible = cs.infeasible;
+  tf.rejected_inward = cs.inward;
+  tf.rejected_zmp = cs.zmp_outside;
+  tf.within_deadband = cs.within_deadband;
+  tf.estimates_accepted = gs.accepted;
+  tf.estimates_slip_accepted = gs.slips_accepted;
+  tf.estimates_outlier = gs.outliers;
+  tf.estimates_stale = gs.stale;
+  tf.estimates_not_finite = gs.not_finite;
+  tf.estimates_bad_covariance = gs.bad_covariance;
+  if (const control::CorrectionRecord* last = walking_->trajectory_correction().last()) {
+    tf.last_t_s = last->t_s;
+    tf.last_error = Pose2d{last->error.x_m, last->error.y_m, last->error.yaw_rad};
+    tf.last_applied = Pose2d{last->applied.x_m, last->applied.y_m, last->applied.yaw_rad};
+    tf.last_bounded = last->bounded;
+    tf.last_outcome = control::to_string(last->outcome);
+  }
+  report.trajectory_following = tf;
   report.faults = st.faults + late_rejections_;
 }
 

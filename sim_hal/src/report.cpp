@@ -93,6 +93,39 @@ std::string report_to_json(const ScenarioReport& r, bool with_timing) {
   w.key("fsm_transitions").value(c.fsm_transitions);
   w.key("step_adjustments").value(c.step_adjustments);
   w.key("corrections").value(c.corrections);
+  w.key("trajectory_following");
+  if (const auto& tf = c.trajectory_following) {
+    w.begin_object();
+    w.key("corrections_applied").value(tf->corrections_applied);
+    w.key("corrections_bounded").value(tf->corrections_bounded);
+    w.key("rejected").begin_object();
+    w.key("no_estimate").value(tf->rejected_no_estimate);
+    w.key("infeasible").value(tf->rejected_infeasible);
+    w.key("inward").value(tf->rejected_inward);
+    w.key("zmp_outside").value(tf->rejected_zmp);
+    w.end_object();
+    w.key("within_deadband").value(tf->within_deadband);
+    w.key("estimates").begin_object();
+    w.key("accepted").value(tf->estimates_accepted);
+    w.key("slip_accepted").value(tf->estimates_slip_accepted);
+    w.key("outlier").value(tf->estimates_outlier);
+    w.key("stale").value(tf->estimates_stale);
+    w.key("not_finite").value(tf->estimates_not_finite);
+    w.key("bad_covariance").value(tf->estimates_bad_covariance);
+    w.end_object();
+    w.key("last").begin_object();
+    w.key("t_s").value(tf->last_t_s);
+    w.key("error");
+    pose(w, tf->last_error);
+    w.key("applied");
+    pose(w, tf->last_applied);
+    w.key("bounded").value(tf->last_bounded);
+    w.key("outcome").value(tf->last_outcome);
+    w.end_object();
+    w.end_object();
+  } else {
+    w.null();
+  }
   w.key("faults").value(c.faults);
   if (with_timing) {
     w.key("cycle_time_us");

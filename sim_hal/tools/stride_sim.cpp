@@ -4,6 +4,8 @@
 //              [--controller walking|posture-hold]
 //       lockstep: firmware cycle core + a controller in-process, as fast as possible. The
 //       default controller is the walking controller (firmware WalkingControllerAdapter).
+//   stride-sim stepping-map --out MAP.png [--delta M] [--width M] [--coman] ...
+//       the decision map of the COMAN stepping strategy (tools/stepping_map.cpp) as a PNG.
 //   stride-sim vcan --scenario FILE.yaml --report OUT.json [--buses vcan0,vcan1] [--csv PATH]
 //                   [--dds]
 //       the simulated robot alone on SocketCAN interfaces, in real time; the firmware is another
@@ -28,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "stepping_map.hpp"
 #include "stride/comms/localization_publisher.hpp"
 #include "stride/comms/participant.hpp"
 #include "stride/comms/spsc_ring.hpp"
@@ -76,6 +79,7 @@ int main(int argc, char** argv) {
     usage(nullptr);
     return 0;
   }
+  if (mode == "stepping-map") return stepping_map_main(argc, argv);
   if (mode != "scenario" && mode != "vcan")
     return usage("the first argument must be scenario or vcan");
 

@@ -49,3 +49,12 @@ if(NOT STRIDE_SANITIZE)
   # Alone: it runs in real time, and a busy CPU next to user-mode Linux makes it fall behind.
   set_tests_properties(sim_vcan PROPERTIES LABELS vcan TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# `stride-sim stepping-map` draws the COMAN stepping strategy's decision map (Fig. 3) to a PNG.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME sim.stepping_map_png
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stepping_map_png_test.py
+            $<TARGET_FILE:stride-sim> ${CMAKE_CURRENT_BINARY_DIR}/stepping_map)
+  set_tests_properties(sim.stepping_map_png PROPERTIES LABELS unit TIMEOUT 120)
+endif()

@@ -12,6 +12,13 @@ target_compile_definitions(test_walking_scenarios PRIVATE ${STRIDE_WALKING_TEST_
 stride_target(test_walking_scenarios)
 gtest_discover_tests(test_walking_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
 
+# Trajectory following from localization (issue 8): closed vs open loop under drift.
+add_executable(test_trajectory_following_scenarios trajectory_following_test.cpp)
+target_link_libraries(test_trajectory_following_scenarios PRIVATE stride_sim GTest::gtest_main)
+target_compile_definitions(test_trajectory_following_scenarios PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+stride_target(test_trajectory_following_scenarios)
+gtest_discover_tests(test_trajectory_following_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
+
 add_executable(test_walking_adapter walking_adapter_test.cpp)
 target_link_libraries(test_walking_adapter PRIVATE stride_firmware_core GTest::gtest_main)
 target_compile_definitions(test_walking_adapter PRIVATE ${STRIDE_WALKING_TEST_DEFS})
@@ -48,3 +55,14 @@ if(STRIDE_BUILD_BENCHMARKS)
                              STRIDE_BIPED_URDF="${STRIDE_ROBOTS_DIR}/stride_biped/robot.urdf")
   stride_target(bench_cycle)
 endif()
+
+# Standing push recovery (COMAN balance recovery, issue 7): 8 directions at the required impulse
+# (label scenario) and the limit sweeps (label long, never in CI).
+add_executable(test_standing_push standing_push_test.cpp)
+target_link_libraries(test_standing_push PRIVATE stride_sim GTest::gtest_main)
+target_compile_definitions(test_standing_push PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+stride_target(test_standing_push)
+gtest_discover_tests(test_standing_push TEST_FILTER "*/StandingPush.*:StandingPushMechanism.*"
+  PROPERTIES LABELS scenario TIMEOUT 600)
+gtest_discover_tests(test_standing_push TEST_FILTER "*/StandingPushLimit.*" TEST_PREFIX "long."
+  PROPERTIES LABELS long TIMEOUT 7200)

@@ -108,6 +108,46 @@ TEST(ControlConfig, StepAdjustmentIsOnWithADeadbandAboveTheWalksDcmError) {
   }
 }
 
+// COMAN balance recovery (issue 7): the paper's K, d_max, t_wait, lambda and durations, the
+// sector scaled to this robot, mu; a bad value or an unknown key is an error naming it.
+TEST(ControlConfig, BalanceRecoveryHasThePapersNumbers) {
+  const RobotConfig c = load_robot_config(kRobotYaml);
+  ASSERT_TRUE(c.control.has_value());
+  const control::WalkingControllerParams& w = c.control->walking;
+  EXPECT_DOUBLE_EQ(w.attitude_compliance.mu, 0.25);
+  EXPECT_TRUE(w.disturbance.enabled);
+  EXPECT_DOUBLE_EQ(w.disturbance.k_s, 0.13);
+  EXPECT_DOUBLE_EQ(w.disturbance.d_max_m, 0.01);
+  EXPECT_DOUBLE_EQ(w.disturbance.t_wait_s, 0.15);
+  const control::SteppingStrategyParams& s = w.stepping_strategy;
+  EXPECT_DOUBLE_EQ(s.lambda, 300.0);
+  EXPECT_DOUBLE_EQ(s.single_step_s, 0.7);
+  EXPECT_DOUBLE_EQ(s.two_step_s, 1.0);
+  EXPECT_LT(s.delta_m, s.l_max_m - s.l_min_m);  // the paper's side of the topology change
+  EXPECT_STREQ(control::validate(s), "");
+  const RobotConfig off =
+      parse_with("attitude_compliance: {mu: 0.25,", "attitude_compliance: {mu: 0.0,");
+  EXPECT_EQ(off.control->walking.attitude_compliance.mu, 0.0);
+  try {
+    parse_with("attitude_compliance: {mu: 0.25,", "attitude_compliance: {mu: 1.0,");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.attitude_compliance.mu") << e.what();
+  }
+  try {
+    parse_with("l_max_m: 0.33,", "l_max_m: 0.15,");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.stepping_strategy.l_max_m") << e.what();
+  }
+  try {
+    parse_with("t_wait_s: 0.15}", "t_wait: 0.15}");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("control.disturbance"), std::string::npos) << e.what();
+  }
+}
+
 struct AdapterFixture : ::testing::Test {
   AdapterFixture()
       : robot(load_robot_config(kRobotYaml)),
@@ -124,6 +164,49 @@ FootstepPlanCommand forward_plan(double stride_m) {
   p.step_duration_s = 1.0;
   p.double_support_s = 0.3;
   return p;
+}
+
+// Trajectory following (issue 8): the bound of Moulard et al. per two steps, the localized frame,
+// the gate; a bad value or an unknown key is an error naming it.
+TEST(ControlConfig, TrajectoryFollowingHasThePapersBound) {
+  const RobotConfig c = load_robot_config(kRobotYaml);
+  ASSERT_TRUE(c.control.has_value());
+  const control::WalkingControllerParams& w = c.control->walking;
+  EXPECT_TRUE(w.correction.enabled);
+  EXPECT_DOUBLE_EQ(w.correction.bound.forward_m, 0.05);
+  EXPECT_DOUBLE_EQ(w.correction.bound.lateral_m, 0.04);
+  EXPECT_DOUBLE_EQ(w.correction.bound.yaw_rad, 0.1);
+  EXPECT_EQ(w.localization_frame, "pelvis");
+  EXPECT_STREQ(control::validate(w.correction), "");
+  EXPECT_STREQ(control::validate(w.localization), "");
+  try {
+    parse_with("bound: {forward_m: 0.05,", "bound: {forward_m: -0.05,");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.trajectory_following.bound.forward_m") << e.what();
+  }
+  try {
+    parse_with("    frame: pelvis\n", "    frame: pelvis\n    framez: 1\n");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("framez"), std::string::npos) << e.what();
+  }
+  try {
+    parse_with("slip_accept_s: 0.5,", "slip_accept_s: 0.0,");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "control.trajectory_following.gate.slip_accept_s") << e.what();
+  }
+}
+
+// A localization estimate before the walking controller runs is refused with a reason.
+TEST_F(AdapterFixture, RefusesLocalizationBeforeTheControllerRuns) {
+  const char* why = nullptr;
+  LocalizationPoseCommand l;
+  l.covariance = {1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4};
+  EXPECT_FALSE(adapter.submit(0, Command{l}, &why));
+  ASSERT_NE(why, nullptr);
+  EXPECT_NE(std::string(why).find("localization"), std::string::npos) << why;
 }
 
 TEST_F(AdapterFixture, RejectsBadCommandsWithAReason) {

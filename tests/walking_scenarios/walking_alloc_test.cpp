@@ -95,3 +95,57 @@ TEST(WalkingAllocation, TenSecondsOfWalkingAllocateNothing) {
 
 }  // namespace
 }  // namespace stride::walking_test
+
+namespace stride::walking_test {
+namespace {
+
+// Counts the allocations of the localization estimates handed to the wrapped sink.
+class CountingSink final : public firmware::CommandSink {
+ public:
+  explicit CountingSink(firmware::CommandSink& inner) : inner_(inner) {}
+  bool submit(std::int64_t now_ns, const firmware::Command& command, const char** reason) override {
+    if (!std::holds_alternative<firmware::LocalizationPoseCommand>(command)) {
+      return inner_.submit(now_ns, command, reason);
+    }
+    MallocCount count;
+    const bool ok = inner_.submit(now_ns, command, reason);
+    allocations_ += count.allocations();
+    ++counted_;
+    return ok;
+  }
+  std::size_t allocations_ = 0, counted_ = 0;
+
+ private:
+  firmware::CommandSink& inner_;
+};
+
+// Trajectory following (issue 8): the localization estimates (gated, pooled) and the corrections
+// (footsteps moved, DCM replanned, swings reshaped) allocate nothing either.
+TEST(WalkingAllocation, TrajectoryFollowingAllocatesNothing) {
+  if (!counter_active()) GTEST_SKIP() << "malloc interposer not linked (sanitizer build)";
+  sim::Scenario s = load("follow_32_steps_drift");
+  s.duration_s = 12.0;
+  const firmware::RobotConfig robot = firmware::load_robot_config(s.robot_config_path);
+  sim::ControllerBundle bundle = sim::make_walking_controller(robot, s);
+  auto* adapter = dynamic_cast<firmware::WalkingControllerAdapter*>(bundle.controller.get());
+  ASSERT_NE(adapter, nullptr);
+  ASSERT_NE(bundle.sink, nullptr);
+  CountingController counting(*bundle.controller, 2'000'000);
+  CountingSink sink(*bundle.sink);
+  sim::LockstepRunner runner(s, robot, counting, &sink);
+  const sim::ScenarioReport r = runner.run();
+  const std::uint64_t corrections = adapter->walking().stats().corrections;
+  std::printf(
+      "[ alloc    ] %zu controller cycles, %zu localization estimates, %llu corrections: %zu + "
+      "%zu allocations\n",
+      counting.counted_, sink.counted_, static_cast<unsigned long long>(corrections),
+      counting.allocations_, sink.allocations_);
+  EXPECT_FALSE(r.fell);
+  EXPECT_GT(sink.counted_, 100u);
+  EXPECT_GT(corrections, 0u);  // the correction path really ran
+  EXPECT_EQ(counting.allocations_, 0u) << "first at " << counting.first_alloc_ns_ << " ns";
+  EXPECT_EQ(sink.allocations_, 0u);
+}
+
+}  // namespace
+}  // namespace stride::walking_test

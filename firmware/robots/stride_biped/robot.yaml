@@ -289,6 +289,24 @@ supervisor:
 #                           max_radius_m 0.40 > min_radius_m, half_angle_rad 1.3 about its outward
 #                           axis) and the stepping limits; the steps still queued move with an
 #                           adjusted step; enabled (true)
+#   trajectory_following    (optional) closed-loop trajectory following from localization
+#                           (Moulard et al. Algorithm 1, trajectory_correction.hpp): enabled
+#                           (true); frame (pelvis): the model frame the localization measures,
+#                           carried to the pelvis by the kinematics of each estimate's stamp;
+#                           bound {forward_m 0.05, lateral_m 0.04, yaw_rad 0.1} per two steps;
+#                           target_samples (4) / decide_lead_s (0.03): decide in double support
+#                           with that many estimates since the touchdown, else this long before
+#                           it ends; window_max_s (1.0); deadband_m, deadband_rad (0.002);
+#                           zmp_margin_m (0); drift_gain (0: the paper's proportional correction;
+#                           in [0, 1]: the share of each error integrated into the anticipated
+#                           drift); pool_s (0: estimates since the touchdown only; else pooled
+#                           over pool_s across touchdowns); final_max_corrections (3; 0: off;
+#                           standing after the plan, the error pooled over final_pool_s (1.0) after
+#                           final_settle_s (0.5) is corrected by two steps in place when above
+#                           final_threshold_m (0.008) or final_threshold_rad (0.01), at most this
+#                           many times); gate {max_age_s 0.5, chi2_gate 11.34
+#                           (99 %, 3 dof), prior_m 0.03, prior_rad 0.03, slip_accept_s 0.5,
+#                           slip_min_samples 4, filter_gain 0.5} (localization_gate.hpp)
 #   planner                 (optional) cop_inward_shift_m (ESCHER: 0.02)
 #   swing                   (optional) apex_fraction, lowering_height_m, lowering_speed_mps,
 #                           max_overtravel_m
@@ -322,7 +340,33 @@ control:
   # mismatch; RMS 0.005-0.020 m): they never adjust a step.
   step_adjustment: {enabled: true, deadband_m: 0.05, gain: 1.0, min_radius_m: 0.14,
                     max_radius_m: 0.40, half_angle_rad: 1.3}
+  trajectory_following:
+    enabled: true
+    frame: pelvis
+    bound: {forward_m: 0.05, lateral_m: 0.04, yaw_rad: 0.1}
+    # Beyond the paper: the drift integral (a systematic ~1 cm per step, paper 001) and the
+    # error pooled over 0.8 s of estimates across touchdowns (trajectory_correction.hpp).
+    drift_gain: 0.3
+    pool_s: 0.8
+    gate: {max_age_s: 0.5, chi2_gate: 11.34, prior_m: 0.02, prior_rad: 0.02, slip_accept_s: 0.5,
+           slip_min_samples: 4}
   planner: {cop_inward_shift_m: 0.02}
+  # COMAN balance recovery (paper 002). attitude_compliance: the pelvis/feet reference follows mu
+  # times the IMU pitch and roll (0: off), averaged over filter_s. disturbance: d = Delta_com +
+  # k_s dDelta_com/dt, a recovery step while standing when |d| > d_max_m, then t_wait_s before the
+  # next. stepping_strategy: the swing foot's annular sector (half angle beta_rad, l_min_m..l_max_m
+  # between the sole centres), P = x0 + lambda d, penalty delta_m on two steps, durations of one
+  # step and of a two-step sequence, the share of each step in double support. Scaled from
+  # COMAN's 42 deg, 0.14, 0.245 m, delta 0.10 m: every length times 1.35, so that the whole inner
+  # arc keeps the feet min_width (0.14 m) apart across (0.14 / cos 42 deg = 0.188 m); a uniform
+  # scale keeps the paper's decision map (with P far away only directions matter): a frontal push
+  # gives one step (two would gain l_min sin beta = 0.127 m < delta), a lateral one two
+  # (l_max - l_min = 0.14 m > delta).
+  attitude_compliance: {mu: 0.25, filter_s: 0.02}
+  disturbance: {enabled: true, k_s: 0.13, d_max_m: 0.01, t_wait_s: 0.15}
+  stepping_strategy: {beta_rad: 0.733, l_min_m: 0.19, l_max_m: 0.33, lambda: 300.0, delta_m: 0.135,
+                      single_step_s: 0.7, two_step_s: 1.0, double_support_fraction: 0.3,
+                      two_steps_enabled: true}
   swing: {lowering_height_m: 0.0, lowering_speed_mps: 0.1, max_overtravel_m: 0.02}
   stabilizer: {kp_per_s: 3.0, ki_per_s2: 1.0, integral_limit_m_s: 0.05, support_margin_m: 0.01}
   # COMAN's stabilizer (paper 002): ankle CoP damping D per axis, and the CoM admittance K_com.

@@ -43,6 +43,7 @@ class ControllerTelemetry {
   std::uint8_t last_state_ = 0;
   std::uint64_t last_steps_taken_ = 0;
   std::uint64_t last_adjustments_ = 0;
+  std::uint64_t last_corrections_ = 0;  // trajectory-following corrections applied
   std::uint64_t revision_ = 0;
   std::uint32_t last_num_steps_ = 0;
   std::array<StepSnapshot, kMaxSnapshotSteps> last_steps_{};

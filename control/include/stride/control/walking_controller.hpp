@@ -35,10 +35,38 @@
 //      are specified relative to the current support foot position"; the drift is left to the
 //      footstep planner) and the DCM is replanned from the estimate, so the tracking error the
 //      push left is not fought back toward the old plan
+//   -> compliant attitude control (attitude_compliance, COMAN A3): the pelvis reference follows mu
+//      times the measured pitch and roll, the CoM target moves with the triple so that the feet
+//      keep their heights and relative position
 //   -> pelvis attitude feedback (the IK's pelvis orientation leans against the measured error)
 //   -> whole-body reference (whole_body_reference): pelvis from the CoM by fixed-point iteration,
 //      leg IK, joint velocities, gravity/contact and swing-leg inertia feed-forward torques
 //   -> per-phase joint impedance (stance or swing gains, blended over gain_blend_s).
+// Trajectory following from a localization estimate (Moulard et al., BioRob 2012, Algorithm 1;
+// issue 8): each cycle the reference body (pelvis) and the localized frame, placed by the
+// kinematics on the most loaded settled foot anchor, go into a pose history (pose_history); an
+// estimate (command_localization) is carried to the reference body through the kinematics of its
+// stamp and gated (localization_gate); its error x_hat^-1 . x_planned enters the error window
+// (trajectory_correction). x_planned is the reference body where the plan in force puts it,
+// brought back into the original plan's frame by the corrections applied so far
+// (estimator_T_plan_): stance feet are commanded at their anchors, so the kinematic pose over
+// them is the plan's, and what the localization sees beyond it is the drift of the anchors' world
+// (slips), which the estimator cannot see. In double support, when Algorithm 1 allows, the
+// bounded mean error becomes dx; every queued step moves (s <- dx . s, through the footstep
+// queue's feasibility check plus the paper's outward rule); the DCM reference is replanned over
+// the corrected footholds (the LIPM-exact form of the paper's CoM reshaping, Eq. 6) and its ZMP
+// checked inside the support polygon, else the correction is undone; the next two swings (the
+// swing foot, then the other foot in the following step) reach their corrected targets along the
+// cubic of Eq. 7 added to the swing planned to the original target. A rejected correction is
+// retried at the next double support. Standing after the plan (final_max_corrections > 0,
+// trajectory_correction.hpp), the estimates are compared with the original plan's final pose
+// itself and, pooled, may queue two corrective steps in place (footstep queue, outward foot
+// first); a stop command or a fault disarms it.
+// Balance recovery while standing (COMAN A1, A2): the disturbance vector from the admittance's
+// CoM offset (disturbance_monitor) triggers one or two steps chosen by stepping_strategy, queued
+// through the footstep queue (stepping limits) with their own timing; the first double support
+// is the step's own and the DCM is replanned from the estimate; S2 blocks new triggers until the
+// steps are done plus t_wait.
 // Stance feet are commanded where the estimator holds them (their anchors), so the legs move the
 // body over the feet rather than dragging the feet toward the plan.
 //
@@ -55,16 +83,22 @@
 #include <optional>
 #include <span>
 
+#include "stride/control/attitude_compliance.hpp"
 #include "stride/control/cop_admittance.hpp"
 #include "stride/control/dcm_planner.hpp"
 #include "stride/control/dcm_stabilizer.hpp"
+#include "stride/control/disturbance_monitor.hpp"
 #include "stride/control/fall_detector.hpp"
 #include "stride/control/footstep_queue.hpp"
+#include "stride/control/localization_gate.hpp"
+#include "stride/control/pose_history.hpp"
 #include "stride/control/robot_model.hpp"
 #include "stride/control/state_estimator.hpp"
 #include "stride/control/step_adjustment.hpp"
 #include "stride/control/stepping_limits.hpp"
+#include "stride/control/stepping_strategy.hpp"
 #include "stride/control/swing_trajectory.hpp"
+#include "stride/control/trajectory_correction.hpp"
 #include "stride/control/walking_fsm.hpp"
 #include "stride/control/whole_body_reference.hpp"
 
@@ -119,6 +153,15 @@ struct WalkingControllerParams {
   StepAdjustmentParams step_adjustment{};
   WalkingFsmParams fsm{};
   WholeBodyParams whole_body{};
+  // Trajectory following (issue 8): the frame the localization measures (a frame of the model;
+  // the reference body is the pelvis, whose ground pose is the base pose), the gate, and the
+  // correction (Algorithm 1, the bound per two steps).
+  std::string localization_frame = "pelvis";
+  LocalizationGateParams localization{};
+  TrajectoryCorrectionParams correction{};
+  AttitudeComplianceParams attitude_compliance{};
+  DisturbanceParams disturbance{};
+  SteppingStrategyParams stepping_strategy{};
 };
 
 // Empty string when usable, else what is wrong (a static string).
@@ -149,7 +192,7 @@ struct WalkingStats {
   std::uint64_t fsm_transitions = 0;
   std::uint64_t step_adjustments = 0;  // swings retargeted by step adjustment (ESCHER Eq. 5)
   std::uint64_t step_adjustments_refused = 0;  // swings with an adjustment the limits refused
-  std::uint64_t corrections = 0;  // localization corrections applied (not implemented: 0)
+  std::uint64_t corrections = 0;  // localization corrections applied (trajectory following)
   std::uint64_t toe_offs = 0;     // double supports that went through toe-off
   std::uint64_t faults = 0;
   std::uint64_t replans = 0;
@@ -158,6 +201,10 @@ struct WalkingStats {
   double dcm_error_rms_m = 0.0;  // while stepping (walking states and stopping)
   double dcm_error_max_m = 0.0;
   double step_adjustment_max_m = 0.0;  // largest target offset from the planned step
+  std::uint64_t recovery_triggers = 0;  // COMAN A1/A2 stepping actions started while standing
+  std::array<std::uint64_t, 4> recovery_actions{};  // by SteppingAction (c1..c4)
+  std::uint64_t recovery_rejected = 0;  // triggers whose steps the queue refused
+  double disturbance_max_m = 0.0;       // largest |d| seen while standing
 };
 
 class WalkingController {
@@ -177,6 +224,9 @@ class WalkingController {
   QueueResult command_goal(const Pose2& world_T_goal, GoalPath path = GoalPath::kTurnWalkTurn);
   // Finish the step in progress, then stand.
   void command_stop();
+  // A localization estimate (trajectory following): gated now, used at the next double support
+  // Algorithm 1 allows. The verdict says whether it was accepted and, if not, why.
+  LocalizationVerdict command_localization(const LocalizationEstimate& estimate);
   // Leave the fault state (only while not falling); the next cycle restarts standing.
   void reset_fault();
   // Forget the walk and the estimate: the next step() initialises again, with the base where it
@@ -195,7 +245,16 @@ class WalkingController {
   const WholeBodyTarget& target() const { return target_; }
   // The whole-body solution behind the last joint targets (the commanded pelvis pose).
   const WholeBodySolution& whole_body_solution() const { return whole_body_.solution(); }
+  // COMAN balance recovery: S1/S2 and the last disturbance vector and decision.
+  BalanceState balance_state() const { return balance_.state(); }
+  const Eigen::Vector2d& disturbance_m() const { return disturbance_m_; }
+  const SteppingDecision& last_recovery() const { return last_recovery_; }
   WalkingStats stats() const;
+  // Trajectory following: the gate's counters, the corrections' counters and their log.
+  const LocalizationGate& localization_gate() const { return gate_; }
+  const TrajectoryCorrection& trajectory_correction() const { return correction_; }
+  // The accumulated correction: the original plan's frame seen from the estimator's world.
+  const Pose2& estimator_T_plan() const { return estimator_T_plan_; }
   // Where the feet are (the estimator's anchors, or the commanded pose of a foot in the air).
   StanceFeet current_feet() const;
   // The pelvis ground pose at which the robot will stand when the queue is done, predicted from
@@ -208,6 +267,8 @@ class WalkingController {
 
  private:
   void initialise(double t_s);
+  // COMAN A1/A2 while standing: queues the recovery steps when the disturbance asks for them.
+  void balance_recovery(double t_s);
   // from_estimate: the plan starts from the estimated DCM and CoM (after an adjusted step), else
   // from the previous reference at t_s (seamless).
   void replan(double t_s, const WalkingFsmOutput& fo, bool from_estimate = false);
@@ -226,6 +287,12 @@ class WalkingController {
   double toe_off_pitch(Side side, const Eigen::Isometry3d& world_T_pelvis, double t_s) const;
   // The commanded toe pitch of foot i at t (0: flat) and its rate.
   double toe_pitch(int i, double t_s, double* rate_radps) const;
+  // Trajectory following at a double support (Algorithm 1).
+  void correct_trajectory(double t_s, const WalkingFsmOutput& fo);
+  // Trajectory following standing after the plan: the final correction (two steps in place).
+  void final_correction(double t_s);
+  // Whether the reference's ZMP stays in the support polygon until the front step lands.
+  bool reference_zmp_supported(double t_s, double ds_end_s) const;
 
   WalkingControllerParams params_;
   int n_;
@@ -240,6 +307,18 @@ class WalkingController {
   SwingTrajectory swing_;
   WalkingFsm fsm_;
   WholeBodyReference whole_body_;
+  PoseHistory history_;
+  LocalizationGate gate_;
+  TrajectoryCorrection correction_;
+  int localization_frame_ = -1;      // in the estimator's model
+  std::array<int, 2> sole_frame_{};  // in the estimator's model
+  // queued = estimator_T_plan_ . original plan (the corrections applied since the last command).
+  Pose2 estimator_T_plan_{};
+  // Eq. 7 offsets (corrected - original target: x, y, yaw) of the next two queued steps, and of
+  // the swing in progress.
+  std::array<Pose2, 2> pending_offset_{};
+  Pose2 swing_offset_{};
+  DisturbanceMonitor balance_;
 
   bool initialised_ = false;
   double last_t_s_ = 0.0;
@@ -275,6 +354,16 @@ class WalkingController {
   double init_t_s_ = 0.0;
   double init_com_height_m_ = 0.5;
   std::optional<Pose2> planned_final_base_;
+  bool recovering_ = false;  // the queued steps are recovery steps (until standing again)
+  // The final correction: armed by a new plan, the corrective pairs taken since, and since when
+  // the robot stands (the estimates after it describe a standing robot).
+  bool final_armed_ = false;
+  int final_corrections_ = 0;
+  double standing_since_s_ = 0.0;
+  double recovery_transfer_s_ = 0.0;
+  Eigen::Vector2d disturbance_m_ = Eigen::Vector2d::Zero();
+  SteppingDecision last_recovery_{};
+  PitchRoll attitude_filtered_{};  // the IMU pitch and roll, averaged (COMAN A3)
   WalkingStats stats_{};
   double dcm_sq_sum_ = 0.0;
   WholeBodyTarget target_{};

@@ -75,6 +75,8 @@ struct WalkingFsmInput {
   bool fall_detected = false;
   bool stop_requested = false;  // finish the step in progress, then stop
   bool fault_reset = false;
+  // The first double support from standing; < 0: initial_transfer_s (recovery steps start faster).
+  double initial_transfer_s = -1.0;
 };
 
 struct WalkingFsmEvents {

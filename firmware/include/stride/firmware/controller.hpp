@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "stride/firmware/commands.hpp"
 #include "stride/hal/robot_hal.hpp"
@@ -20,6 +21,29 @@ struct ControllerReport {
   std::optional<std::uint64_t> step_adjustments;
   std::optional<std::uint64_t> corrections;
   std::optional<std::uint64_t> faults;
+  // Trajectory following from localization (issue 8): corrections by outcome, estimates by
+  // verdict, the last applied correction.
+  struct TrajectoryFollowing {
+    std::uint64_t corrections_applied = 0;
+    std::uint64_t corrections_bounded = 0;  // applied with the bound cutting the error
+    std::uint64_t rejected_no_estimate = 0;
+    std::uint64_t rejected_infeasible = 0;
+    std::uint64_t rejected_inward = 0;
+    std::uint64_t rejected_zmp = 0;
+    std::uint64_t within_deadband = 0;
+    std::uint64_t estimates_accepted = 0;
+    std::uint64_t estimates_slip_accepted = 0;
+    std::uint64_t estimates_outlier = 0;
+    std::uint64_t estimates_stale = 0;
+    std::uint64_t estimates_not_finite = 0;
+    std::uint64_t estimates_bad_covariance = 0;
+    std::optional<double> last_t_s;
+    Pose2d last_error{};    // robot frame: x_hat^-1 . x_planned (mean of the window)
+    Pose2d last_applied{};  // the bounded error that was applied
+    bool last_bounded = false;
+    std::string last_outcome;  // of the last decision, applied or not
+  };
+  std::optional<TrajectoryFollowing> trajectory_following;
 };
 
 class Controller {
