@@ -4,6 +4,27 @@
 #include <cmath>
 
 namespace stride::control {
+namespace {
+
+// Mean of pose errors, the yaws averaged about the first one so that a set straddling +-pi does
+// not average to about 0.
+struct PoseMean {
+  double sx = 0.0, sy = 0.0, syaw = 0.0, yaw0 = 0.0;
+  int n = 0;
+  void add(const Pose2& e) {
+    if (n == 0) yaw0 = e.yaw_rad;
+    sx += e.x_m;
+    sy += e.y_m;
+    syaw += wrap_angle(e.yaw_rad - yaw0);
+    ++n;
+  }
+  Pose2 mean() const {
+    const double k = static_cast<double>(n);
+    return {sx / k, sy / k, wrap_angle(yaw0 + syaw / k)};
+  }
+};
+
+}  // namespace
 
 const char* validate(const TrajectoryCorrectionParams& p) {
   const CorrectionBound& b = p.bound;
@@ -157,27 +178,21 @@ CorrectionRecord TrajectoryCorrection::decide(double t) const {
   const Pose2 per_step{0.5 * drift_integral_.x_m, 0.5 * drift_integral_.y_m,
                        0.5 * drift_integral_.yaw_rad};
   // Mean of the errors (robot frame: the lever arm of the world origin does not enter).
-  double sx = 0.0, sy = 0.0, syaw = 0.0;
-  double yaw0 = 0.0;
+  PoseMean mean;
   for (std::size_t k = 0; k < sample_size_; ++k) {
     const std::size_t i = (sample_head_ + k) % kWindow;
     if (sample_t_[i] < from) continue;
     // An estimate from before a touchdown misses the drift of that touchdown: the expected one.
     const double n = static_cast<double>(touchdowns_ - sample_touchdowns_[i]);
-    const Pose2 e{sample_error_[i].x_m + n * per_step.x_m, sample_error_[i].y_m + n * per_step.y_m,
-                  sample_error_[i].yaw_rad + n * per_step.yaw_rad};
-    if (r.samples == 0) yaw0 = e.yaw_rad;
-    sx += e.x_m;
-    sy += e.y_m;
-    syaw += wrap_angle(e.yaw_rad - yaw0);
-    ++r.samples;
+    mean.add({sample_error_[i].x_m + n * per_step.x_m, sample_error_[i].y_m + n * per_step.y_m,
+              sample_error_[i].yaw_rad + n * per_step.yaw_rad});
   }
+  r.samples = mean.n;
   if (r.samples == 0) {
     r.outcome = CorrectionOutcome::kNoEstimate;
     return r;
   }
-  const double n = static_cast<double>(r.samples);
-  r.error = {sx / n, sy / n, wrap_angle(yaw0 + syaw / n)};
+  r.error = mean.mean();
   r.anticipated = drift_integral_;
   const Pose2 total{r.error.x_m + r.anticipated.x_m, r.error.y_m + r.anticipated.y_m,
                     wrap_angle(r.error.yaw_rad + r.anticipated.yaw_rad)};
@@ -195,24 +210,18 @@ CorrectionRecord TrajectoryCorrection::decide_final(double t, double from_s,
                                                     bool after_pair) const {
   CorrectionRecord r;
   r.t_s = t;
-  double sx = 0.0, sy = 0.0, syaw = 0.0;
-  double yaw0 = 0.0;
+  PoseMean mean;
   for (std::size_t k = 0; k < sample_size_; ++k) {
     const std::size_t i = (sample_head_ + k) % kWindow;
     if (sample_t_[i] < from_s || sample_t_[i] > t) continue;
-    const Pose2& e = sample_error_[i];
-    if (r.samples == 0) yaw0 = e.yaw_rad;
-    sx += e.x_m;
-    sy += e.y_m;
-    syaw += wrap_angle(e.yaw_rad - yaw0);
-    ++r.samples;
+    mean.add(sample_error_[i]);
   }
+  r.samples = mean.n;
   if (r.samples == 0) {
     r.outcome = CorrectionOutcome::kNoEstimate;
     return r;
   }
-  const double n = static_cast<double>(r.samples);
-  r.error = {sx / n, sy / n, wrap_angle(yaw0 + syaw / n)};
+  r.error = mean.mean();
   if (std::hypot(r.error.x_m, r.error.y_m) < params_.final_threshold_m &&
       std::abs(r.error.yaw_rad) < params_.final_threshold_rad) {
     r.outcome = CorrectionOutcome::kWithinDeadband;
