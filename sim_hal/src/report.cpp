@@ -42,6 +42,13 @@ void fill_from_simulator(const Simulator& sim, ScenarioReport& r) {
   r.drive_frames_received = s.drive_frames_received;
   r.drive_replies_sent = s.drive_replies_sent;
   r.sensor_frames_sent = s.sensor_frames_sent;
+  r.drives.clear();
+  for (std::size_t j = 0; j < sim.num_drives(); ++j) {
+    const SimDrive& d = sim.drive(j);
+    r.drives.push_back(ScenarioReport::DriveEnd{d.joint_config().name, d.drive_id(), d.motor_mode(),
+                                                d.motor_mode_exits(), d.last_motor_mode_exit_s(),
+                                                d.frames_received(), d.frames_dropped()});
+  }
   r.localization_produced = sim.localization().produced();
   r.localization_outliers = sim.localization().outliers();
 }
@@ -179,6 +186,26 @@ std::string report_to_json(const ScenarioReport& r, bool with_timing) {
   w.key("drive_replies_sent").value(r.drive_replies_sent);
   w.key("sensor_frames_sent").value(r.sensor_frames_sent);
   w.end_object();
+  w.key("drives").begin_array();
+  for (const auto& d : r.drives) {
+    w.begin_object()
+        .key("name")
+        .value(d.name)
+        .key("id")
+        .value(static_cast<std::uint64_t>(d.id))
+        .key("motor_mode")
+        .value(d.motor_mode)
+        .key("motor_mode_exits")
+        .value(d.motor_mode_exits)
+        .key("last_motor_mode_exit_s")
+        .value(d.last_motor_mode_exit_s)
+        .key("frames_received")
+        .value(d.frames_received)
+        .key("frames_dropped")
+        .value(d.frames_dropped)
+        .end_object();
+  }
+  w.end_array();
   w.key("ground_truth_csv").value(r.ground_truth_csv);
   w.end_object();
   return w.str();

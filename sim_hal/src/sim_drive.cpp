@@ -53,6 +53,8 @@ void SimDrive::apply_frame(const hal::CanFrame& frame, std::int64_t now_ns, doub
     case hal::MitSpecial::kExitMotorMode:
       motor_mode_ = false;
       cmd_ = hal::MitCommand{};
+      ++motor_mode_exits_;
+      last_motor_mode_exit_s_ = 1e-9 * static_cast<double>(now_ns);
       return;
     case hal::MitSpecial::kSetZero:
       // The current reading becomes zero.

@@ -69,21 +69,36 @@ sysctl -q -w net.core.rmem_max=8388608 2>/dev/null || true
 # interface, started again whenever it ends, each appending to its own log; merged at the end
 # (the checks sort by kernel stamp).
 capture_pids=()
+# The capture shares user-mode Linux's one CPU with the robot. candump reads one frame per system
+# call; at SCHED_FIFO 70 it kept up with the DDS demo's buses but woke for every frame, and the
+# firmware missed 40+ deadlines per run: it runs at normal priority (STRIDE_CAPTURE_RT=PRIO for
+# SCHED_FIFO, STRIDE_CAPTURE_NICE=N for a CFS weight, where the host can afford them). Runs with
+# more load beside the robot (Fast DDS) record with --recorder stride-canlog.
+cap_rt=()
+if ((${STRIDE_CAPTURE_RT:-0} > 0)) && chrt -f "$STRIDE_CAPTURE_RT" true 2>/dev/null; then
+  cap_rt=(chrt -f "$STRIDE_CAPTURE_RT")
+elif [[ -n "${STRIDE_CAPTURE_NICE:-}" ]] && nice -n "$STRIDE_CAPTURE_NICE" true 2>/dev/null; then
+  cap_rt=(nice -n "$STRIDE_CAPTURE_NICE")
+fi
 if [[ "$recorder" == candump ]]; then
   for i in "${ifaces[@]}"; do
     (
-      trap 'kill -TERM $cpid 2>/dev/null; exit 0' TERM
+      # On TERM: stop candump and wait for it, so that its last buffered lines are in the log
+      # before the logs are merged. Every restart is written down (a gap in the capture).
+      trap 'kill -TERM $cpid 2>/dev/null; wait $cpid; exit 0' TERM
       while :; do
-        candump -L -d -r 8388608 "$i" >>"$out/candump_$i.log" 2>>"$out/candump.err" &
+        "${cap_rt[@]}" candump -L -d -r 8388608 "$i" >>"$out/candump_$i.log" 2>>"$out/candump.err" &
         cpid=$!
         wait "$cpid"
+        echo "hil_run: candump on $i ended (status $?) at $EPOCHREALTIME; restarting" \
+          >>"$out/candump.err"
         sleep 0.1
       done
     ) &
     capture_pids+=($!)
   done
 else
-  "$bin/stride-canlog" "${ifaces[@]}" >"$out/candump.log" 2>"$out/candump.err" &
+  "${cap_rt[@]}" "$bin/stride-canlog" "${ifaces[@]}" >"$out/candump.log" 2>"$out/candump.err" &
   capture_pids+=($!)
 fi
 pids+=("${capture_pids[@]}")
@@ -156,6 +171,17 @@ sleep "$settle"
 kill -TERM "$sim_pid" 2>/dev/null
 wait "$sim_pid"
 sim_status=$?
+# The buses are quiet now: let the recorders drain their socket queues (the log files stop
+# growing) before they are stopped; a capture that fell behind would otherwise lose its tail.
+if [[ "$recorder" == candump ]]; then
+  prev="" sizes=""
+  for _ in $(seq 1 40); do
+    sizes=$(stat -c %s "$out"/candump_*.log 2>/dev/null | tr '\n' ' ')
+    [[ "$sizes" == "$prev" ]] && break
+    prev="$sizes"
+    sleep 0.25
+  done
+fi
 for p in "${capture_pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
 for p in "${capture_pids[@]}"; do wait "$p" 2>/dev/null; done
 if [[ "$recorder" == candump ]]; then

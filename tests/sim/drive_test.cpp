@@ -171,8 +171,13 @@ TEST(SimDrive, NoTorqueOutsideMotorModeButEveryFrameIsAnswered) {
   rig.command(1.0, 0.0, 100.0, 0.0, 5.0);
   EXPECT_NEAR(rig.tick(), 105.0, kTauTol);
 
+  EXPECT_EQ(rig.drive.motor_mode_exits(), 0u);
+  EXPECT_EQ(rig.drive.last_motor_mode_exit_s(), -1.0);
   rig.special(hal::MitSpecial::kExitMotorMode);
   EXPECT_EQ(rig.tick(), 0.0);
+  // The drive's own witness of the exit, for reports that judge a shutdown at the drive.
+  EXPECT_EQ(rig.drive.motor_mode_exits(), 1u);
+  EXPECT_GT(rig.drive.last_motor_mode_exit_s(), 0.0);
   rig.command(1.0, 0.0, 100.0, 0.0, 5.0);
   EXPECT_EQ(rig.tick(), 0.0);
   EXPECT_EQ(rig.host_replies().size(), 4u);

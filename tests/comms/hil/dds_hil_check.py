@@ -14,7 +14,8 @@ Checks, each printed with its numbers:
      faults topic says estop, and the joints' setpoints after it have kp = 0 and kd > 0;
   5. the recording lost nothing: no sequence gap on any topic;
   6. the SIGTERM at the end shut the firmware down cleanly: exit reason SIGTERM, final state off,
-     exit motor mode on every drive in the candump log after the signal.
+     every simulated drive heard "exit motor mode" and ended out of motor mode, and (when the bus
+     capture is complete) the candump log has exit motor mode on every drive after the signal.
 Exit status 0 when all hold.
 """
 import csv
@@ -120,17 +121,62 @@ def main():
     check(fw.get("exit_reason") == "SIGTERM" and fw.get("final_state") == "off",
           "SIGTERM: the firmware shut down cleanly (exit %s, final state %s)"
           % (fw.get("exit_reason"), fw.get("final_state")))
+    # The shutdown as the drives saw it (the simulator's account of each drive at the end): every
+    # drive heard "exit motor mode" and ended out of motor mode. Nothing else in this drill takes a
+    # drive out of motor mode (the e-stop damps in motor mode), so the exits are the shutdown's.
+    sim_path = os.path.join(out, "sim.json")
+    sim = json.load(open(sim_path)) if os.path.exists(sim_path) else {}
+    drives = sim.get("drives", [])
+    not_out = [d["name"] for d in drives if d["motor_mode"] or d["motor_mode_exits"] < 1]
+    check(bool(drives) and not not_out,
+          "SIGTERM: every drive left motor mode (the simulator's drives: %d of %d%s)"
+          % (len(drives) - len(not_out), len(drives),
+             "" if not not_out else "; still in motor mode: %s" % ", ".join(not_out)))
+
+    # The same in the bus capture, when the capture is complete: "exit motor mode" after the
+    # signal on every drive's bus. A capture that lost frames (DROPCOUNT or stride-canlog's drop
+    # count, a candump restart, or fewer frames than the simulator's devices exchanged) cannot show an absence; it is reported
+    # with its numbers instead.
     drill_sigterm = re.search(r"^(\d+\.\d+) SIGTERM to the firmware", drill, re.M)
     if fw.get("buses") and drill_sigterm:
         t_term = float(drill_sigterm.group(1))
         _, joints = hil_check.load_config(config)
-        frames = hil_check.read_candump(os.path.join(out, "candump.log"),
-                                        [b["interface"] for b in fw["buses"]])
+        log = os.path.join(out, "candump.log")
+        frames = hil_check.read_candump(log, [b["interface"] for b in fw["buses"]])
+        logged = sum(len(v) for v in frames.values())
+        bus = sim.get("bus", {})
+        exchanged = (bus.get("drive_frames_received", 0) + bus.get("drive_replies_sent", 0)
+                     + bus.get("sensor_frames_sent", 0))
+        with open(log) as fl:
+            drops = [line.strip() for line in fl if "DROPCOUNT" in line]
+        err_path = os.path.join(out, "candump.err")
+        err = open(err_path).read() if os.path.exists(err_path) else ""
+        restarts = [line for line in err.splitlines() if "restarting" in line]
+        # stride-canlog (the recorder of this run) reports its drops at exit.
+        drops += [line for line in err.splitlines()
+                  if re.search(r"stride-canlog: .*, [1-9][0-9]* dropped", line)]
+        complete = not drops and not restarts and logged >= exchanged
         missing = [j["name"] for j in joints if not any(
             fr[0] >= t_term and fr[1] == j["id"] and fr[2] == b"\xff" * 7 + b"\xfd"
             for fr in frames[j["bus"]])]
-        check(not missing, "SIGTERM: exit motor mode sent to every drive after the signal%s"
-              % ("" if not missing else " (missing: %s)" % ", ".join(missing)))
+        print("     capture: %d frames logged, %d exchanged by the simulated devices, %d DROPCOUNT "
+              "lines, %d candump restarts" % (logged, exchanged, len(drops), len(restarts)))
+        if complete:
+            check(not missing, "SIGTERM: exit motor mode sent to every drive after the signal%s"
+                  % ("" if not missing else " (missing: %s)" % ", ".join(missing)))
+        else:
+            print("note the capture is incomplete; exit motor mode after the signal seen for %d of "
+                  "%d drives%s" % (len(joints) - len(missing), len(joints),
+                                   "" if not missing else " (not seen: %s)" % ", ".join(missing)))
+            for line in (drops + restarts)[:5]:
+                print("     %s" % line)
+            for interface, fr in zip([b["interface"] for b in fw["buses"]],
+                                     [frames[k] for k in sorted(frames)]):
+                ts = [x[0] for x in fr]
+                gaps = sorted(((b - a, a) for a, b in zip(ts, ts[1:])), reverse=True)[:3]
+                print("     %s: %d frames, first %.3f, last %.3f, longest gaps %s" % (
+                    interface, len(ts), ts[0] if ts else 0, ts[-1] if ts else 0,
+                    ", ".join("%.3f s at %.3f" % g for g in gaps)))
     else:
         check(False, "SIGTERM: no signal in the drill log or no buses in the firmware's report")
     return 0 if ok else 1

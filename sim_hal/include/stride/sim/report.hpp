@@ -62,6 +62,17 @@ struct ScenarioReport {
   std::uint64_t drive_frames_received = 0;
   std::uint64_t drive_replies_sent = 0;
   std::uint64_t sensor_frames_sent = 0;
+  // Each drive at the end of the run, as the drive saw it.
+  struct DriveEnd {
+    std::string name;
+    std::uint32_t id = 0;
+    bool motor_mode = false;
+    std::uint64_t motor_mode_exits = 0;
+    double last_motor_mode_exit_s = -1.0;  // simulated time, -1: never
+    std::uint64_t frames_received = 0;
+    std::uint64_t frames_dropped = 0;
+  };
+  std::vector<DriveEnd> drives;
 
   // Timing (not deterministic; left out of comparisons).
   std::optional<LatencyStatsUs> cycle_time_us;  // CycleCore compute time per control cycle

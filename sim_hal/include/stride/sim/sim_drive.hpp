@@ -73,6 +73,10 @@ class SimDrive {
   std::uint64_t frames_received() const { return frames_received_; }
   std::uint64_t replies_sent() const { return replies_sent_; }
   std::uint64_t frames_dropped() const { return frames_dropped_; }
+  // "Exit motor mode" frames applied, and the simulated time of the last one (-1: none): the
+  // drive's own witness that a shutdown reached it.
+  std::uint64_t motor_mode_exits() const { return motor_mode_exits_; }
+  double last_motor_mode_exit_s() const { return last_motor_mode_exit_s_; }
 
  private:
   struct Pending {
@@ -107,6 +111,8 @@ class SimDrive {
   DriveFault fault_ = DriveFault::kNone;
 
   std::uint64_t frames_received_ = 0;
+  std::uint64_t motor_mode_exits_ = 0;
+  double last_motor_mode_exit_s_ = -1.0;
   std::uint64_t replies_sent_ = 0;
   std::uint64_t frames_dropped_ = 0;
 };

@@ -109,6 +109,7 @@ class Simulator {
   const SimModel& model() const { return *model_; }
   std::size_t num_drives() const { return drives_.size(); }
   SimDrive& drive(std::size_t robot_joint) { return drives_[robot_joint].drive; }
+  const SimDrive& drive(std::size_t robot_joint) const { return drives_[robot_joint].drive; }
   const SimImu* imu() const { return imu_ ? &imu_->imu : nullptr; }
   // Noise-free F/T wrench of sensor i (robot config order) at the last physics step.
   hal::FtSample true_ft(std::size_t i) const;
