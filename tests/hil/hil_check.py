@@ -17,6 +17,7 @@ import csv
 import glob
 import json
 import os
+import re
 import sys
 
 import yaml
@@ -177,6 +178,13 @@ def main():
     c = Checks()
     with open(os.path.join(a.run, "candump.log")) as f:
         drops = [line.strip() for line in f if "DROPCOUNT" in line]
+    # stride-canlog (hil_run.sh --recorder stride-canlog) reports its drops at exit, in candump.err.
+    # (candump's restarts, also written there, are expected where a drill takes a bus down.)
+    err_path = os.path.join(a.run, "candump.err")
+    if os.path.exists(err_path):
+        with open(err_path) as f:
+            drops += [line.strip() for line in f
+                      if re.search(r"stride-canlog: .*, [1-9][0-9]* dropped", line)]
     c.check(not drops, "the bus capture is complete (%s)" % (drops[0] if drops else "no drops"))
     numbers = {"mode": a.mode, "loop_rate_hz": rate_hz, "timing": fw["timing"]}
 
