@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes the ROS 2 .msg twins of comms/idl/stride_msgs.idl, one file per struct.
 
     comms/tools/idl_to_msg.py comms/idl/stride_msgs.idl comms/msg

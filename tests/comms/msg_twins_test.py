@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The ROS 2 .msg twins say what the IDL says.
 
     msg_twins_test.py comms/idl/stride_msgs.idl comms/msg [comms/ros2/stride_msgs]

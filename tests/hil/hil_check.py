@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Judges a hardware-in-the-loop run (tests/hil/hil_run.sh output) and prints its numbers.
 
     hil_check.py walk|drills|summary RUN_DIR --config robot_hil.yaml [--steps N] [--json OUT]

@@ -15,14 +15,14 @@ case "$mode" in
       --scenario "$here/scenarios/walk.yaml" --script "$root/firmware/scripts/walk_six_steps.yaml" \
       --controller walking
     run=$?
-    python3 "$here/hil_check.py" walk "$out" --config "$config" --steps 6 --json "$out/numbers.json"
+    /usr/bin/python3 "$here/hil_check.py" walk "$out" --config "$config" --steps 6 --json "$out/numbers.json"
     ;;
   drills)
     bash "$here/hil_run.sh" --bin "$bin" --out "$out" --config "$config" \
       --scenario "$here/scenarios/drills.yaml" --script "$here/drills_script.yaml" \
       --drill "$here/drills.sh"
     run=$?
-    python3 "$here/hil_check.py" drills "$out" --config "$config" --json "$out/numbers.json"
+    /usr/bin/python3 "$here/hil_check.py" drills "$out" --config "$config" --json "$out/numbers.json"
     ;;
   *) echo "hil_test: mode must be walk or drills" >&2; exit 2 ;;
 esac

@@ -51,10 +51,8 @@ if(NOT STRIDE_SANITIZE)
 endif()
 
 # `stride-sim stepping-map` draws the COMAN stepping strategy's decision map (Fig. 3) to a PNG.
-find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
-  add_test(NAME sim.stepping_map_png
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stepping_map_png_test.py
-            $<TARGET_FILE:stride-sim> ${CMAKE_CURRENT_BINARY_DIR}/stepping_map)
-  set_tests_properties(sim.stepping_map_png PROPERTIES LABELS unit TIMEOUT 120)
-endif()
+# Debian's python3 (toolchain/setup installs python3-matplotlib for it), whatever else is on PATH.
+add_test(NAME sim.stepping_map_png
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/stepping_map_png_test.py
+          $<TARGET_FILE:stride-sim> ${CMAKE_CURRENT_BINARY_DIR}/stepping_map)
+set_tests_properties(sim.stepping_map_png PROPERTIES LABELS unit TIMEOUT 120)

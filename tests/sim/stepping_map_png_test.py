@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """`stride-sim stepping-map` writes a real PNG of the COMAN decision map (Fig. 3).
 
 Runs the tool for the paper's sector at delta = 0.10 m and at 0.108 m (above l_max - l_min),
