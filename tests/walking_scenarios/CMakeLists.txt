@@ -66,3 +66,15 @@ gtest_discover_tests(test_standing_push TEST_FILTER "*/StandingPush.*:StandingPu
   PROPERTIES LABELS scenario TIMEOUT 600)
 gtest_discover_tests(test_standing_push TEST_FILTER "*/StandingPushLimit.*" TEST_PREFIX "long."
   PROPERTIES LABELS long TIMEOUT 7200)
+
+# Walking push recovery (ESCHER step adjustment, issue 7): 16 cases (left/right/forward/backward
+# x mid-swing/double support x left/right swing) at the required impulse and the push only step
+# adjustment survives (label scenario); the limit sweeps (label long, never in CI).
+add_executable(test_walking_push walking_push_test.cpp)
+target_link_libraries(test_walking_push PRIVATE stride_sim GTest::gtest_main)
+target_compile_definitions(test_walking_push PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+stride_target(test_walking_push)
+gtest_discover_tests(test_walking_push TEST_FILTER "*/WalkingPush.*:WalkingPushMechanism.*"
+  PROPERTIES LABELS scenario TIMEOUT 900)
+gtest_discover_tests(test_walking_push TEST_FILTER "*/WalkingPushLimit.*" TEST_PREFIX "long."
+  PROPERTIES LABELS long TIMEOUT 7200)
