@@ -55,6 +55,13 @@ const char* validate(const TrajectoryCorrectionParams& p) {
   if (!(std::isfinite(p.zmp_margin_m) && p.zmp_margin_m >= 0.0 && p.zmp_margin_m <= 0.05)) {
     return "trajectory following: zmp_margin_m must be in [0, 0.05] m";
   }
+  if (!(std::isfinite(p.com_min_window_s) && p.com_min_window_s >= 0.0 &&
+        p.com_min_window_s <= 5.0)) {
+    return "trajectory following: com_min_window_s must be in [0, 5] s";
+  }
+  if (p.zmp_halvings < 0 || p.zmp_halvings > 4) {
+    return "trajectory following: zmp_halvings must be in [0, 4]";
+  }
   if (!(std::isfinite(p.drift_gain) && p.drift_gain >= 0.0 && p.drift_gain <= 1.0)) {
     return "trajectory following: drift_gain must be in [0, 1]";
   }
@@ -255,6 +262,7 @@ void TrajectoryCorrection::record(const CorrectionRecord& r) {
     case CorrectionOutcome::kApplied:
       ++stats_.applied;
       if (r.bounded) ++stats_.bounded;
+      if (r.zmp_halvings > 0) ++stats_.zmp_halved;
       break;
     case CorrectionOutcome::kNoEstimate:
       ++stats_.no_estimate;

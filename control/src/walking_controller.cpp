@@ -238,10 +238,13 @@ void WalkingController::initialise(double t_s) {
   estimator_T_plan_ = {};
   pending_offset_ = {};
   swing_offset_ = {};
+  com_shift_ = {};
+  com_shift_cancel_ = false;
   attitude_integral_.setZero();
   attitude_filtered_ = pitch_roll_of(e.world_T_pelvis.linear());
   balance_.reset();
   recovering_ = false;
+  sway_active_ = false;
   toe_off_ = false;
   toe_release_s_ = 0.0;
   stop_requested_ = false;
@@ -250,13 +253,45 @@ void WalkingController::initialise(double t_s) {
   initialised_ = true;
 }
 
-void WalkingController::replan(double t_s, const WalkingFsmOutput& fo, bool from_estimate) {
+DcmReference WalkingController::reference_at(double t_s) const {
+  DcmReference r = planner_.at(t_s);
+  // A commanded sway (standing only; zero outside its window).
+  if (sway_active_) {
+    r = offset_reference(r, sway_offset(sway_, t_s, sway_axis_, planner_.omega()),
+                         Eigen::Vector2d::Zero());
+  }
+  if (!com_shift_running(t_s)) return r;
+  return offset_reference(
+      r,
+      com_correction(t_s, com_shift_.t1_s, com_shift_.t2_s, com_shift_.delta_m, planner_.omega()),
+      com_shift_.delta_m);
+}
+
+void WalkingController::replan(double t_s, const WalkingFsmOutput& fo, bool from_estimate,
+                               const DcmReference* from) {
   DcmPlanStart s;
   s.t_s = t_s;
-  const DcmReference r = planner_.at(t_s);
+  // Where the reference starts, then in the coordinates of the plan.
+  const DcmReference r = from ? *from : reference_at(t_s);
+  sway_active_ = false;  // the new plan starts from the swayed reference: the sway ends there
   s.xi_m = from_estimate ? estimator_.state().dcm_m : r.xi_m;
   s.com_m = from_estimate ? Eigen::Vector2d(estimator_.state().com_m.head<2>()) : r.com_m;
   s.feet = queue_.start();
+  if (com_shift_cancel_) {
+    com_shift_ = {};  // the plan starts where the reference is: seamless
+    com_shift_cancel_ = false;
+  }
+  if (com_shift_running(t_s)) {
+    const ComCorrection c =
+        com_correction(t_s, com_shift_.t1_s, com_shift_.t2_s, com_shift_.delta_m, planner_.omega());
+    s.xi_m += com_shift_.delta_m - c.xi_m;
+    s.com_m += com_shift_.delta_m - c.com_m;
+    for (const Side side : {Side::kLeft, Side::kRight}) {
+      if (com_shift_.uncorrected[static_cast<int>(side)]) {
+        s.feet.of(side) = compose(com_shift_.dx, s.feet.of(side));
+      }
+    }
+  }
   switch (fo.state) {
     case WalkingState::kStanding:
       s.phase = PlanPhase::kStanding;
@@ -331,7 +366,7 @@ Eigen::Isometry3d WalkingController::predicted_pelvis(double t_s) const {
   // reference would (its last CoM offset), with the last commanded orientation.
   std::array<double, 2> z{};
   for (int k = 0; k < 2; ++k) stance_target(k, t_s, &z[k]);
-  const Eigen::Vector2d c = planner_.at(t_s).com_m;
+  const Eigen::Vector2d c = reference_at(t_s).com_m;
   const Eigen::Matrix3d& R = target_.world_R_pelvis;
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
   world_T_pelvis.linear() = R;
@@ -404,6 +439,7 @@ QueueResult WalkingController::accept(const QueueResult& r) {
   pending_offset_ = {};
   final_armed_ = true;
   final_corrections_ = 0;
+  com_shift_cancel_ = com_shift_.active;
   if (is_walking(fsm_.state())) replan_requested_ = true;
   return r;
 }
@@ -459,10 +495,26 @@ void WalkingController::restart() {
   final_armed_ = false;
 }
 
+const char* WalkingController::command_sway(const WaistSway& sway) {
+  if (const char* e = validate(sway); e[0] != '\0') return e;
+  if (!initialised_ || fsm_.state() != WalkingState::kStanding || !queue_.empty() || recovering_) {
+    return "sway: not standing still";
+  }
+  if (last_t_s_ - init_t_s_ <= params_.standing_recentre_s) return "sway: still recentring";
+  if (swaying()) return "sway: a sway is running";
+  sway_ = sway;
+  sway_.start_s = std::max(sway.start_s, last_t_s_);
+  const double yaw = midpoint(current_feet()).yaw_rad;
+  sway_axis_ = Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
+  sway_active_ = true;
+  return "";
+}
+
 void WalkingController::balance_recovery(double t_s) {
   // Judged only standing still after the start-up recentring, on the last cycle's admittance.
   const bool standing = fsm_.state() == WalkingState::kStanding && queue_.empty() &&
-                        t_s - init_t_s_ > params_.standing_recentre_s;
+                        t_s - init_t_s_ > params_.standing_recentre_s &&
+                        !(sway_active_ && sway_.hold_feet && t_s < sway_end_s(sway_));
   DisturbanceInput di;
   di.t_s = t_s;
   di.delta_com_m = admittance_.com_offset_m();
@@ -506,19 +558,24 @@ LocalizationVerdict WalkingController::command_localization(const LocalizationEs
   return g.verdict;
 }
 
-bool WalkingController::reference_zmp_supported(double t_s, double ds_end_s) const {
+bool WalkingController::reference_zmp_supported(double t_s, double t_end_s) const {
   const StanceFeet feet = current_feet();
   const double L = params_.limits.foot_length_m, W = params_.limits.foot_width_m;
-  const ConvexPolygon both = ConvexPolygon::hull(ConvexPolygon::rectangle(feet.left, L, W),
-                                                 ConvexPolygon::rectangle(feet.right, L, W));
-  const ConvexPolygon stance =
-      ConvexPolygon::rectangle(feet.of(opposite(queue_.front().side)), L, W);
-  const double ds_end = std::isfinite(ds_end_s) ? std::max(ds_end_s, t_s) : t_s;
-  const double t_end = ds_end + queue_.timing(0).single_support_s;
+  const Side swing = queue_.front().side;
+  const ConvexPolygon stance_sole = ConvexPolygon::rectangle(feet.of(opposite(swing)), L, W);
+  const ConvexPolygon both_at_start =
+      ConvexPolygon::hull(ConvexPolygon::rectangle(feet.of(swing), L, W), stance_sole);
+  const ConvexPolygon after =
+      ConvexPolygon::hull(stance_sole, ConvexPolygon::rectangle(queue_.front().world_T_sole, L, W));
   // 10 ms: a fraction of the shortest double support the limits allow.
-  for (double tau = t_s; tau <= t_end; tau += 0.01) {
-    const ConvexPolygon& support = tau < ds_end ? both : stance;
-    if (support.signed_distance(planner_.at(tau).cop_m) > 1e-6 - params_.correction.zmp_margin_m) {
+  for (double tau = t_s; tau <= t_end_s; tau += 0.01) {
+    const DcmSegment& seg = planner_.segment(planner_.segment_index(tau));
+    const bool landed = seg.kind == SegmentKind::kFinalTransfer ||
+                        (seg.kind == SegmentKind::kDoubleSupport && seg.step >= 1);
+    const ConvexPolygon& support = seg.kind == SegmentKind::kSingleSupport ? stance_sole
+                                   : landed                                ? after
+                                                                           : both_at_start;
+    if (support.signed_distance(reference_at(tau).cop_m) > 1e-6 - params_.correction.zmp_margin_m) {
       return false;
     }
   }
@@ -536,7 +593,7 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
     return;
   }
   // dx in the estimator's world: the robot moved by the bounded error in its own frame.
-  const Pose2 dx = world_correction(estimator_.state().base_pose(), rec.applied);
+  Pose2 dx = world_correction(estimator_.state().base_pose(), rec.applied);
   rec.world_delta = dx;
   const Footstep& front = queue_.front();
   if (!moves_outward(front.side, front.world_T_sole, compose(dx, front.world_T_sole),
@@ -547,21 +604,70 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
   }
   std::array<Pose2, 2> before{};
   for (std::size_t k = 0; k < 2 && k < queue_.size(); ++k) before[k] = queue_[k].world_T_sole;
-  const QueueResult q = queue_.transform_pending(dx, 0);
-  if (!q.ok()) {
-    rec.outcome = CorrectionOutcome::kInfeasible;
-    rec.step_rejection = static_cast<std::uint8_t>(q.step.reason);
-    correction_.reject(rec);
-    return;
+  // The CoM (Eq. 6, 7): the cubic during the double support that shifts the ZMP onto the
+  // corrected front step, ending at the other foot's liftoff, lengthened back into the swing to
+  // com_min_window_s (and never starting before now). It needs that other foot's step (the one
+  // after the front one) and a plan that knows its liftoff.
+  const DcmReference now_ref = reference_at(t);
+  const ComShift previous = com_shift_;
+  const bool cubic = params_.correction.com_cubic && queue_.size() >= 2 && !com_shift_running(t) &&
+                     planner_.step_count() >= 2 && planner_.step_window(1).liftoff_s > t;
+  double check_end_s = (std::isfinite(fo.phase_end_s) ? std::max(fo.phase_end_s, t) : t) +
+                       queue_.timing(0).single_support_s;
+  ComShift shift;
+  if (cubic) {
+    shift.active = true;
+    shift.t2_s = planner_.step_window(1).liftoff_s;
+    const double shift_s = shift.t2_s - planner_.step_window(0).touchdown_s;
+    shift.t1_s = std::max(t, shift.t2_s - std::max(shift_s, params_.correction.com_min_window_s));
+    shift.uncorrected = {true, true};
+    check_end_s = shift.t2_s;
   }
-  replan(t, fo);
-  if (!reference_zmp_supported(t, fo.phase_end_s)) {
+  // The cubic moves the ZMP by about the correction while the other foot alone carries the
+  // robot: a correction whose ZMP would leave the support polygon is halved (zmp_halvings times
+  // at most) before it is rejected, still checked.
+  Pose2 applied = rec.applied;
+  bool supported = false;
+  int halvings = 0;
+  for (int k = 0; k <= params_.correction.zmp_halvings; ++k) {
+    if (k > 0) {
+      applied = {0.5 * applied.x_m, 0.5 * applied.y_m, 0.5 * applied.yaw_rad};
+      dx = world_correction(estimator_.state().base_pose(), applied);
+    }
+    const QueueResult q = queue_.transform_pending(dx, 0);
+    if (!q.ok()) {
+      if (k > 0) break;  // the full correction was feasible: its ZMP was the problem
+      rec.outcome = CorrectionOutcome::kInfeasible;
+      rec.step_rejection = static_cast<std::uint8_t>(q.step.reason);
+      correction_.reject(rec);
+      return;
+    }
+    if (cubic) {
+      shift.delta_m = transform_point(dx, now_ref.com_m) - now_ref.com_m;
+      shift.dx = dx;
+      com_shift_ = shift;
+    }
+    replan(t, fo, false, &now_ref);
+    if (reference_zmp_supported(t, check_end_s)) {
+      supported = true;
+      halvings = k;
+      break;
+    }
     queue_.transform_pending(inverse(dx), 0);  // back to the steps that were feasible
-    replan(t, fo);
+    com_shift_ = previous;
+    replan(t, fo, false, &now_ref);
+  }
+  if (!supported) {
     rec.outcome = CorrectionOutcome::kZmpOutside;
     correction_.reject(rec);
     return;
   }
+  if (halvings > 0) {
+    rec.applied = applied;
+    rec.bounded = true;  // cut, by the support polygon
+    rec.zmp_halvings = static_cast<std::uint8_t>(halvings);
+  }
+  rec.world_delta = dx;
   for (std::size_t k = 0; k < 2 && k < queue_.size(); ++k) {
     const Pose2& a = queue_[k].world_T_sole;
     pending_offset_[k].x_m += a.x_m - before[k].x_m;
@@ -754,6 +860,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     const int i = static_cast<int>(swing_side_);
     const Pose2 landed = pose2_of(e.feet[i].world_T_sole);
     queue_.pop(&landed);
+    // Landed on its corrected target: the plan takes this foot as it is.
+    com_shift_.uncorrected[i] = false;
     pending_offset_[0] = pending_offset_[1];
     pending_offset_[1] = {};
     // A slip moves the robot at a touchdown: the estimates before it describe another robot.
@@ -777,7 +885,9 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     replan(t, fo, swing_adjusted_);
   }
   if (fo.transitioned && fo.state == WalkingState::kStopping) {
-    // Stopping on request: the rest of the queue is dropped; the final transfer is replanned.
+    // Stopping on request: the rest of the queue is dropped; the final transfer is replanned,
+    // and a CoM correction in progress ends there (the other foot will not be corrected).
+    com_shift_cancel_ = com_shift_.active;
     queue_.clear();
     queue_.set_start(current_feet());
     replan(t, fo);
@@ -799,7 +909,8 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
   out_.damping = false;
 
   // Reference and DCM tracking.
-  const DcmReference ref = planner_.at(t);
+  if (com_shift_.active && !com_shift_running(t)) com_shift_ = {};  // done: the offset is zero
+  const DcmReference ref = reference_at(t);
   out_.reference = ref;
   const bool single =
       fo.state == WalkingState::kSingleSupport || fo.state == WalkingState::kHeelStrike;

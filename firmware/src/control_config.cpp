@@ -139,8 +139,8 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
     p.delta_m = a->get_or<double>("delta_m", p.delta_m, in_range(0.0, 1.0));
     p.single_step_s = a->get_or<double>("single_step_s", p.single_step_s, in_range(0.2, 5.0));
     p.two_step_s = a->get_or<double>("two_step_s", p.two_step_s, in_range(0.4, 5.0));
-    p.double_support_fraction = a->get_or<double>(
-        "double_support_fraction", p.double_support_fraction, in_range(0.05, 0.9));
+    p.double_support_fraction = a->get_or<double>("double_support_fraction",
+                                                  p.double_support_fraction, in_range(0.05, 0.9));
     p.two_steps_enabled = a->get_or<bool>("two_steps_enabled", p.two_steps_enabled);
   }
   if (auto p = r.optional_map("planner")) {
@@ -224,6 +224,14 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
     c.deadband_m = f->get_or<double>("deadband_m", c.deadband_m, in_range(0.0, 0.05));
     c.deadband_rad = f->get_or<double>("deadband_rad", c.deadband_rad, in_range(0.0, 0.05));
     c.zmp_margin_m = f->get_or<double>("zmp_margin_m", c.zmp_margin_m, in_range(0.0, 0.05));
+    c.com_cubic = f->get_or<bool>("com_cubic", c.com_cubic);
+    c.com_min_window_s =
+        f->get_or<double>("com_min_window_s", c.com_min_window_s, in_range(0.05, 3.0));
+    c.zmp_halvings = f->get_or<int>("zmp_halvings", c.zmp_halvings);
+    if (c.zmp_halvings < 0 || c.zmp_halvings > 8) {
+      throw f->error("zmp_halvings",
+                     "must be in [0, 8] (got " + std::to_string(c.zmp_halvings) + ")");
+    }
     c.drift_gain = f->get_or<double>("drift_gain", c.drift_gain, in_range(0.0, 1.0));
     c.pool_s = f->get_or<double>("pool_s", c.pool_s, in_range(0.0, 10.0));
     c.final_max_corrections = f->get_or<int>("final_max_corrections", c.final_max_corrections);

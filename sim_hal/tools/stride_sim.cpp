@@ -1,9 +1,11 @@
 // stride-sim: runs a scenario against the simulated robot.
 //
 //   stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]
-//              [--controller walking|posture-hold]
+//              [--controller walking|posture-hold] [--trace PREFIX | --no-trace]
 //       lockstep: firmware cycle core + a controller in-process, as fast as possible. The
-//       default controller is the walking controller (firmware WalkingControllerAdapter).
+//       default controller is the walking controller (firmware WalkingControllerAdapter), whose
+//       trajectory-following trace goes beside the report (OUT.footsteps.csv,
+//       OUT.corrections.csv, OUT.path.csv; `stride-plot OUT.json` draws it) unless told otherwise.
 //   stride-sim stepping-map --out MAP.png [--delta M] [--width M] [--coman] ...
 //       the decision map of the COMAN stepping strategy (tools/stepping_map.cpp) as a PNG.
 //   stride-sim vcan --scenario FILE.yaml --report OUT.json [--buses vcan0,vcan1] [--csv PATH]
@@ -49,11 +51,12 @@ void on_signal(int) { g_stop.store(true); }
 
 int usage(const char* why) {
   if (why) std::fprintf(stderr, "stride-sim: %s\n", why);
-  std::fprintf(stderr,
-               "usage: stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]\n"
-               "                  [--controller walking|posture-hold]\n"
-               "       stride-sim vcan --scenario FILE.yaml --report OUT.json "
-               "[--buses vcan0,vcan1] [--csv PATH | --no-csv] [--dds]\n");
+  std::fprintf(
+      stderr,
+      "usage: stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]\n"
+      "                  [--controller walking|posture-hold] [--trace PREFIX | --no-trace]\n"
+      "       stride-sim vcan --scenario FILE.yaml --report OUT.json "
+      "[--buses vcan0,vcan1] [--csv PATH | --no-csv] [--dds]\n");
   return 2;
 }
 
@@ -83,8 +86,8 @@ int main(int argc, char** argv) {
   if (mode != "scenario" && mode != "vcan")
     return usage("the first argument must be scenario or vcan");
 
-  std::string scenario_path, report_path, csv_path, buses, controller = "walking";
-  bool no_csv = false, dds = false;
+  std::string scenario_path, report_path, csv_path, buses, controller = "walking", trace_prefix;
+  bool no_csv = false, dds = false, no_trace = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&](const char* what) -> const char* {
@@ -110,6 +113,12 @@ int main(int argc, char** argv) {
         return usage("--controller needs walking or posture-hold");
       }
       controller = v;
+    } else if (a == "--trace" && mode == "scenario") {
+      const char* v = next("--trace");
+      if (!v) return usage("--trace needs a path prefix");
+      trace_prefix = v;
+    } else if (a == "--no-trace" && mode == "scenario") {
+      no_trace = true;
     } else if (a == "--no-csv") {
       no_csv = true;
     } else if (a == "--dds" && mode == "vcan") {
@@ -128,6 +137,8 @@ int main(int argc, char** argv) {
   if (report_path.empty()) return usage("--report OUT.json is required");
   if (!no_csv && csv_path.empty()) csv_path = stride::sim::ground_truth_csv_path(report_path);
   if (no_csv) csv_path.clear();
+  if (!no_trace && trace_prefix.empty()) trace_prefix = stride::sim::trace_prefix_of(report_path);
+  if (no_trace) trace_prefix.clear();
 
   try {
     const stride::sim::Scenario scenario = stride::sim::load_scenario(scenario_path);
@@ -135,6 +146,7 @@ int main(int argc, char** argv) {
     if (mode == "scenario") {
       stride::sim::LockstepOptions o;
       o.ground_truth_csv = csv_path;
+      o.trace_prefix = trace_prefix;
       report = stride::sim::run_lockstep(
           scenario,
           controller == "walking"

@@ -201,6 +201,12 @@ INSTANTIATE_TEST_SUITE_P(
                 false, "thresholds.ft_missed_reads_max", "must be >= 0 (got -1)"},
         BadCase{"missing urdf file", "urdf: robot.urdf", "urdf: nothere.urdf", false, "urdf",
                 "file not found"},
+        BadCase{"trajectory following: ZMP halvings out of range", "    pool_s: 0.8\n",
+                "    pool_s: 0.8\n    zmp_halvings: 9\n", false,
+                "control.trajectory_following.zmp_halvings", "must be in [0, 8] (got 9)"},
+        BadCase{"trajectory following: CoM cubic not a boolean", "    pool_s: 0.8\n",
+                "    pool_s: 0.8\n    com_cubic: maybe\n", false,
+                "control.trajectory_following.com_cubic", "expected"},
         // 500 Hz on two buses (every left joint and sensor on left_hip, every right one on
         // right_hip): 17 x 135 x 500 = 1 147 500 bit/s on left_hip = 114.75 %.
         BadCase{"bus over budget: left side on one bus", "bus: left_lower", "bus: left_hip", true,

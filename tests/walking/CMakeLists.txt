@@ -19,10 +19,15 @@ stride_walking_test(test_walking
   test_cop_admittance.cpp
   test_walking_fsm.cpp)
 
-# Trajectory following from localization (issue 8): pose history, gate, Algorithm 1's pieces.
-stride_walking_test(test_trajectory_following test_trajectory_following.cpp)
+# Trajectory following from localization (issue 8): pose history, gate, Algorithm 1's pieces,
+# the CoM's cubic (Eq. 6, 7).
+stride_walking_test(test_trajectory_following test_trajectory_following.cpp
+  test_com_correction.cpp)
 
 # Counts malloc calls by interposing the allocator: incompatible with the sanitizers' own.
 if(NOT STRIDE_SANITIZE)
   stride_walking_test(test_walking_alloc test_walking_alloc.cpp)
 endif()
+
+# COMAN's swaying experiment (issue 7, paper 002 Sec. V): the waist sway reference.
+stride_walking_test(test_waist_sway test_waist_sway.cpp)

@@ -78,3 +78,23 @@ gtest_discover_tests(test_walking_push TEST_FILTER "*/WalkingPush.*:WalkingPushM
   PROPERTIES LABELS scenario TIMEOUT 900)
 gtest_discover_tests(test_walking_push TEST_FILTER "*/WalkingPushLimit.*" TEST_PREFIX "long."
   PROPERTIES LABELS long TIMEOUT 7200)
+
+# Trajectory following's picture (issue 8): a short corrected lockstep run, its trace beside the
+# report checked against the scenario, drawn by stride-plot (python3-matplotlib, python3-yaml).
+if(TARGET stride-sim)
+  add_test(NAME trajectory_plot
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/trajectory_plot_test.py
+            ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/follow_short_plot.yaml
+            ${CMAKE_CURRENT_BINARY_DIR}/trajectory_plot)
+  set_tests_properties(trajectory_plot PROPERTIES LABELS scenario TIMEOUT 600)
+endif()
+
+# COMAN's swaying waist experiment (issue 7, paper 002 Table I): a moderate sway withstood with
+# the shipped mu (label scenario); the largest amplitude per mu (label long, never in CI).
+add_executable(test_swaying swaying_test.cpp)
+target_link_libraries(test_swaying PRIVATE stride_sim GTest::gtest_main)
+target_compile_definitions(test_swaying PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+stride_target(test_swaying)
+gtest_discover_tests(test_swaying TEST_FILTER "Swaying.*" PROPERTIES LABELS scenario TIMEOUT 600)
+gtest_discover_tests(test_swaying TEST_FILTER "*/SwayingLimit.*" TEST_PREFIX "long."
+  PROPERTIES LABELS long TIMEOUT 7200)

@@ -24,11 +24,13 @@ struct Outcome {
   double wall_s = 0.0;
 };
 
-Outcome run(const sim::Scenario& s, bool correction) {
+// com_cubic: the CoM reshaped by Eq. 7's cubic (the default), else by the DCM replan alone.
+Outcome run(const sim::Scenario& s, bool correction, bool com_cubic = true) {
   const auto t0 = std::chrono::steady_clock::now();
   WalkRun w(s, [&](firmware::RobotConfig& c) {
     ASSERT_TRUE(c.control.has_value());
     c.control->walking.correction.enabled = correction;
+    c.control->walking.correction.com_cubic = com_cubic;
   });
   Outcome o;
   o.report = w.run();
@@ -41,15 +43,16 @@ Outcome run(const sim::Scenario& s, bool correction) {
   const control::LocalizationGateStats& g = o.gate;
   std::printf(
       "[ following ] %s, correction %s: final error %.4f m, %.4f rad; drift events %llu; "
-      "corrections %llu (bounded %llu; no estimate %llu, infeasible %llu, inward %llu, ZMP %llu, "
-      "deadband %llu); estimates %llu: accepted %llu (slips %llu), outliers %llu, stale %llu; "
-      "wall %.1f s\n",
+      "corrections %llu (bounded %llu, halved for the ZMP %llu; no estimate %llu, infeasible "
+      "%llu, inward %llu, ZMP %llu, deadband %llu); estimates %llu: accepted %llu (slips %llu), "
+      "outliers %llu, stale %llu; wall %.1f s\n",
       o.report.scenario.c_str(), correction ? "on" : "off", o.report.final_error_m.value_or(-1.0),
       o.report.final_yaw_error_rad.value_or(0.0),
       static_cast<unsigned long long>(o.report.drift_events),
       static_cast<unsigned long long>(c.applied), static_cast<unsigned long long>(c.bounded),
-      static_cast<unsigned long long>(c.no_estimate), static_cast<unsigned long long>(c.infeasible),
-      static_cast<unsigned long long>(c.inward), static_cast<unsigned long long>(c.zmp_outside),
+      static_cast<unsigned long long>(c.zmp_halved), static_cast<unsigned long long>(c.no_estimate),
+      static_cast<unsigned long long>(c.infeasible), static_cast<unsigned long long>(c.inward),
+      static_cast<unsigned long long>(c.zmp_outside),
       static_cast<unsigned long long>(c.within_deadband),
       static_cast<unsigned long long>(g.received), static_cast<unsigned long long>(g.accepted),
       static_cast<unsigned long long>(g.slips_accepted),
@@ -138,6 +141,16 @@ TEST(TrajectoryFollowing, ThirtyTwoStepsWithDriftInXYAndYaw) {
   expect_walked(closed, 32);
   expect_walked(open, 32);
   expect_follows(closed, open);
+}
+
+// The CoM by the DCM replan over the corrected footholds instead of Eq. 7's cubic (com_cubic
+// false, the LIPM's own response): the same walk within the same bounds, for comparison.
+TEST(TrajectoryFollowing, ThirtyTwoStepsWithTheCoMByTheDcmReplan) {
+  const Outcome o = run(load("follow_32_steps_drift"), true, false);
+  expect_walked(o, 32);
+  ASSERT_TRUE(o.report.final_error_m.has_value());
+  EXPECT_LE(*o.report.final_error_m, 0.02);
+  EXPECT_LE(std::abs(o.report.final_yaw_error_rad.value_or(1.0)), 0.03);
 }
 
 // No estimate at all (one dropout over the whole run): no correction, never a guess; the walk

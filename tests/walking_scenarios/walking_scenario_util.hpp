@@ -47,6 +47,12 @@ struct WalkRun {
   }
 
   const control::WalkingController& walking() const { return adapter->walking(); }
+  // For commands the firmware's command set does not have (e.g. command_sway), given from the
+  // period callback: the cycle's thread, between steps. The adapter owns a non-const
+  // controller and exposes it const only, hence the cast.
+  control::WalkingController& walking_mut() {
+    return const_cast<control::WalkingController&>(adapter->walking());
+  }
   const sim::GroundTruthSample& truth() const { return runner->simulator().truth(); }
 
   firmware::RobotConfig robot;

@@ -297,7 +297,11 @@ supervisor:
 #                           target_samples (4) / decide_lead_s (0.03): decide in double support
 #                           with that many estimates since the touchdown, else this long before
 #                           it ends; window_max_s (1.0); deadband_m, deadband_rad (0.002);
-#                           zmp_margin_m (0); drift_gain (0: the paper's proportional correction;
+#                           zmp_margin_m (0); com_cubic (true: the CoM reshaped by Eq. 7's cubic
+#                           during the ZMP shift, over at least com_min_window_s (0.6), a
+#                           correction whose ZMP leaves the support halved up to zmp_halvings
+#                           (2) times; false: the DCM replanned over the corrected footholds);
+#                           drift_gain (0: the paper's proportional correction;
 #                           in [0, 1]: the share of each error integrated into the anticipated
 #                           drift); pool_s (0: estimates since the touchdown only; else pooled
 #                           over pool_s across touchdowns); final_max_corrections (3; 0: off;

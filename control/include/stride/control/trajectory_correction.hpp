@@ -70,6 +70,17 @@ struct TrajectoryCorrectionParams {
   double deadband_rad = 0.002;
   // The ZMP of the corrected reference must stay this far inside the support polygon.
   double zmp_margin_m = 0.0;
+  // The CoM reshaping: true, Eq. 6 / 7 literally (the cubic added to the original CoM reference
+  // during the ZMP shift onto the corrected swing foot, com_correction.hpp); false, the DCM
+  // replanned over the corrected footholds at once (its own CoM response).
+  bool com_cubic = true;
+  // The cubic ends when that double support does (the other foot's liftoff) and lasts at least
+  // this long, reaching back into the swing: its ZMP offset at the ends is 6 dx / (omega T)^2,
+  // 8.5 dx over a 0.2 s double support, 0.9 dx over 0.6 s.
+  double com_min_window_s = 0.6;
+  // A correction whose reference ZMP would leave the support polygon is halved up to this many
+  // times (each checked again) before it is rejected (0: rejected at once).
+  int zmp_halvings = 2;
   // Share of each applied correction's measured error added to the drift integral (0: off).
   double drift_gain = 0.0;
   // > 0: the error is the mean over the estimates of the last pool_s, across touchdowns, each
@@ -130,12 +141,14 @@ struct CorrectionRecord {
   int samples = 0;
   Pose2 world_delta{};  // dx in the controller's world (s <- dx . s); identity unless applied
   std::uint8_t step_rejection = 0;  // StepRejection of an infeasible step
+  std::uint8_t zmp_halvings = 0;    // times the applied correction was halved for the ZMP
 };
 
 struct CorrectionStats {
   std::uint64_t decisions = 0;
   std::uint64_t applied = 0;
-  std::uint64_t bounded = 0;  // applied with the bound cutting the error
+  std::uint64_t bounded = 0;     // applied with the bound cutting the error
+  std::uint64_t zmp_halved = 0;  // applied halved (once or more) to keep the ZMP supported
   std::uint64_t no_estimate = 0;
   std::uint64_t within_deadband = 0;
   std::uint64_t infeasible = 0;

@@ -53,11 +53,20 @@
 // them is the plan's, and what the localization sees beyond it is the drift of the anchors' world
 // (slips), which the estimator cannot see. In double support, when Algorithm 1 allows, the
 // bounded mean error becomes dx; every queued step moves (s <- dx . s, through the footstep
-// queue's feasibility check plus the paper's outward rule); the DCM reference is replanned over
-// the corrected footholds (the LIPM-exact form of the paper's CoM reshaping, Eq. 6) and its ZMP
-// checked inside the support polygon, else the correction is undone; the next two swings (the
-// swing foot, then the other foot in the following step) reach their corrected targets along the
-// cubic of Eq. 7 added to the swing planned to the original target. A rejected correction is
+// queue's feasibility check plus the paper's outward rule); the CoM reference becomes the
+// original one plus the cubic of Eq. 7 (Eq. 6, com_correction) during the ZMP's shift onto the
+// corrected swing foot (the double support ending at the other foot's liftoff, lengthened back
+// into the swing to correction.com_min_window_s): the DCM is replanned over the corrected
+// footholds from a start moved by the whole correction, a plan that is the original one moved
+// by it, and the reference is that plan less what of the cubic is still to come; the ZMP of that
+// reference (Eq. 3: plus Delta - Delta'' / omega^2) is checked inside the support polygon of
+// each phase, else the correction is halved (correction.zmp_halvings times at most, each
+// checked) and at last undone. With one step left (no other foot to carry it) the DCM is
+// replanned over the corrected footholds instead. The
+// next two swings (the swing foot, then the other foot in the following step) reach their
+// corrected targets along the cubic of Eq. 7 added to the swing planned to the original target,
+// so the order is the paper's: swing foot, CoM during the ZMP shift, other foot. A rejected
+// correction is
 // retried at the next double support. Standing after the plan (final_max_corrections > 0,
 // trajectory_correction.hpp), the estimates are compared with the original plan's final pose
 // itself and, pooled, may queue two corrective steps in place (footstep queue, outward foot
@@ -84,6 +93,7 @@
 #include <span>
 
 #include "stride/control/attitude_compliance.hpp"
+#include "stride/control/com_correction.hpp"
 #include "stride/control/cop_admittance.hpp"
 #include "stride/control/dcm_planner.hpp"
 #include "stride/control/dcm_stabilizer.hpp"
@@ -99,6 +109,7 @@
 #include "stride/control/stepping_strategy.hpp"
 #include "stride/control/swing_trajectory.hpp"
 #include "stride/control/trajectory_correction.hpp"
+#include "stride/control/waist_sway.hpp"
 #include "stride/control/walking_fsm.hpp"
 #include "stride/control/whole_body_reference.hpp"
 
@@ -200,11 +211,11 @@ struct WalkingStats {
   std::uint64_t dcm_samples = 0;
   double dcm_error_rms_m = 0.0;  // while stepping (walking states and stopping)
   double dcm_error_max_m = 0.0;
-  double step_adjustment_max_m = 0.0;  // largest target offset from the planned step
+  double step_adjustment_max_m = 0.0;   // largest target offset from the planned step
   std::uint64_t recovery_triggers = 0;  // COMAN A1/A2 stepping actions started while standing
   std::array<std::uint64_t, 4> recovery_actions{};  // by SteppingAction (c1..c4)
-  std::uint64_t recovery_rejected = 0;  // triggers whose steps the queue refused
-  double disturbance_max_m = 0.0;       // largest |d| seen while standing
+  std::uint64_t recovery_rejected = 0;              // triggers whose steps the queue refused
+  double disturbance_max_m = 0.0;                   // largest |d| seen while standing
 };
 
 class WalkingController {
@@ -232,6 +243,13 @@ class WalkingController {
   // Forget the walk and the estimate: the next step() initialises again, with the base where it
   // was last estimated (e.g. after the robot was damped and brought up again). Stats are kept.
   void restart();
+  // COMAN's swaying experiment (paper 002 Sec. V, waist_sway): the standing CoM / DCM / ZMP
+  // reference plus the sway along the stance frame's y axis (offset_reference). Accepted only
+  // standing still (empty queue, no recovery, start-up recentring over, no sway running); a
+  // start_s before the next cycle starts it then. "" when accepted, else why not (a static
+  // string; nothing changes). A replan (footsteps commanded, a recovery step) ends it there,
+  // from the swayed reference.
+  const char* command_sway(const WaistSway& sway);
 
   // ---- state ----
   bool initialised() const { return initialised_; }
@@ -249,6 +267,7 @@ class WalkingController {
   BalanceState balance_state() const { return balance_.state(); }
   const Eigen::Vector2d& disturbance_m() const { return disturbance_m_; }
   const SteppingDecision& last_recovery() const { return last_recovery_; }
+  bool swaying() const { return sway_active_ && last_t_s_ < sway_end_s(sway_); }
   WalkingStats stats() const;
   // Trajectory following: the gate's counters, the corrections' counters and their log.
   const LocalizationGate& localization_gate() const { return gate_; }
@@ -270,8 +289,13 @@ class WalkingController {
   // COMAN A1/A2 while standing: queues the recovery steps when the disturbance asks for them.
   void balance_recovery(double t_s);
   // from_estimate: the plan starts from the estimated DCM and CoM (after an adjusted step), else
-  // from the previous reference at t_s (seamless).
-  void replan(double t_s, const WalkingFsmOutput& fo, bool from_estimate = false);
+  // from the previous reference at t_s (seamless), or from `from` when given. While a CoM
+  // correction runs, the plan is made in its moved coordinates (see com_shift_).
+  void replan(double t_s, const WalkingFsmOutput& fo, bool from_estimate = false,
+              const DcmReference* from = nullptr);
+  // The reference at t_s: the plan, plus the CoM correction in progress (Eq. 6).
+  DcmReference reference_at(double t_s) const;
+  bool com_shift_running(double t_s) const { return com_shift_.active && t_s < com_shift_.t2_s; }
   void start_swing(double t_s);
   bool swinging(Side s) const;
   QueueResult accept(const QueueResult& r);
@@ -291,8 +315,10 @@ class WalkingController {
   void correct_trajectory(double t_s, const WalkingFsmOutput& fo);
   // Trajectory following standing after the plan: the final correction (two steps in place).
   void final_correction(double t_s);
-  // Whether the reference's ZMP stays in the support polygon until the front step lands.
-  bool reference_zmp_supported(double t_s, double ds_end_s) const;
+  // Whether the reference's ZMP stays in the support polygon of each planned phase over
+  // [t_s, t_end_s]: both current feet before the front step's liftoff, the stance foot during
+  // its swing, the stance foot and the front step's target after its touchdown.
+  bool reference_zmp_supported(double t_s, double t_end_s) const;
 
   WalkingControllerParams params_;
   int n_;
@@ -318,6 +344,19 @@ class WalkingController {
   // the swing in progress.
   std::array<Pose2, 2> pending_offset_{};
   Pose2 swing_offset_{};
+  // The CoM share of the correction in progress (Eq. 6, 7): reference = plan + Delta(t) -
+  // delta_m, Delta rising from 0 at t1 to delta_m at t2, the plan made over the corrected steps
+  // from a start moved by delta_m and with the feet not yet corrected moved by dx (so that it is
+  // the original plan moved by the correction). Over once t >= t2 (the offset is then zero).
+  struct ComShift {
+    bool active = false;
+    double t1_s = 0.0, t2_s = 0.0;
+    Eigen::Vector2d delta_m = Eigen::Vector2d::Zero();
+    Pose2 dx{};
+    std::array<bool, 2> uncorrected{};  // by Side: the foot has not landed corrected yet
+  };
+  ComShift com_shift_{};
+  bool com_shift_cancel_ = false;  // a new plan: the next replan ends the shift seamlessly
   DisturbanceMonitor balance_;
 
   bool initialised_ = false;
@@ -363,6 +402,10 @@ class WalkingController {
   double recovery_transfer_s_ = 0.0;
   Eigen::Vector2d disturbance_m_ = Eigen::Vector2d::Zero();
   SteppingDecision last_recovery_{};
+  // The commanded waist sway and its axis (the stance frame's y at the command, world).
+  bool sway_active_ = false;
+  WaistSway sway_{};
+  Eigen::Vector2d sway_axis_ = Eigen::Vector2d::UnitY();
   PitchRoll attitude_filtered_{};  // the IMU pitch and roll, averaged (COMAN A3)
   WalkingStats stats_{};
   double dcm_sq_sum_ = 0.0;

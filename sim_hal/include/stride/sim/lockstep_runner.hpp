@@ -48,7 +48,18 @@ SimulatorSetup simulator_setup(const firmware::RobotConfig& robot);
 
 struct LockstepOptions {
   std::string ground_truth_csv;  // "" = no CSV
+  // Trajectory following's trace (issue 8), what stride-plot draws of a lockstep run: with a
+  // walking controller, PREFIX.footsteps.csv (every step: the original plan's pose, the pose it
+  // was played with after the corrections, where the simulated foot really stood),
+  // PREFIX.corrections.csv (every decision of Algorithm 1) and PREFIX.path.csv (the base and
+  // reference CoM at 20 Hz, believed and true). "" = none.
+  std::string trace_prefix;
 };
+
+// "OUT.json" -> "OUT" (the trace files' prefix beside a report).
+std::string trace_prefix_of(const std::string& report_path);
+
+class TrajectoryTrace;
 
 class LockstepRunner {
  public:
@@ -90,6 +101,7 @@ class LockstepRunner {
   std::optional<std::string> loc_first_rejection_;
   double wall_s_ = 0.0;
   std::string csv_path_;
+  std::unique_ptr<TrajectoryTrace> trace_;  // null: no trace
 };
 
 // Loads the robot config, builds the controller, runs, fills the report (and writes the CSV when
