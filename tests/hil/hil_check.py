@@ -44,6 +44,21 @@ def load_config(path):
     return cfg, joints
 
 
+def capture_drops(run):
+    """The lines of a run's bus capture that report lost frames: candump's DROPCOUNT lines in
+    candump.log, and stride-canlog's drop counts (hil_run.sh --recorder stride-canlog, written at
+    exit to candump.err). candump's restarts, also in candump.err, are not drops: a drill that
+    takes a bus down expects them."""
+    with open(os.path.join(run, "candump.log")) as f:
+        drops = [line.strip() for line in f if "DROPCOUNT" in line]
+    err_path = os.path.join(run, "candump.err")
+    if os.path.exists(err_path):
+        with open(err_path) as f:
+            drops += [line.strip() for line in f
+                      if re.search(r"stride-canlog: .*, [1-9][0-9]* dropped", line)]
+    return drops
+
+
 def read_candump(path, interfaces):
     """{interface index: [(t_s, id, bytes)]} from a candump -L log."""
     frames = {i: [] for i in range(len(interfaces))}
@@ -176,15 +191,7 @@ def main():
     interfaces = [b["interface"] for b in fw["buses"]]
     frames = read_candump(os.path.join(a.run, "candump.log"), interfaces)
     c = Checks()
-    with open(os.path.join(a.run, "candump.log")) as f:
-        drops = [line.strip() for line in f if "DROPCOUNT" in line]
-    # stride-canlog (hil_run.sh --recorder stride-canlog) reports its drops at exit, in candump.err.
-    # (candump's restarts, also written there, are expected where a drill takes a bus down.)
-    err_path = os.path.join(a.run, "candump.err")
-    if os.path.exists(err_path):
-        with open(err_path) as f:
-            drops += [line.strip() for line in f
-                      if re.search(r"stride-canlog: .*, [1-9][0-9]* dropped", line)]
+    drops = capture_drops(a.run)
     c.check(not drops, "the bus capture is complete (%s)" % (drops[0] if drops else "no drops"))
     numbers = {"mode": a.mode, "loop_rate_hz": rate_hz, "timing": fw["timing"]}
 

@@ -25,7 +25,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "hil"))
-import hil_check  # noqa: E402  (the candump reader and the config's joint map)
+import hil_check  # noqa: E402  (the candump reader, its drop lines and the config's joint map)
 
 
 def rows(path):
@@ -147,20 +147,16 @@ def main():
         bus = sim.get("bus", {})
         exchanged = (bus.get("drive_frames_received", 0) + bus.get("drive_replies_sent", 0)
                      + bus.get("sensor_frames_sent", 0))
-        with open(log) as fl:
-            drops = [line.strip() for line in fl if "DROPCOUNT" in line]
+        drops = hil_check.capture_drops(out)
         err_path = os.path.join(out, "candump.err")
         err = open(err_path).read() if os.path.exists(err_path) else ""
         restarts = [line for line in err.splitlines() if "restarting" in line]
-        # stride-canlog (the recorder of this run) reports its drops at exit.
-        drops += [line for line in err.splitlines()
-                  if re.search(r"stride-canlog: .*, [1-9][0-9]* dropped", line)]
         complete = not drops and not restarts and logged >= exchanged
         missing = [j["name"] for j in joints if not any(
             fr[0] >= t_term and fr[1] == j["id"] and fr[2] == b"\xff" * 7 + b"\xfd"
             for fr in frames[j["bus"]])]
-        print("     capture: %d frames logged, %d exchanged by the simulated devices, %d DROPCOUNT "
-              "lines, %d candump restarts" % (logged, exchanged, len(drops), len(restarts)))
+        print("     capture: %d frames logged, %d exchanged by the simulated devices, %d drop lines, "
+              "%d candump restarts" % (logged, exchanged, len(drops), len(restarts)))
         if complete:
             check(not missing, "SIGTERM: exit motor mode sent to every drive after the signal%s"
                   % ("" if not missing else " (missing: %s)" % ", ".join(missing)))
