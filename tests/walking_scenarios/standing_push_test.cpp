@@ -207,13 +207,9 @@ TEST(StandingPushMechanism, TooLargeAPushEndsInTheFaultStateDamped) {
 // The limit of one direction: the largest impulse with every impulse below it (0.05 N*s/kg
 // steps) survived.
 double limit_Nspkg(int k, const Edit& edit, const char* label) {
-  double last = 0.0;
-  for (double j = kSweepStep_Nspkg; j < 3.0; j += kSweepStep_Nspkg) {
-    const PushResult r = push(direction(k), j, edit);
-    // Survived = did not fall (ground truth); still stepping at the end is printed, not judged.
-    if (r.fell) break;
-    last = j;
-  }
+  // Survived = did not fall (ground truth); still stepping at the end is printed, not judged.
+  const double last = survived_limit(kSweepStep_Nspkg, 3.0,
+                                     [&](double j) { return !push(direction(k), j, edit).fell; });
   std::printf("[ limit ] %s: dir %d deg: %.2f N*s/kg = %.2f N*s\n", label, k * 45, last,
               last * model_mass_kg());
   return last;

@@ -305,13 +305,9 @@ TEST(WalkingPushMechanism, AwayPushMidSwingNeedsStepAdjustment) {
 // The limit of one case: the largest impulse with every impulse below it (0.05 N*s/kg steps)
 // survived.
 double limit_Nspkg(const Case& c, const Edit& edit, const char* label) {
-  double last = 0.0;
-  for (double j = kSweepStep_Nspkg; j < 3.0; j += kSweepStep_Nspkg) {
-    const PushResult r = push(c, j, edit);
-    // Survived = did not fall (ground truth); not at rest at the end is printed, not judged.
-    if (r.fell) break;
-    last = j;
-  }
+  // Survived = did not fall (ground truth); not at rest at the end is printed, not judged.
+  const double last =
+      survived_limit(kSweepStep_Nspkg, 3.0, [&](double j) { return !push(c, j, edit).fell; });
   std::printf("[ limit ] %s: %s%s: %.2f N*s/kg = %.2f N*s\n", label, name(c).c_str(), relation(c),
               last, last * reference().mass_kg);
   return last;

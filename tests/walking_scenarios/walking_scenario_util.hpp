@@ -17,6 +17,18 @@
 
 namespace stride::walking_test {
 
+// The limit of a push sweep (issue 7): the largest impulse such that it and every impulse below
+// it, from step_Nspkg up in steps of step_Nspkg (below max_Nspkg), was survived.
+inline double survived_limit(double step_Nspkg, double max_Nspkg,
+                             const std::function<bool(double)>& survived) {
+  double last = 0.0;
+  for (double j = step_Nspkg; j < max_Nspkg; j += step_Nspkg) {
+    if (!survived(j)) break;
+    last = j;
+  }
+  return last;
+}
+
 inline sim::Scenario load(const std::string& name) {
   return sim::load_scenario(std::string(STRIDE_WALKING_SCENARIOS_DIR) + "/" + name + ".yaml");
 }
@@ -48,11 +60,8 @@ struct WalkRun {
 
   const control::WalkingController& walking() const { return adapter->walking(); }
   // For commands the firmware's command set does not have (e.g. command_sway), given from the
-  // period callback: the cycle's thread, between steps. The adapter owns a non-const
-  // controller and exposes it const only, hence the cast.
-  control::WalkingController& walking_mut() {
-    return const_cast<control::WalkingController&>(adapter->walking());
-  }
+  // period callback: the cycle's thread, between steps.
+  control::WalkingController& walking_mut() { return adapter->walking(); }
   const sim::GroundTruthSample& truth() const { return runner->simulator().truth(); }
 
   firmware::RobotConfig robot;

@@ -60,6 +60,9 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
 
   Mode mode() const { return mode_; }
   const control::WalkingController& walking() const { return *walking_; }
+  // For what the firmware's command set does not carry (a scenario's command_sway), from the
+  // cycle's thread between steps.
+  control::WalkingController& walking() { return *walking_; }
   const control::SensorInput& sensor_input() const { return input_; }
   std::uint64_t late_rejections() const { return late_rejections_; }
 
