@@ -92,11 +92,13 @@ if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim)
   # The vcan demo commanded over Fast DDS: a footstep plan walks the robot, the simulator's
   # localization arrives over DDS, an e-stop damps it; recorded and drawn (tests/comms/hil).
   add_test(NAME comms_dds_hil
-    COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
+    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/hil/rig_attempts.py
+            --hostmon $<TARGET_FILE:stride-hostmon> --
+            ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
             bash ${CMAKE_CURRENT_SOURCE_DIR}/hil/dds_hil_test.sh ${CMAKE_BINARY_DIR}/bin
             ${CMAKE_CURRENT_BINARY_DIR}/dds_hil)
   # Inside user-mode Linux the localization stream, the recorder and stride-cmd share one slow CPU
   # with two real-time processes: robot_hil.yaml decimates the topics and keeps 10 s of history,
   # the localization stream keeps kStreamDepth estimates (comms/include/stride/comms/topics.hpp).
-  set_tests_properties(comms_dds_hil PROPERTIES LABELS vcan TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(comms_dds_hil PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
 endif()

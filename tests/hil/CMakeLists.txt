@@ -7,17 +7,31 @@
 #   hil_drills  garbage frames (counted, ignored, a burst faulted), vcan1 down and up (fault, clean
 #               re-arm), a drive falling silent (damping within 10 ms of the threshold), not dropped
 # Each runs alone: it runs in real time, and a busy CPU next to user-mode Linux makes it fall behind.
+# Each runs under rig_attempts.py: a failure while stride-hostmon saw the host itself stall (a
+# virtual machine's steal time, 0.1-0.8 s stalls on this project's CI machines) is run again.
 # The rig's bus recorder: candump's -L format at a fraction of candump's system calls.
 add_executable(stride-canlog tools/stride_canlog.cpp)
 target_link_libraries(stride-canlog PRIVATE stride_hal)
 stride_target(stride-canlog)
+# What real time the host itself gave while a rig ran: a firmware failure on a stalled host is
+# inconclusive and run again (rig_attempts.py).
+add_executable(stride-hostmon tools/stride_hostmon.cpp)
+target_link_libraries(stride-hostmon PRIVATE Threads::Threads)
+stride_target(stride-hostmon)
 
 if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim AND TARGET stride-canlog)
   foreach(mode walk drills)
     add_test(NAME hil_${mode}
-      COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/rig_attempts.py
+              --hostmon $<TARGET_FILE:stride-hostmon> --
+              ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
               bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.sh ${mode} ${CMAKE_BINARY_DIR}/bin
               ${CMAKE_CURRENT_BINARY_DIR}/${mode})
-    set_tests_properties(hil_${mode} PROPERTIES LABELS vcan TIMEOUT 240 RUN_SERIAL TRUE)
+    set_tests_properties(hil_${mode} PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
   endforeach()
 endif()
+
+# rig_attempts.py's verdicts (a stand-in monitor; no vcan, no real time).
+add_test(NAME rig_attempts_verdicts
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_rig_attempts.py)
+set_tests_properties(rig_attempts_verdicts PROPERTIES LABELS unit TIMEOUT 120)

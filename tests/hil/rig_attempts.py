@@ -1,0 +1,99 @@
+#!/usr/bin/python3
+"""Runs a real-time HIL test and tells a firmware failure from a host that stopped keeping time.
+
+    rig_attempts.py --hostmon BIN [--attempts N] [--max-stall-ms MS] [--max-steal F] -- CMD...
+
+The HIL tests run the firmware and the simulated robot inside user-mode Linux in real time. When
+the machine under them stalls (a hypervisor giving the CPU to someone else for 0.1-0.8 s was seen
+on this project's CI machines), the firmware and the simulator stop together and the run fails on
+deadline misses and stale sensors that say nothing about the firmware. stride-hostmon measures,
+outside user-mode Linux and above its priority, what real time the host itself could give.
+
+Every attempt runs CMD with stride-hostmon beside it. An attempt that passes ends the test: passed.
+An attempt that fails on a host that kept time ends it: failed, with CMD's status. Only an attempt
+that fails while the host stalled (a wake on any CPU at least MS late, or steal time above the
+fraction F of the run on any CPU) is inconclusive and runs again, up to N attempts in all; if every
+attempt was inconclusive the test fails, saying so.
+"""
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def host_verdict(report, max_stall_ms, max_steal):
+    """(healthy, one-line summary) from stride-hostmon's JSON report."""
+    duration = max(report.get("duration_s", 0.0), 1e-9)
+    worst = max(report["cpus"], key=lambda c: c["max_us"])
+    steal_frac = max((c["steal_s"] / duration for c in report["cpus"] if c["steal_s"] >= 0),
+                     default=0.0)
+    stalls = sum(c["over_20ms"] for c in report["cpus"])
+    rt = all(c["realtime"] for c in report["cpus"])
+    summary = (f"host over {duration:.0f} s: worst wake {worst['max_us'] / 1000:.1f} ms late "
+               f"(cpu {worst['cpu']}), wake p99 "
+               f"{max(c['p99_us'] for c in report['cpus']) / 1000:.2f} ms, {stalls} stall(s) "
+               f">= 20 ms, steal {100 * steal_frac:.1f} %"
+               + ("" if rt else " (monitor not real-time: latencies are an upper bound)"))
+    if worst["worst"]:
+        summary += "; worst at " + ", ".join(
+            f"{s['t_s']:.1f} s ({s['late_ms']:.0f} ms)" for s in worst["worst"][:4])
+    healthy = worst["max_us"] < max_stall_ms * 1000 and steal_frac <= max_steal
+    return healthy, summary
+
+
+def run_attempt(args, cmd, attempt, tmp):
+    report_path = os.path.join(tmp, f"hostmon_{attempt}.json")
+    mon = subprocess.Popen([args.hostmon, "--prio", str(args.prio), "--out", report_path])
+    time.sleep(0.2)  # the monitor's threads are up before the rig starts
+    if mon.poll() is not None:
+        sys.exit(f"rig_attempts: stride-hostmon exited at start (status {mon.returncode})")
+    try:
+        rc = subprocess.call(cmd)
+    finally:
+        mon.send_signal(signal.SIGTERM)
+        mon.wait(timeout=10)
+    with open(report_path, encoding="utf-8") as f:
+        report = json.load(f)
+    return rc, report
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--hostmon", required=True, help="the stride-hostmon executable")
+    ap.add_argument("--attempts", type=int, default=3)
+    ap.add_argument("--max-stall-ms", type=float, default=20.0,
+                    help="a wake this late on any CPU makes the host unhealthy")
+    ap.add_argument("--max-steal", type=float, default=0.02,
+                    help="steal time above this fraction of the run on any CPU: unhealthy")
+    ap.add_argument("--prio", type=int, default=int(os.environ.get("STRIDE_UML_RT", "20")) + 1,
+                    help="the monitor's SCHED_FIFO priority (default: above user-mode Linux's)")
+    ap.add_argument("cmd", nargs=argparse.REMAINDER)
+    args = ap.parse_args()
+    cmd = args.cmd[1:] if args.cmd[:1] == ["--"] else args.cmd
+    if not cmd or args.attempts < 1:
+        ap.error("give --attempts >= 1 and a command after --")
+    with tempfile.TemporaryDirectory(prefix="rig_attempts.") as tmp:
+        for attempt in range(1, args.attempts + 1):
+            rc, report = run_attempt(args, cmd, attempt, tmp)
+            healthy, summary = host_verdict(report, args.max_stall_ms, args.max_steal)
+            tag = f"rig_attempts: attempt {attempt}/{args.attempts}"
+            if rc == 0:
+                print(f"{tag}: passed; {summary}", flush=True)
+                return 0
+            if healthy:
+                print(f"{tag}: FAILED (status {rc}) on a host that kept real time; {summary}",
+                      flush=True)
+                return rc
+            print(f"{tag}: failed (status {rc}) while the host stalled, inconclusive; {summary}",
+                  flush=True)
+        print(f"rig_attempts: every one of {args.attempts} attempts failed on a stalled host: "
+              "the firmware was not tested; run again on a quieter machine", flush=True)
+        return rc if rc != 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+#!/usr/bin/python3
+"""rig_attempts.py's verdicts, with a stand-in monitor that reports a host of our choosing and
+commands that pass or fail on the attempt of our choosing (the real monitor is measured by the HIL
+tests themselves)."""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import rig_attempts  # noqa: E402
+
+FAKE_MON = r'''#!/usr/bin/python3
+import json, signal, sys, time
+out = sys.argv[sys.argv.index("--out") + 1]
+stall_ms = float(open(sys.argv[0] + ".stall").read())
+def done(*_):
+    cpu = {"cpu": 0, "pinned": True, "realtime": True, "wakes": 100, "p50_us": 50, "p99_us": 200,
+           "max_us": stall_ms * 1000, "over_5ms": 0, "over_10ms": 0,
+           "over_20ms": int(stall_ms >= 20), "steal_s": 0.0,
+           "worst": [{"t_s": 1.0, "late_ms": stall_ms}] if stall_ms >= 5 else []}
+    json.dump({"duration_s": 10.0, "period_us": 1000, "prio": 21, "cpus": [cpu]}, open(out, "w"))
+    sys.exit(0)
+signal.signal(signal.SIGTERM, done)
+while True:
+    time.sleep(0.05)
+'''
+
+
+def report(max_ms, steal_s=0.0, duration_s=10.0):
+    return {"duration_s": duration_s, "cpus": [
+        {"cpu": 0, "realtime": True, "max_us": 100.0, "p99_us": 50.0, "over_20ms": 0,
+         "steal_s": 0.0, "worst": []},
+        {"cpu": 1, "realtime": True, "max_us": max_ms * 1000, "p99_us": 80.0,
+         "over_20ms": int(max_ms >= 20), "steal_s": steal_s, "worst": []}]}
+
+
+class HostVerdict(unittest.TestCase):
+    def test_quiet_host_is_healthy(self):
+        healthy, summary = rig_attempts.host_verdict(report(3.0), 20.0, 0.02)
+        self.assertTrue(healthy, summary)
+
+    def test_one_late_wake_on_any_cpu_is_a_stall(self):
+        healthy, summary = rig_attempts.host_verdict(report(25.0), 20.0, 0.02)
+        self.assertFalse(healthy)
+        self.assertIn("25.0 ms late (cpu 1)", summary)
+
+    def test_steal_above_the_fraction_is_a_stall(self):
+        self.assertFalse(rig_attempts.host_verdict(report(3.0, steal_s=0.5), 20.0, 0.02)[0])
+        self.assertTrue(rig_attempts.host_verdict(report(3.0, steal_s=0.1), 20.0, 0.02)[0])
+
+
+class Attempts(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.mon = os.path.join(self.tmp.name, "mon")
+        with open(self.mon, "w") as f:
+            f.write(FAKE_MON)
+        os.chmod(self.mon, 0o755)
+        self.count = os.path.join(self.tmp.name, "count")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def run_with(self, stall_ms, pass_on_attempt):
+        """rig_attempts over a command that fails until attempt pass_on_attempt (0: never)."""
+        with open(self.mon + ".stall", "w") as f:
+            f.write(str(stall_ms))
+        cmd = ('n=$(( $(cat %s 2>/dev/null || echo 0) + 1 )); echo $n > %s; '
+               '[ %d -ne 0 ] && [ $n -ge %d ]') % (self.count, self.count, pass_on_attempt,
+                                                   max(pass_on_attempt, 1))
+        p = subprocess.run([sys.executable, os.path.join(HERE, "rig_attempts.py"), "--hostmon",
+                            self.mon, "--attempts", "3", "--", "bash", "-c", cmd],
+                           capture_output=True, text=True, timeout=60)
+        with open(self.count) as f:
+            return p.returncode, int(f.read()), p.stdout
+
+    def test_a_pass_ends_at_once(self):
+        rc, n, _ = self.run_with(50.0, 1)
+        self.assertEqual((rc, n), (0, 1))
+
+    def test_a_failure_on_a_quiet_host_is_not_repeated(self):
+        rc, n, out = self.run_with(2.0, 0)
+        self.assertNotEqual(rc, 0)
+        self.assertEqual(n, 1, out)
+        self.assertIn("on a host that kept real time", out)
+
+    def test_a_failure_on_a_stalled_host_is_repeated(self):
+        rc, n, out = self.run_with(50.0, 2)
+        self.assertEqual((rc, n), (0, 2), out)
+        self.assertIn("inconclusive", out)
+
+    def test_every_attempt_stalled_fails_saying_so(self):
+        rc, n, out = self.run_with(50.0, 0)
+        self.assertNotEqual(rc, 0)
+        self.assertEqual(n, 3)
+        self.assertIn("the firmware was not tested", out)
+
+
+if __name__ == "__main__":
+    unittest.main()
