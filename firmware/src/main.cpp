@@ -362,6 +362,7 @@ std::string run_report(const RunContext& c) {
     j.value("tx_dropped_netdown", bs.counters.tx_dropped_netdown);
     j.value("rx_frames", bs.counters.rx_frames);
     j.value("rx_dropped_overflow", bs.counters.rx_dropped_overflow);
+    j.value("rx_dropped_in_motor_mode", c.supervisor->rx_dropped_in_motor_mode(b));
     j.value("rx_error_frames", bs.counters.rx_error_frames);
     j.value("unknown_id_frames", bs.unknown_id_frames);
     j.value("bus_off", bs.counters.bus_off);

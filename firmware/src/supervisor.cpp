@@ -284,6 +284,13 @@ void Supervisor::track_buses(std::int64_t now_ns, const hal::RobotState& st) {
       tx_drop_cycles_[b] = 0;
     }
     tx_dropped_seen_[b] = bs.counters.tx_dropped;
+    const std::uint64_t rx_dropped = bs.counters.rx_dropped_overflow;
+    const bool motor_mode =
+        state_ >= SupervisorState::kEnabling && state_ <= SupervisorState::kShutdownDamping;
+    if (motor_mode && rx_dropped > rx_dropped_seen_[b]) {
+      rx_dropped_in_motor_mode_[b] += rx_dropped - rx_dropped_seen_[b];
+    }
+    rx_dropped_seen_[b] = rx_dropped;
   }
 }
 

@@ -37,8 +37,7 @@ class TrajectoryTrace {
 
   TrajectoryTrace(const std::string& prefix, const firmware::WalkingControllerAdapter& adapter)
       : prefix_(prefix), adapter_(adapter) {
-    path_ = std::fopen((prefix_ + ".path.csv").c_str(), "w");
-    if (!path_) throw std::runtime_error("cannot write " + prefix_ + ".path.csv");
+    path_ = open(".path.csv");
     std::fprintf(path_,
                  "t_s,state,base_est_x_m,base_est_y_m,base_est_yaw_rad,com_ref_x_m,com_ref_y_m,"
                  "base_true_x_m,base_true_y_m,base_true_yaw_rad,plan_T_est_x_m,plan_T_est_y_m,"
@@ -114,8 +113,9 @@ class TrajectoryTrace {
   void finish() {
     if (finished_) return;
     finished_ = true;
-    if (path_) std::fclose(path_);
+    std::FILE* path = path_;
     path_ = nullptr;
+    if (path) close(path, ".path.csv");  // a full disk shows here, not as a short file
     write_footsteps();
     write_corrections();
   }
@@ -135,6 +135,10 @@ class TrajectoryTrace {
     std::FILE* f = std::fopen((prefix_ + suffix).c_str(), "w");
     if (!f) throw std::runtime_error("cannot write " + prefix_ + suffix);
     return f;
+  }
+
+  void close(std::FILE* f, const char* suffix) const {
+    if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + prefix_ + suffix);
   }
 
   void write_footsteps() const {
@@ -170,7 +174,7 @@ class TrajectoryTrace {
         std::fprintf(f, ",,,,\n");
       }
     }
-    if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + prefix_ + ".footsteps.csv");
+    close(f, ".footsteps.csv");
   }
 
   void write_corrections() const {
@@ -187,9 +191,7 @@ class TrajectoryTrace {
                    r.applied.x_m, r.applied.y_m, r.applied.yaw_rad, r.bounded ? 1 : 0,
                    r.zmp_halvings, r.world_delta.x_m, r.world_delta.y_m, r.world_delta.yaw_rad);
     }
-    if (std::fclose(f) != 0) {
-      throw std::runtime_error("cannot write " + prefix_ + ".corrections.csv");
-    }
+    close(f, ".corrections.csv");
   }
 
   std::string prefix_;

@@ -203,6 +203,13 @@ def main():
     for f in fw["arm_refusals"]:
         print("  arm refused at %.3f s: %s: %s" % (f["t_s"], f["kind"], f["detail"]))
     print("  " + timing_line(fw))
+    # The firmware's own receive queues: what it lost while it drove the robot, apart from the
+    # start-up backlog (sensors stream before its first cycle reads).
+    print("  received frames lost by the firmware: " + ", ".join(
+        "%s %d in motor mode (%d in all)" % (b["name"], b.get("rx_dropped_in_motor_mode", -1),
+                                             b["rx_dropped_overflow"]) for b in fw["buses"]))
+    numbers["rx_dropped_in_motor_mode"] = {
+        b["name"]: b.get("rx_dropped_in_motor_mode") for b in fw["buses"]}
     steps = fw["controller_report"]["steps_taken"]
     print("simulator: fell %s, max pelvis descent %.3f m/s, min pelvis height %.3f m, final base "
           "(%.3f, %.3f, %.3f), gantry catches %d, real-time factor %.2f, its late periods %s" % (
@@ -253,6 +260,10 @@ def main():
             % (len(fw["faults"]), len(fault_boxes)))
 
     if a.mode == "walk":
+        lost = {b["name"]: b.get("rx_dropped_in_motor_mode") for b in fw["buses"]}
+        c.check(all(v == 0 for v in lost.values()),
+                "the firmware lost no received frame while the drives were in motor mode (%s)"
+                % ", ".join("%s %s" % kv for kv in lost.items()))
         c.check(len(fw["faults"]) == 0, "no fault")
         # The supervisor released the gantry at the end of its arm, and the hoist obeyed.
         g = cfg.get("gantry")

@@ -358,6 +358,32 @@ TEST(Supervisor, JointLimitsFault) {
   }
 }
 
+// Receive-queue overflow while the drives are in motor mode is counted apart from the start-up
+// backlog (sensors stream before the first cycle reads): only the former is a loss of the
+// running robot's data.
+TEST(Supervisor, ReceiveDropsInMotorModeAreCountedApart) {
+  SupervisorRig rig;
+  hal::CanFrame junk{};
+  junk.id = 0x7F0;  // nobody's id: counted as unknown, never decoded
+  junk.len = 8;
+  const auto flood = [&] {
+    for (int i = 0; i < 6000; ++i) rig.port[0]->send({&junk, 1});
+  };
+  flood();  // disarmed, before the first cycle
+  rig.cycles(5);
+  const std::uint64_t at_start = rig.host[0]->counters().rx_dropped_overflow;
+  ASSERT_GT(at_start, 0u);
+  EXPECT_EQ(rig.supervisor->rx_dropped_in_motor_mode(0), 0u);
+  ASSERT_TRUE(rig.arm());
+  flood();
+  rig.cycles(5);
+  const std::uint64_t armed = rig.host[0]->counters().rx_dropped_overflow - at_start;
+  ASSERT_GT(armed, 0u);
+  EXPECT_EQ(rig.supervisor->rx_dropped_in_motor_mode(0), armed);
+  EXPECT_EQ(rig.supervisor->rx_dropped_in_motor_mode(1), 0u);
+  EXPECT_EQ(rig.supervisor->rx_dropped_in_motor_mode(hal::kMaxBuses), 0u);
+}
+
 TEST(Supervisor, BusDownFaultsAndAReArmWaitsForIt) {
   SupervisorRig rig;
   ASSERT_TRUE(rig.arm());

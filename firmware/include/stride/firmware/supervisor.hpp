@@ -184,6 +184,12 @@ class Supervisor final : public Controller {
   bool finished() const noexcept { return published_state_.load() == SupervisorState::kOff; }
   SupervisorState state() const noexcept { return published_state_.load(); }
   Issue active_issue() const noexcept { return active_issue_.load(); }
+  // Received frames a bus's socket lost (receive-queue overflow) while the drives were in motor
+  // mode; the rest of the bus's count is start-up (the sensors stream before the first cycle
+  // reads) or after shutdown. Read once the loop has stopped.
+  std::uint64_t rx_dropped_in_motor_mode(std::size_t bus) const noexcept {
+    return bus < hal::kMaxBuses ? rx_dropped_in_motor_mode_[bus] : 0;
+  }
   std::uint64_t fault_count() const noexcept { return fault_count_.load(); }
 
   // Reporter thread.
@@ -253,6 +259,7 @@ class Supervisor final : public Controller {
   std::array<hal::CanBusState, hal::kMaxBuses> bus_state_{};
   std::array<std::uint64_t, hal::kMaxBuses> tx_dropped_seen_{};
   std::array<std::uint32_t, hal::kMaxBuses> tx_drop_cycles_{};
+  std::array<std::uint64_t, hal::kMaxBuses> rx_dropped_seen_{}, rx_dropped_in_motor_mode_{};
   bool rejections_primed_ = false;
   std::int64_t last_step_ns_ = 0;
 
