@@ -65,9 +65,7 @@ struct CpuMonitor {
   bool realtime = false;
   std::uint64_t wakes = 0;
   std::int64_t max_ns = 0;
-  std::uint64_t over_5ms = 0;
-  std::uint64_t over_10ms = 0;
-  std::uint64_t over_20ms = 0;
+  std::uint64_t over_5ms = 0, over_10ms = 0, over_20ms = 0;  // wakes at least that late
   std::vector<std::uint32_t> bins = std::vector<std::uint32_t>(kBins + 1, 0);
   std::vector<Stall> worst;  // the largest stalls >= 5 ms, at most kWorst, largest first
 
