@@ -55,9 +55,17 @@ def run_attempt(args, cmd, attempt, tmp):
         rc = subprocess.call(cmd)
     finally:
         mon.send_signal(signal.SIGTERM)
-        mon.wait(timeout=10)
-    with open(report_path, encoding="utf-8") as f:
-        report = json.load(f)
+        try:
+            mon.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            mon.kill()
+            mon.wait()
+    try:
+        with open(report_path, encoding="utf-8") as f:
+            report = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"rig_attempts: no report from stride-hostmon ({e})", flush=True)
+        report = None
     return rc, report
 
 
@@ -79,7 +87,11 @@ def main():
     with tempfile.TemporaryDirectory(prefix="rig_attempts.") as tmp:
         for attempt in range(1, args.attempts + 1):
             rc, report = run_attempt(args, cmd, attempt, tmp)
-            healthy, summary = host_verdict(report, args.max_stall_ms, args.max_steal)
+            if report is None:
+                # Without the host's account a failure cannot be blamed on it: it stands.
+                healthy, summary = True, "host not measured"
+            else:
+                healthy, summary = host_verdict(report, args.max_stall_ms, args.max_steal)
             tag = f"rig_attempts: attempt {attempt}/{args.attempts}"
             if rc == 0:
                 print(f"{tag}: passed; {summary}", flush=True)

@@ -16,8 +16,11 @@ import rig_attempts  # noqa: E402
 FAKE_MON = r'''#!/usr/bin/python3
 import json, signal, sys, time
 out = sys.argv[sys.argv.index("--out") + 1]
-stall_ms = float(open(sys.argv[0] + ".stall").read())
+stall = open(sys.argv[0] + ".stall").read()
+stall_ms = float(stall) if stall != "none" else 0.0
 def done(*_):
+    if stall == "none":
+        sys.exit(0)  # a monitor that wrote nothing
     cpu = {"cpu": 0, "pinned": True, "realtime": True, "wakes": 100, "p50_us": 50, "p99_us": 200,
            "max_us": stall_ms * 1000, "over_5ms": 0, "over_10ms": 0,
            "over_20ms": int(stall_ms >= 20), "steal_s": 0.0,
@@ -92,6 +95,12 @@ class Attempts(unittest.TestCase):
         rc, n, out = self.run_with(50.0, 2)
         self.assertEqual((rc, n), (0, 2), out)
         self.assertIn("inconclusive", out)
+
+    def test_without_the_hosts_account_a_failure_stands(self):
+        rc, n, out = self.run_with("none", 0)
+        self.assertNotEqual(rc, 0)
+        self.assertEqual(n, 1, out)
+        self.assertIn("host not measured", out)
 
     def test_every_attempt_stalled_fails_saying_so(self):
         rc, n, out = self.run_with(50.0, 0)

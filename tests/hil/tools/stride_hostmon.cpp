@@ -106,6 +106,7 @@ void run_monitor(CpuMonitor& m, int prio, std::int64_t period_ns, std::int64_t t
   sched_param sp{};
   sp.sched_priority = prio;
   m.realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  m.worst.reserve(CpuMonitor::kWorst + 1);  // no allocation in the loop, where it would add latency
   std::int64_t next = now_ns() + period_ns;
   while (!g_stop.load(std::memory_order_relaxed)) {
     const timespec ts = to_timespec(next);
