@@ -514,7 +514,7 @@ void WalkingController::balance_recovery(double t_s) {
   // Judged only standing still after the start-up recentring, on the last cycle's admittance.
   const bool standing = fsm_.state() == WalkingState::kStanding && queue_.empty() &&
                         t_s - init_t_s_ > params_.standing_recentre_s &&
-                        !(sway_active_ && sway_.hold_feet && t_s < sway_end_s(sway_));
+                        !(sway_.hold_feet && swaying());
   DisturbanceInput di;
   di.t_s = t_s;
   di.delta_com_m = admittance_.com_offset_m();
@@ -1116,6 +1116,45 @@ const WalkingOutput& WalkingController::step(const SensorInput& in) {
     }
     Eigen::Vector3d corr =
         params_.pelvis_attitude_kp * err + params_.pelvis_attitude_ki_per_s * attitude_integral_;
+    // The feedback hands the pelvis pitch and roll over to the compliance (yaw stays its own).
+    // Both set the same IK target: the compliance yields mu of the measured tilt, the feedback
+    // leans against the remaining error, (1 - mu) of the tilt, by kp. Summed, the roll stiffness
+    // the joints present is (1 - mu) (1 + kp) of their own, so at kp = 1 the compliance buys
+    // back only the stiffness the feedback added: for mu < kp / (1 + kp) the command still leans
+    // against the tilt. A lightly loaded foot cannot turn the pelvis upright; it turns with the
+    // difference between the measured and the commanded pelvis, (1 - mu) (1 + kp) of the tilt,
+    // and rolls onto its edge: the feedback made the swaying robot tip a foot as early with mu =
+    // 0.45 as with mu = 0. Its gain therefore falls linearly with mu and is gone at
+    // mu = kp / (1 + kp), where the compliance's yield (mu) equals the feedback's counter-lean
+    // (kp (1 - mu)); above it the compliance alone sets pitch and roll, and the foot's share of
+    // the tilt is the bare (1 - mu). With mu = 0 nothing changes: the feedback keeps its full
+    // stiffening. The hand-over holds while standing on both feet, the situation the compliance
+    // is for; once stepping, a single stance foot carries the pelvis and the feedback there
+    // fights the swing leg's reaction and the weight shifts, the job it was tuned for (handed
+    // over while stepping too, the walking scenarios changed: the estimator's contact state
+    // disagreed with the truth away from transitions, and the single-step recovery of the Fig. 2
+    // double push no longer fell). It blends back over the first transfer from standing, and to
+    // the hand-over over kStandingBlend_s after stopping, so the command does not jump.
+    // (Low-passing the proportional term instead, 1.6 s, did not help: lagged by ~90 deg at the 1
+    // Hz sway it acts as a second integrator; the integral alone already tipped the foot early.)
+    constexpr double kStandingBlend_s = 0.5;
+    const double kp = params_.pelvis_attitude_kp;
+    const double handover_mu = kp > 0.0 ? kp / (1.0 + kp) : 0.0;
+    const double standing_share =
+        ac.mu <= 0.0 ? 1.0
+                     : (handover_mu > 0.0 ? std::clamp(1.0 - ac.mu / handover_mu, 0.0, 1.0) : 0.0);
+    double standing_weight = 0.0;  // 1: the standing hand-over in full
+    if (fo.state == WalkingState::kStanding) {
+      standing_weight = std::clamp((t - fo.phase_start_s) / kStandingBlend_s, 0.0, 1.0);
+      if (fo.transitions == 0) standing_weight = 1.0;  // never walked: nothing to blend from
+    } else if (fo.state == WalkingState::kDoubleSupport && fo.first_step &&
+               std::isfinite(fo.phase_end_s) && fo.phase_end_s > fo.phase_start_s) {
+      standing_weight =
+          1.0 - std::clamp((t - fo.phase_start_s) / (fo.phase_end_s - fo.phase_start_s), 0.0, 1.0);
+    }
+    const double tilt_share = 1.0 - standing_weight * (1.0 - standing_share);
+    corr.x() *= tilt_share;
+    corr.y() *= tilt_share;
     if (corr.norm() > lim) corr *= lim / corr.norm();
     target_.world_R_pelvis =
         (corr.norm() > 0.0 ? Eigen::AngleAxisd(corr.norm(), corr.normalized()).toRotationMatrix()

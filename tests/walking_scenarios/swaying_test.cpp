@@ -18,25 +18,42 @@
 // long, SwayingLimit), largest amplitude in m:
 //   mu                                      0.00   0.15   0.30   0.45   0.60
 //   paper, Table I (COMAN, until it falls)  0.062  0.070  0.085  0.099  0.120
-//   shipped (pelvis attitude feedback on)
+//   shipped (pelvis attitude feedback on, its pitch/roll handed over to the compliance standing)
+//     withstood (no fall, no tip)           0.035  0.035  0.035  0.040  0.055
+//     no fall                               0.090  0.085  0.070  0.080  0.085
+//   hand-over also while stepping (not shipped: estimator-contact and Fig. 2 push tests fail)
+//     withstood (no fall, no tip)           0.035  0.035  0.040  0.040  0.075
+//     no fall                               0.090  0.085  0.075  0.080  0.090
+//   before the hand-over (feedback at full gain whatever mu)
 //     withstood (no fall, no tip)           0.035  0.035  0.035  0.035  0.040
 //     no fall                               0.090  0.085  0.085  0.080  0.080
 //   pelvis attitude feedback off (kp = ki = 0)
 //     withstood (no fall, no tip)           0.035  0.035  0.040  0.045  0.070
 //     no fall                               0.085  0.085  0.080  0.085  0.090
-//   both feet in contact (either config)    0.020  0.020  0.020  0.020  0.020
+//   both feet in contact (every config)     0.020  0.020  0.020  0.020  0.020
 // Every withstood range ended by a foot tip, never by a fall.
-// With the shipped config the withstood amplitude does NOT rise with mu as in the paper (flat,
-// +5 mm at 0.60) and the fall limit falls slightly with it. The reason measured: the pelvis
-// attitude feedback (walking_controller: the IK's pelvis orientation leans against the error to
-// the desired orientation with kp 1, ki 2/s) cancels most of the compliance: the desired
-// orientation follows mu times the measured roll and the feedback adds kp times the error to it,
-// (mu - 1) times the roll: the commanded roll is about (2 mu - 1) times the measured one (plus
-// the integral), against the roll for mu < 0.5, instead of mu times it. Without that feedback the
-// withstood amplitude rises with mu, 0.035 -> 0.070 m, close to the paper's ratio (0.062 ->
-// 0.120 m): the unloaded foot's tilt at 0.060 m is 0.071 rad with mu = 0, 0.031 rad with mu =
-// 0.60. The 0.070 m at mu = 0.60 is threshold-sensitive: the sole rise sits at 4.6-5.1 mm from
-// 0.060 to 0.085 m (a 6 mm threshold would give 0.085 m). The fall limit hardly depends on mu:
+// Why the feedback had to yield: the pelvis attitude feedback (walking_controller: the IK's
+// pelvis orientation leans against the error to the desired orientation with kp 1, ki 2/s) at
+// full gain cancelled most of the compliance: the desired orientation follows mu times the
+// measured roll and the feedback adds kp times the error to it, (mu - 1) times the roll: the
+// commanded roll is about (2 mu - 1) times the measured one (plus the integral), against the
+// roll for mu < 0.5, instead of mu times it. The lightly loaded foot turns with the difference
+// between the measured and the commanded pelvis roll, (1 - mu) (1 + kp) of the roll, and tips.
+// The controller now scales the feedback's pitch and roll (not yaw) by 1 - mu / (kp / (1 + kp)),
+// clamped to [0, 1], while standing (FSM Standing; blended over 0.5 s after a stop and back over
+// the first transfer): full at mu = 0 (unchanged), half at the shipped 0.25, none from mu = 0.5
+// (kp = 1); while stepping the feedback keeps its full gain. The shipped withstood amplitude then
+// rises with mu (+0.020 m at 0.60). The two hand-over rows differ although the sway itself runs
+// with the same gains (standing): the robot enters it from the widening step in another state,
+// and at mu = 0.60 the sole rise sits at the 5 mm threshold (0.060 m: 5.7 mm; 0.055 m: 4.3 mm).
+// Alternatives measured (at every FSM state; SwayingProbe scans from 0.025 m; withstood limit at
+// mu 0 / 0.60, m): the feedback scaled by (1 - mu) 0.035 / 0.045, by (1 - mu)^2 0.035 / 0.055
+// (0.035 at 0.15-0.45); its proportional term on the error low-passed at 1.6 s (integral
+// unchanged) 0.035 / 0.040; kp 1, ki 0 at full gain 0.035 / 0.045; kp 0, ki 2/s 0.035 / 0.050.
+// The unloaded foot's tilt at 0.060 m without the feedback is 0.071 rad with mu = 0, 0.031 rad
+// with mu = 0.60. The limits at mu = 0.60 are threshold-sensitive: the sole rise sits near the
+// 5 mm threshold over a range of amplitudes (without the feedback 4.6-5.1 mm from 0.060 to
+// 0.085 m; a 6 mm threshold would give 0.085 m). The fall limit hardly depends on mu:
 // past ~0.085 m the reference ZMP (amplitude A (1 + (2 pi f / omega)^2) ~ 3.2 A) leaves the
 // feet (0.22 m from the centre) and the robot rolls over the loaded foot's edge. The contact
 // limit is the weight split: the unloaded foot goes below 10 N at 0.025 m whatever mu.
@@ -45,10 +62,10 @@
 // depends on the phase (mu = 0 falls at 0.040-0.060 and 0.080 m but not 0.070 m; mu = 0.60
 // stands up to 0.080 m): hence hold_feet, the paper's "without moving the feet".
 //
-// Label scenario (CI): the TESTs below (the shipped mu withstands 0.030 m; 0.040 m is withstood
-// with mu = 0.60, not with mu = 0, and 0.050 m likewise without the attitude feedback; the
-// command's validation). Label long (SwayingLimit): the sweeps, which print the table's rows.
-// STRIDE_SWAY="mu amplitude [hold_feet [kp ki]]" runs one sway (SwayingProbe).
+// Label scenario (CI): the TESTs below (the shipped mu withstands 0.030 m; in the shipped config
+// 0.050 m is withstood with mu = 0.60, not with mu = 0, and likewise without the attitude
+// feedback; the command's validation). Label long (SwayingLimit): the sweeps, which print the
+// table's rows. STRIDE_SWAY="mu amplitude [hold_feet [kp ki]]" runs one sway (SwayingProbe).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -218,12 +235,14 @@ TEST(Swaying, ShippedMuWithstandsAModerateSway) {
   EXPECT_EQ(r.triggers, 0u);  // suspended during the sway, and nothing left after it
 }
 
-// CI: the sway the attitude compliance is needed for, with the shipped pelvis attitude feedback
-// (measured: 0.040 m tips a foot with mu = 0, sole rise 6.3 mm, not with mu = 0.60, 3.9 mm) and
-// without it (0.050 m: 9.0 mm against 3.5 mm).
+// CI: the withstood amplitude rises with mu in the shipped config (the pelvis attitude feedback
+// handed over to the compliance while standing; measured: 0.050 m tips a foot with mu = 0, sole
+// rise 8.7 mm, tilt 0.065 rad, not with mu = 0.60, 3.5 mm, 0.029 rad; before the hand-over
+// mu = 0.60 tipped from 0.045 m, so this fails without it) and without the feedback (0.050 m:
+// 9.0 mm against 3.5 mm).
 TEST(Swaying, AttitudeComplianceKeepsTheFeetFlat) {
-  EXPECT_TRUE(sway(0.60, 0.040).withstood());
-  EXPECT_FALSE(sway(0.0, 0.040).withstood());
+  EXPECT_TRUE(sway(0.60, 0.050).withstood());
+  EXPECT_FALSE(sway(0.0, 0.050).withstood());
   EXPECT_TRUE(sway(0.60, 0.050, true, attitude_feedback_off()).withstood());
   EXPECT_FALSE(sway(0.0, 0.050, true, attitude_feedback_off()).withstood());
 }

@@ -44,7 +44,12 @@ def main():
     import json
     with open(report) as f:
         rep = json.load(f)
-    plan = yaml.safe_load(open(scenario))["walk"]["footsteps"]
+    scen = yaml.safe_load(open(scenario))
+    plan = scen["walk"]["footsteps"]
+    drift = scen.get("drift", {})
+    reach_m = max(math.hypot(p["x"], p["y"]) for p in plan)
+    max_drift_m = len(plan) * (math.hypot(*drift.get("per_step_m", [0.0, 0.0]))
+                               + abs(drift.get("per_step_rad", 0.0)) * reach_m)
 
     steps = rows(prefix + ".footsteps.csv")
     decisions = rows(prefix + ".corrections.csv")
@@ -79,10 +84,12 @@ def main():
         if (r["corrected"] == "1") != (d > 1e-5 or dyaw > 1e-5):
             fail("step %s: corrected=%s but moved %.6f m / %.6f rad" % (r["number"],
                                                                         r["corrected"], d, dyaw))
-        # One correction is bounded per two steps (0.05 m forward, 0.04 m lateral); over a short
-        # walk with 1 cm/step drift a step never moves more than the drift of the walk.
-        if d > 0.01 * len(plan) + 0.05:
-            fail("step %s moved %.3f m from its plan" % (r["number"], d))
+        # A step never moves more than the odometry drift of the walk (the scenario's): per step
+        # its translation, plus its yaw turning the estimate about the start, over the plan's
+        # reach (one correction is bounded per two steps, 0.05 m forward, 0.04 m lateral).
+        if d > max_drift_m + 0.05:
+            fail("step %s moved %.3f m from its plan (drift bound %.3f m)"
+                 % (r["number"], d, max_drift_m + 0.05))
     landed = [r for r in played if r["landed_t_s"]]
     if len(landed) < len(plan):
         fail("%d steps landed, %d planned" % (len(landed), len(plan)))
