@@ -59,6 +59,12 @@ def capture_drops(run):
     return drops
 
 
+def motor_mode_losses(fw):
+    """{bus name: received frames the firmware lost while the drives were in motor mode} from its
+    report (None where the report has no such count)."""
+    return {b["name"]: b.get("rx_dropped_in_motor_mode") for b in fw.get("buses", [])}
+
+
 def read_candump(path, interfaces):
     """{interface index: [(t_s, id, bytes)]} from a candump -L log."""
     frames = {i: [] for i in range(len(interfaces))}
@@ -208,8 +214,8 @@ def main():
     print("  received frames lost by the firmware: " + ", ".join(
         "%s %d in motor mode (%d in all)" % (b["name"], b.get("rx_dropped_in_motor_mode", -1),
                                              b["rx_dropped_overflow"]) for b in fw["buses"]))
-    numbers["rx_dropped_in_motor_mode"] = {
-        b["name"]: b.get("rx_dropped_in_motor_mode") for b in fw["buses"]}
+    lost = motor_mode_losses(fw)
+    numbers["rx_dropped_in_motor_mode"] = lost
     steps = fw["controller_report"]["steps_taken"]
     print("simulator: fell %s, max pelvis descent %.3f m/s, min pelvis height %.3f m, final base "
           "(%.3f, %.3f, %.3f), gantry catches %d, real-time factor %.2f, its late periods %s" % (
@@ -260,7 +266,6 @@ def main():
             % (len(fw["faults"]), len(fault_boxes)))
 
     if a.mode == "walk":
-        lost = {b["name"]: b.get("rx_dropped_in_motor_mode") for b in fw["buses"]}
         c.check(all(v == 0 for v in lost.values()),
                 "the firmware lost no received frame while the drives were in motor mode (%s)"
                 % ", ".join("%s %s" % kv for kv in lost.items()))

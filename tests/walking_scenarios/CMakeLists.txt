@@ -6,17 +6,19 @@ set(STRIDE_WALKING_TEST_DEFS
   STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}"
   STRIDE_WALKING_SCENARIOS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 
-add_executable(test_walking_scenarios walking_scenarios_test.cpp)
-target_link_libraries(test_walking_scenarios PRIVATE stride_sim GTest::gtest_main)
-target_compile_definitions(test_walking_scenarios PRIVATE ${STRIDE_WALKING_TEST_DEFS})
-stride_target(test_walking_scenarios)
+# A GoogleTest executable over the lockstep simulator, with the scenario and robot directories.
+function(stride_scenario_test target)
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE stride_sim GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE ${STRIDE_WALKING_TEST_DEFS})
+  stride_target(${target})
+endfunction()
+
+stride_scenario_test(test_walking_scenarios walking_scenarios_test.cpp)
 gtest_discover_tests(test_walking_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
 
 # Trajectory following from localization (issue 8): closed vs open loop under drift.
-add_executable(test_trajectory_following_scenarios trajectory_following_test.cpp)
-target_link_libraries(test_trajectory_following_scenarios PRIVATE stride_sim GTest::gtest_main)
-target_compile_definitions(test_trajectory_following_scenarios PRIVATE ${STRIDE_WALKING_TEST_DEFS})
-stride_target(test_trajectory_following_scenarios)
+stride_scenario_test(test_trajectory_following_scenarios trajectory_following_test.cpp)
 gtest_discover_tests(test_trajectory_following_scenarios PROPERTIES LABELS scenario TIMEOUT 600)
 
 add_executable(test_walking_adapter walking_adapter_test.cpp)
@@ -32,15 +34,12 @@ stride_target(walking_probe)
 
 # Allocation proof: its own executable, because the firmware tests' malloc interposer replaces
 # malloc & co. for the whole process. Left out with the sanitizers (they own malloc): it skips.
-add_executable(test_walking_scenario_alloc walking_alloc_test.cpp)
+stride_scenario_test(test_walking_scenario_alloc walking_alloc_test.cpp)
 if(NOT STRIDE_SANITIZE)
   target_sources(test_walking_scenario_alloc PRIVATE ${CMAKE_SOURCE_DIR}/tests/firmware/malloc_counter.cpp)
   target_include_directories(test_walking_scenario_alloc PRIVATE ${CMAKE_SOURCE_DIR}/tests/firmware)
   target_compile_definitions(test_walking_scenario_alloc PRIVATE STRIDE_MALLOC_COUNTER=1)
 endif()
-target_link_libraries(test_walking_scenario_alloc PRIVATE stride_sim GTest::gtest_main)
-target_compile_definitions(test_walking_scenario_alloc PRIVATE ${STRIDE_WALKING_TEST_DEFS})
-stride_target(test_walking_scenario_alloc)
 gtest_discover_tests(test_walking_scenario_alloc PROPERTIES LABELS scenario TIMEOUT 300)
 
 if(STRIDE_BUILD_BENCHMARKS)
@@ -58,10 +57,7 @@ endif()
 
 # Standing push recovery (COMAN balance recovery, issue 7): 8 directions at the required impulse
 # (label scenario) and the limit sweeps (label long, never in CI).
-add_executable(test_standing_push standing_push_test.cpp)
-target_link_libraries(test_standing_push PRIVATE stride_sim GTest::gtest_main)
-target_compile_definitions(test_standing_push PRIVATE ${STRIDE_WALKING_TEST_DEFS})
-stride_target(test_standing_push)
+stride_scenario_test(test_standing_push standing_push_test.cpp)
 gtest_discover_tests(test_standing_push TEST_FILTER "*/StandingPush.*:StandingPushMechanism.*"
   PROPERTIES LABELS scenario TIMEOUT 600)
 gtest_discover_tests(test_standing_push TEST_FILTER "*/StandingPushLimit.*" TEST_PREFIX "long."
@@ -70,10 +66,7 @@ gtest_discover_tests(test_standing_push TEST_FILTER "*/StandingPushLimit.*" TEST
 # Walking push recovery (ESCHER step adjustment, issue 7): 16 cases (left/right/forward/backward
 # x mid-swing/double support x left/right swing) at the required impulse and the push only step
 # adjustment survives (label scenario); the limit sweeps (label long, never in CI).
-add_executable(test_walking_push walking_push_test.cpp)
-target_link_libraries(test_walking_push PRIVATE stride_sim GTest::gtest_main)
-target_compile_definitions(test_walking_push PRIVATE ${STRIDE_WALKING_TEST_DEFS})
-stride_target(test_walking_push)
+stride_scenario_test(test_walking_push walking_push_test.cpp)
 gtest_discover_tests(test_walking_push TEST_FILTER "*/WalkingPush.*:WalkingPushMechanism.*"
   PROPERTIES LABELS scenario TIMEOUT 900)
 gtest_discover_tests(test_walking_push TEST_FILTER "*/WalkingPushLimit.*" TEST_PREFIX "long."
@@ -91,10 +84,7 @@ endif()
 
 # COMAN's swaying waist experiment (issue 7, paper 002 Table I): a moderate sway withstood with
 # the shipped mu (label scenario); the largest amplitude per mu (label long, never in CI).
-add_executable(test_swaying swaying_test.cpp)
-target_link_libraries(test_swaying PRIVATE stride_sim GTest::gtest_main)
-target_compile_definitions(test_swaying PRIVATE ${STRIDE_WALKING_TEST_DEFS})
-stride_target(test_swaying)
+stride_scenario_test(test_swaying swaying_test.cpp)
 gtest_discover_tests(test_swaying TEST_FILTER "Swaying.*" PROPERTIES LABELS scenario TIMEOUT 600)
 gtest_discover_tests(test_swaying TEST_FILTER "*/SwayingLimit.*" TEST_PREFIX "long."
   PROPERTIES LABELS long TIMEOUT 7200)

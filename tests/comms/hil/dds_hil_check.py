@@ -118,7 +118,7 @@ def main():
 
     fw_path = os.path.join(out, "firmware.json")
     fw = json.load(open(fw_path)) if os.path.exists(fw_path) else {}
-    lost = {b["name"]: b.get("rx_dropped_in_motor_mode") for b in fw.get("buses", [])}
+    lost = hil_check.motor_mode_losses(fw)
     check(bool(lost) and all(v == 0 for v in lost.values()),
           "the firmware lost no received frame while the drives were in motor mode (%s)"
           % ", ".join("%s %s" % kv for kv in lost.items()))
