@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 
 namespace stride::firmware {
@@ -173,6 +174,7 @@ SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const Ro
   SupervisorSettings s;
   for (const JointConfig& j : c.joints)
     s.damping_kd_Nm_s_per_rad.push_back(j.gains.kd_Nm_s_per_rad);
+  s.lowered_posture_rad.assign(c.joints.size(), std::numeric_limits<double>::quiet_NaN());
   if (!r) return s;
   const auto positive = greater_than(0.0);
   const auto non_negative = at_least(0.0);
@@ -197,6 +199,18 @@ SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const Ro
   s.still_time_s = r->get_or<double>("still_time_s", s.still_time_s, non_negative);
   s.shutdown_timeout_s = r->get_or<double>("shutdown_timeout_s", s.shutdown_timeout_s, positive);
   s.black_box_s = r->get_or<double>("black_box_s", s.black_box_s, in_range(0.1, 60.0));
+  s.lower_time_s = r->get_or<double>("lower_time_s", s.lower_time_s, in_range(0.1, 30.0));
+  s.support_hold_s = r->get_or<double>("support_hold_s", s.support_hold_s, in_range(0.0, 30.0));
+  s.support_fade_s = r->get_or<double>("support_fade_s", s.support_fade_s, in_range(0.0, 30.0));
+  if (auto low = r->optional_map("lowered_posture")) {
+    for (const std::string& name : low->keys()) {
+      const std::optional<std::size_t> j = c.joint_index(name);
+      if (!j) throw low->error(name, "unknown joint '" + name + "'");
+      const JointLimits& lim = c.joints[*j].limits;
+      s.lowered_posture_rad[*j] = low->get<double>(
+          name, Bounds<double>{lim.position_min_rad, lim.position_max_rad, false, false});
+    }
+  }
   if (auto kd = r->optional_map("damping_kd")) {
     for (const std::string& name : kd->keys()) {
       const std::optional<std::size_t> j = c.joint_index(name);

@@ -277,6 +277,7 @@ std::string run_report(const RunContext& c) {
   j.value("watchdog_stops", sc.watchdog_stops);
   j.value("setpoints_clamped", sc.setpoints_clamped);
   j.value("drive_gaps", sc.drive_gaps);
+  j.value("supported_damping_cycles", sc.supported_damping_cycles);
   j.end_object();
 
   j.begin_array("faults");

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <span>
 #include <stdexcept>
 
 namespace stride::firmware {
@@ -245,12 +247,53 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
   e.from = state_;
   e.to = s;
   emit(e);
+  const bool was_damping = damping_since_ns_ >= 0;
+  const bool damping = s == SupervisorState::kDamping || s == SupervisorState::kFault ||
+                       s == SupervisorState::kShutdownDamping;
+  if (damping && !was_damping) {
+    damping_since_ns_ = now_ns;
+    support_allowed_ = true;
+    lower_from_pending_ = true;
+  } else if (!damping) {
+    damping_since_ns_ = -1;
+  }
   state_ = s;
   published_state_.store(s);
 }
 
-void Supervisor::fill_damping(const hal::RobotState& st, hal::RobotCommand& cmd) const {
+double Supervisor::support_share(std::int64_t now_ns) const {
+  const SupervisorSettings& s = config_.supervisor;
+  if (damping_since_ns_ < 0 || !(s.support_fade_s > 0.0)) return 0.0;
+  const double t = 1e-9 * static_cast<double>(now_ns - damping_since_ns_) - s.lower_time_s -
+                   s.support_hold_s;
+  if (t <= 0.0) return 1.0;
+  const double u = t / s.support_fade_s;
+  if (u >= 1.0) return 0.0;
+  return 1.0 - u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);  // minimum jerk, 1 -> 0
+}
+
+void Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
+                              hal::RobotCommand& cmd, bool supported) {
   const std::size_t n = std::min(n_, cmd.num_joints);
+  const double share = supported && support_allowed_ && hooks_ ? support_share(now_ns) : 0.0;
+  const bool support =
+      share > 0.0 && hooks_->weight_support(st, std::span<double>(support_tau_Nm_.data(), n_));
+  if (support) ++counters_.supported_damping_cycles;
+  if (lower_from_pending_ && damping_since_ns_ >= 0) {
+    lower_from_pending_ = false;
+    for (std::size_t j = 0; j < n; ++j) {
+      const hal::JointState& js = st.joints[j];
+      lower_from_rad_[j] = js.valid && std::isfinite(js.q_rad)
+                               ? js.q_rad
+                               : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  // The lowering path's velocity (minimum jerk from where the joints were to the lowered posture):
+  // only while the weight is carried, so that the damping lowers the robot rather than fights it.
+  const SupervisorSettings& ss = config_.supervisor;
+  const double u = support ? 1e-9 * static_cast<double>(now_ns - damping_since_ns_) / ss.lower_time_s
+                           : 1.0;
+  const double rate = u < 1.0 ? 30.0 * u * u * (1.0 - u) * (1.0 - u) / ss.lower_time_s : 0.0;
   for (std::size_t j = 0; j < n; ++j) {
     hal::JointCommand& jc = cmd.joints[j];
     jc = {};
@@ -258,6 +301,14 @@ void Supervisor::fill_damping(const hal::RobotState& st, hal::RobotCommand& cmd)
     // kp is 0, so q only matters to a drive that ignores kp: send where the joint is.
     jc.q_rad = st.joints[j].valid && std::isfinite(st.joints[j].q_rad) ? st.joints[j].q_rad : 0.0;
     jc.kd_Nm_s_per_rad = limits_[j].damping_kd;
+    if (support && std::isfinite(support_tau_Nm_[j])) {
+      jc.tau_ff_Nm = std::clamp(share * support_tau_Nm_[j], -effort_max_[j], effort_max_[j]);
+    }
+    const double to = j < ss.lowered_posture_rad.size() ? ss.lowered_posture_rad[j]
+                                                        : std::numeric_limits<double>::quiet_NaN();
+    if (rate > 0.0 && std::isfinite(to) && std::isfinite(lower_from_rad_[j])) {
+      jc.dq_radps = (to - lower_from_rad_[j]) * rate;
+    }
   }
 }
 
@@ -604,6 +655,8 @@ void Supervisor::refuse_arming(std::int64_t now_ns, const Finding& f) {
   SupervisorState back = before_arming_;
   if (back == SupervisorState::kDisarmed && motors_enabled_) back = SupervisorState::kDamping;
   set_state(now_ns, back);
+  // Back to the damping it came from, which had let the robot down already: no new support.
+  support_allowed_ = false;
 }
 
 void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
@@ -618,6 +671,18 @@ void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
   e.finding = r;
   emit(e);
   set_state(now_ns, SupervisorState::kFault);
+  // The weight support is computed from the measured posture, attitude and foot loads: not from
+  // measurements the fault says are stale or corrupt.
+  switch (r.issue) {
+    case Issue::kImuStale:
+    case Issue::kFtStale:
+    case Issue::kNonFiniteState:
+    case Issue::kNonFiniteEstimate:
+      support_allowed_ = false;
+      break;
+    default:
+      break;
+  }
   watchdog_armed_ = false;
   fault_count_.fetch_add(1);
 }
@@ -751,7 +816,7 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
       break;  // the core reset every request to kNone: nothing is sent
 
     case SupervisorState::kProbing: {
-      fill_damping(st, cmd);
+      fill_damping(now_ns, st, cmd, false);
       bool all = n == n_;
       for (std::size_t j = 0; j < n; ++j) {
         answered_[j] = answered_[j] || st.joints[j].fresh;
@@ -789,7 +854,7 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
     }
 
     case SupervisorState::kEnabling:
-      fill_damping(st, cmd);
+      fill_damping(now_ns, st, cmd, false);
       if (enable_next_ < n) {
         hal::JointCommand& jc = cmd.joints[enable_next_++];
         jc = {};
@@ -839,19 +904,23 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
       f.t_ns = now_ns;
       if (check_inner(st, cmd, f)) {
         enter_fault(now_ns, f);
-        fill_damping(st, cmd);
+        fill_damping(now_ns, st, cmd, true);
       }
       break;
     }
 
     case SupervisorState::kDamping:
     case SupervisorState::kFault:
-      fill_damping(st, cmd);
+      fill_damping(now_ns, st, cmd, true);
       break;
 
     case SupervisorState::kShutdownDamping: {
-      fill_damping(st, cmd);
-      bool still = true;
+      fill_damping(now_ns, st, cmd, true);
+      // While the support lasts the robot is being let down: stillness and the time-out count
+      // from its end.
+      const bool supporting = support_allowed_ && hooks_ && support_share(now_ns) > 0.0;
+      if (supporting) shutdown_start_ns_ = now_ns;
+      bool still = !supporting;
       for (std::size_t j = 0; j < n; ++j) {
         // A silent joint cannot be judged; the time-out bounds the wait.
         const hal::JointState& js = st.joints[j];

@@ -62,6 +62,18 @@ WalkingControllerAdapter::WalkingControllerAdapter(const RobotConfig& robot,
   }
   if (!robot.imu) throw std::runtime_error("walking controller: needs an imu");
   walking_ = std::make_unique<control::WalkingController>(model_, control_.walking);
+  {
+    const control::StateEstimatorParams& e = control_.walking.estimator;
+    control::WeightSupportParams wp;
+    wp.foot_length_m = e.foot_length_m;
+    wp.foot_width_m = e.foot_width_m;
+    support_ = std::make_unique<control::WeightSupport>(
+        model_, std::array<std::string_view, 2>{e.frames.sole[0], e.frames.sole[1]},
+        e.frames.imu, wp);
+  }
+  support_q_rad_.setZero(static_cast<Eigen::Index>(n_));
+  support_dq_radps_.setZero(static_cast<Eigen::Index>(n_));
+  support_tau_Nm_.setZero(static_cast<Eigen::Index>(n_));
   input_.q_rad.setZero(static_cast<Eigen::Index>(n_));
   input_.dq_radps.setZero(static_cast<Eigen::Index>(n_));
   hold_command_.num_joints = n_;
@@ -284,6 +296,29 @@ void WalkingControllerAdapter::fill_input(std::int64_t now_ns, const hal::RobotS
     f.force_N = Eigen::Vector3d(ft.force_N[0], ft.force_N[1], ft.force_N[2]);
     f.torque_Nm = Eigen::Vector3d(ft.torque_Nm[0], ft.torque_Nm[1], ft.torque_Nm[2]);
   }
+}
+
+bool WalkingControllerAdapter::weight_support(const hal::RobotState& state,
+                                              std::span<double> tau_Nm) {
+  if (state.num_joints < n_ || tau_Nm.size() < n_ || !state.imu.valid) return false;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!state.joints[i].valid) return false;
+    support_q_rad_[static_cast<Eigen::Index>(i)] = state.joints[i].q_rad;
+    support_dq_radps_[static_cast<Eigen::Index>(i)] = state.joints[i].dq_radps;
+  }
+  std::array<double, 2> fz_N{};
+  for (int s = 0; s < 2; ++s) {
+    const std::size_t k = static_cast<std::size_t>(ft_index_[s]);
+    if (k >= state.num_ft || !state.ft[k].valid) return false;
+    fz_N[static_cast<std::size_t>(s)] = state.ft[k].force_N[2];
+  }
+
+  const hal::ImuState& imu = state.imu;
+  const Eigen::Quaterniond world_q_imu(imu.world_q_imu_wxyz[0], imu.world_q_imu_wxyz[1],
+                                       imu.world_q_imu_wxyz[2], imu.world_q_imu_wxyz[3]);
+  if (!support_->compute(support_q_rad_, support_dq_radps_, world_q_imu, fz_N, support_tau_Nm_).ok) return false;
+  for (std::size_t i = 0; i < n_; ++i) tau_Nm[i] = support_tau_Nm_[static_cast<Eigen::Index>(i)];
+  return true;
 }
 
 bool WalkingControllerAdapter::ready_to_walk(const hal::RobotState& /*state*/) const {

@@ -250,6 +250,11 @@ supervisor:
   still_time_s: 0.3
   shutdown_timeout_s: 5.0
   black_box_s: 5.0
+  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.2, l_ankle_pitch: -1.0,
+                    r_hip_pitch: -1.2, r_knee: 2.2, r_ankle_pitch: -1.0}
+  lower_time_s: 2.0
+  support_hold_s: 0.5
+  support_fade_s: 6.0
   damping_kd:
     l_hip_yaw: 1.0
     l_hip_roll: 4.0

@@ -120,6 +120,17 @@ struct SupervisorSettings {
   double still_time_s = 0.3;          // ... for this long
   double shutdown_timeout_s = 5.0;    // shutdown damping gives up waiting after this
   double black_box_s = 5.0;           // seconds of cycle data kept for the black box
+  // Lowering on damping. Every damping state (fault, damp, shutdown) carries the robot's weight at
+  // first (the inner controller's weight_support(), when it offers one) while the drives' damping
+  // pulls the joints at the velocities of a minimum-jerk path from where they were to
+  // lowered_posture_rad over lower_time_s (kp stays 0: a velocity reference, no position servo);
+  // it holds the support for support_hold_s more, then fades it out over support_fade_s.
+  // support_fade_s 0: damping alone. lowered_posture_rad: per joint, NaN = no velocity reference
+  // (the map `lowered_posture` names the joints that have one).
+  std::vector<double> lowered_posture_rad;
+  double lower_time_s = 2.0;
+  double support_hold_s = 0.5;
+  double support_fade_s = 3.0;
   std::vector<double> damping_kd_Nm_s_per_rad;  // per joint (RobotConfig::joints order)
 };
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "stride/hal/robot_hal.hpp"
 
@@ -23,6 +24,18 @@ class SupervisedController {
   // False when the controller's state estimate holds a NaN or infinity (checked every cycle, after
   // step()).
   virtual bool estimate_finite() const { return true; }
+
+  // Joint torques (the config's joint order) that carry the robot's weight at the posture `state`
+  // measures, through the feet that carry load (control/weight_support.hpp): the feed-forward the
+  // supervisor adds to its damping setpoints and fades out, so that a robot on the ground is
+  // lowered rather than folding under its weight. False (tau untouched) when the controller has no
+  // model or the measurements do not allow it (a joint, the IMU or an F/T sensor not valid).
+  // Called on the cycle's thread while the supervisor damps; real-time: no allocation.
+  virtual bool weight_support(const hal::RobotState& state, std::span<double> tau_Nm) {
+    (void)state;
+    (void)tau_Nm;
+    return false;
+  }
 
   // Called on the cycle's thread just before the first step() after the supervisor hands the robot
   // to this controller: at the end of every arming ramp, re-arms after a fault included. The robot

@@ -152,6 +152,7 @@ struct SupervisorCounters {
   std::uint64_t watchdog_stops = 0;
   std::uint64_t setpoints_clamped = 0;  // inner controller's q/tau_ff clamped into the limits
   std::uint64_t drive_gaps = 0;         // inner controller sent no setpoint to an armed joint
+  std::uint64_t supported_damping_cycles = 0;  // damping cycles that carried weight support
   // With a gantry hoist in the config: arms that ended by releasing the robot, and when the last
   // release was sent (monotonic; -1 never).
   std::uint64_t gantry_releases = 0;
@@ -217,7 +218,11 @@ class Supervisor final : public Controller {
   bool check_arming(const hal::RobotState& st, Finding& f) const;
   bool sensors_ok(const hal::RobotState& st, Finding& f) const;
   bool check_inner(const hal::RobotState& st, hal::RobotCommand& cmd, Finding& f);
-  void fill_damping(const hal::RobotState& st, hal::RobotCommand& cmd) const;
+  // Damping on every joint; `supported`: with the weight support's feed-forward while it lasts.
+  void fill_damping(std::int64_t now_ns, const hal::RobotState& st, hal::RobotCommand& cmd,
+                    bool supported);
+  // The share of the weight support left (1 -> 0) this long into damping.
+  double support_share(std::int64_t now_ns) const;
   void emit(const SupervisorEvent& e) { events_.push(e); }
   double tilt_rad(const hal::RobotState& st) const;
   bool monitoring() const;
@@ -270,6 +275,13 @@ class Supervisor final : public Controller {
   // Shutdown.
   std::int64_t shutdown_start_ns_ = 0;
   std::int64_t still_since_ns_ = -1;
+  // Weight support while damping: since when the drives are damped (-1: not damping), whether the
+  // fault allows it, and the torques of this cycle.
+  std::int64_t damping_since_ns_ = -1;
+  bool support_allowed_ = true;
+  std::array<double, hal::kMaxJoints> support_tau_Nm_{};
+  std::array<double, hal::kMaxJoints> lower_from_rad_{};  // NaN: no velocity reference
+  bool lower_from_pending_ = false;                        // taken at the first damping cycle
   int exit_cycles_ = 0;
   int gantry_release_cycles_ = 0;
 

@@ -32,9 +32,11 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 
 #include "stride/control/robot_model.hpp"
 #include "stride/control/walking_controller.hpp"
+#include "stride/control/weight_support.hpp"
 #include "stride/firmware/commands.hpp"
 #include "stride/firmware/config.hpp"
 #include "stride/firmware/control_config.hpp"
@@ -65,6 +67,9 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   control::WalkingController& walking() { return *walking_; }
   const control::SensorInput& sensor_input() const { return input_; }
   std::uint64_t late_rejections() const { return late_rejections_; }
+  // SupervisedController::weight_support: the torques that carry the weight at the measured
+  // posture (control::WeightSupport). Cycle's thread; allocation free.
+  bool weight_support(const hal::RobotState& state, std::span<double> tau_Nm);
 
  private:
   bool validate_walk(const Command& command, const char** reason);
@@ -85,6 +90,8 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   std::array<int, 2> ft_index_{-1, -1};  // RobotState::ft index of the left / right sensor
   control::RobotModel model_;
   std::unique_ptr<control::WalkingController> walking_;
+  std::unique_ptr<control::WeightSupport> support_;
+  Eigen::VectorXd support_q_rad_, support_dq_radps_, support_tau_Nm_;
   PostureHold startup_;
   PostureHold recovery_;
   PostureHold* hold_;  // the one running in kStartup
