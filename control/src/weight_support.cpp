@@ -42,14 +42,12 @@ const WeightSupportResult& WeightSupport::compute(const Eigen::Ref<const Eigen::
   tau_Nm.setZero();
   const int n = model_.num_joints();
   if (q_rad.size() != n || dq_radps.size() != n || tau_Nm.size() != n || !q_rad.allFinite() ||
-      !dq_radps.allFinite() ||
-      !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5) ||
+      !dq_radps.allFinite() || !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5) ||
       !std::isfinite(fz_N[0]) || !std::isfinite(fz_N[1])) {
     return out_;
   }
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
-  world_T_pelvis.linear() =
-      world_q_imu.normalized().toRotationMatrix() * pelvis_R_imu_.transpose();
+  world_T_pelvis.linear() = world_q_imu.normalized().toRotationMatrix() * pelvis_R_imu_.transpose();
   model_.update(world_T_pelvis, q_rad);
   model_.gravity_torques(g_);
   tau_Nm = g_.tail(n);
@@ -68,13 +66,14 @@ const WeightSupportResult& WeightSupport::compute(const Eigen::Ref<const Eigen::
   const int still = loaded[0] && (!loaded[1] || fz_N[0] >= fz_N[1]) ? 0 : 1;
   model_.frame_jacobian(sole_[still], J_);
   const Eigen::Matrix<double, 6, 6> J_base = J_.leftCols<6>();
-  const Eigen::Matrix<double, 6, 1> joint_twist = J_.rightCols(n) * dq_radps;
+  Eigen::Matrix<double, 6, 1> joint_twist;
+  joint_twist.noalias() = J_.rightCols(n) * dq_radps;
   nu_.head<6>() = -J_base.partialPivLu().solve(joint_twist);
   nu_.tail(n) = dq_radps;
   model_.com_jacobian(J_com_);
-  out_.com_velocity_mps = J_com_ * nu_;
-  const double height_m = std::max(
-      out_.com_world_m.z() - model_.world_T_frame(sole_[still]).translation().z(), 0.1);
+  out_.com_velocity_mps.noalias() = J_com_ * nu_;
+  const double height_m =
+      std::max(out_.com_world_m.z() - model_.world_T_frame(sole_[still]).translation().z(), 0.1);
   const double omega = std::sqrt(model_.gravity().norm() / height_m);
 
   const Eigen::Vector3d weight_N = -model_.total_mass() * model_.gravity();
@@ -82,7 +81,7 @@ const WeightSupportResult& WeightSupport::compute(const Eigen::Ref<const Eigen::
   // the measured loads: following those would feed a lean back into the torques that caused it.
   std::array<double, 2> share{};
   const Eigen::Vector2d c = out_.com_world_m.head<2>() +
-                           params_.com_velocity_gain / omega * out_.com_velocity_mps.head<2>();
+                            params_.com_velocity_gain / omega * out_.com_velocity_mps.head<2>();
   const Eigen::Vector2d p_l = model_.world_T_frame(sole_[0]).translation().head<2>();
   const Eigen::Vector2d p_r = model_.world_T_frame(sole_[1]).translation().head<2>();
   if (out_.loaded_feet == 2) {
@@ -100,7 +99,8 @@ const WeightSupportResult& WeightSupport::compute(const Eigen::Ref<const Eigen::
     const Eigen::Isometry3d& world_T_sole = model_.world_T_frame(sole_[i]);
     const Eigen::Vector3d p_sole = world_T_sole.translation();
     // The offset in the sole's own axes, clamped into its rectangle.
-    Eigen::Vector3d d = world_T_sole.linear().transpose() * Eigen::Vector3d(offset.x(), offset.y(), 0.0);
+    Eigen::Vector3d d =
+        world_T_sole.linear().transpose() * Eigen::Vector3d(offset.x(), offset.y(), 0.0);
     const Eigen::Vector2d wanted = d.head<2>();
     d.x() = std::clamp(d.x(), -0.5 * params_.foot_length_m, 0.5 * params_.foot_length_m);
     d.y() = std::clamp(d.y(), -0.5 * params_.foot_width_m, 0.5 * params_.foot_width_m);

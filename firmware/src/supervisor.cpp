@@ -252,7 +252,9 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
                        s == SupervisorState::kShutdownDamping;
   if (damping && !was_damping) {
     damping_since_ns_ = now_ns;
-    support_allowed_ = true;
+    // Only a robot the firmware was holding up is let down; damping that resumes after an arm
+    // attempt (probing, enabling) finds it already down and stays damping alone.
+    support_allowed_ = state_ == SupervisorState::kActive || state_ == SupervisorState::kRamping;
     lower_from_pending_ = true;
   } else if (!damping) {
     damping_since_ns_ = -1;
@@ -264,8 +266,8 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
 double Supervisor::support_share(std::int64_t now_ns) const {
   const SupervisorSettings& s = config_.supervisor;
   if (damping_since_ns_ < 0 || !(s.support_fade_s > 0.0)) return 0.0;
-  const double t = 1e-9 * static_cast<double>(now_ns - damping_since_ns_) - s.lower_time_s -
-                   s.support_hold_s;
+  const double t =
+      1e-9 * static_cast<double>(now_ns - damping_since_ns_) - s.lower_time_s - s.support_hold_s;
   if (t <= 0.0) return 1.0;
   const double u = t / s.support_fade_s;
   if (u >= 1.0) return 0.0;
@@ -283,16 +285,15 @@ void Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
     lower_from_pending_ = false;
     for (std::size_t j = 0; j < n; ++j) {
       const hal::JointState& js = st.joints[j];
-      lower_from_rad_[j] = js.valid && std::isfinite(js.q_rad)
-                               ? js.q_rad
-                               : std::numeric_limits<double>::quiet_NaN();
+      lower_from_rad_[j] =
+          js.valid && std::isfinite(js.q_rad) ? js.q_rad : std::numeric_limits<double>::quiet_NaN();
     }
   }
   // The lowering path's velocity (minimum jerk from where the joints were to the lowered posture):
   // only while the weight is carried, so that the damping lowers the robot rather than fights it.
   const SupervisorSettings& ss = config_.supervisor;
-  const double u = support ? 1e-9 * static_cast<double>(now_ns - damping_since_ns_) / ss.lower_time_s
-                           : 1.0;
+  const double u =
+      support ? 1e-9 * static_cast<double>(now_ns - damping_since_ns_) / ss.lower_time_s : 1.0;
   const double rate = u < 1.0 ? 30.0 * u * u * (1.0 - u) * (1.0 - u) / ss.lower_time_s : 0.0;
   for (std::size_t j = 0; j < n; ++j) {
     hal::JointCommand& jc = cmd.joints[j];
@@ -655,8 +656,6 @@ void Supervisor::refuse_arming(std::int64_t now_ns, const Finding& f) {
   SupervisorState back = before_arming_;
   if (back == SupervisorState::kDisarmed && motors_enabled_) back = SupervisorState::kDamping;
   set_state(now_ns, back);
-  // Back to the damping it came from, which had let the robot down already: no new support.
-  support_allowed_ = false;
 }
 
 void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
@@ -671,9 +670,13 @@ void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
   e.finding = r;
   emit(e);
   set_state(now_ns, SupervisorState::kFault);
-  // The weight support is computed from the measured posture, attitude and foot loads: not from
-  // measurements the fault says are stale or corrupt.
+  // The weight support is computed from the measured posture, attitude and foot loads, and asks
+  // every joint for its share: not after a fault that says a measurement is stale or corrupt, or
+  // that a drive cannot deliver (silent, in error, overheating).
   switch (r.issue) {
+    case Issue::kJointSilent:
+    case Issue::kDriveError:
+    case Issue::kOverTemperature:
     case Issue::kImuStale:
     case Issue::kFtStale:
     case Issue::kNonFiniteState:

@@ -68,8 +68,8 @@ WalkingControllerAdapter::WalkingControllerAdapter(const RobotConfig& robot,
     wp.foot_length_m = e.foot_length_m;
     wp.foot_width_m = e.foot_width_m;
     support_ = std::make_unique<control::WeightSupport>(
-        model_, std::array<std::string_view, 2>{e.frames.sole[0], e.frames.sole[1]},
-        e.frames.imu, wp);
+        model_, std::array<std::string_view, 2>{e.frames.sole[0], e.frames.sole[1]}, e.frames.imu,
+        wp);
   }
   support_q_rad_.setZero(static_cast<Eigen::Index>(n_));
   support_dq_radps_.setZero(static_cast<Eigen::Index>(n_));
@@ -316,7 +316,8 @@ bool WalkingControllerAdapter::weight_support(const hal::RobotState& state,
   const hal::ImuState& imu = state.imu;
   const Eigen::Quaterniond world_q_imu(imu.world_q_imu_wxyz[0], imu.world_q_imu_wxyz[1],
                                        imu.world_q_imu_wxyz[2], imu.world_q_imu_wxyz[3]);
-  if (!support_->compute(support_q_rad_, support_dq_radps_, world_q_imu, fz_N, support_tau_Nm_).ok) return false;
+  if (!support_->compute(support_q_rad_, support_dq_radps_, world_q_imu, fz_N, support_tau_Nm_).ok)
+    return false;
   for (std::size_t i = 0; i < n_; ++i) tau_Nm[i] = support_tau_Nm_[static_cast<Eigen::Index>(i)];
   return true;
 }

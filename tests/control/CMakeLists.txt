@@ -38,6 +38,9 @@ stride_control_test(test_leg_ik test_leg_ik.cpp)
 # estimator.
 stride_control_test(test_walking_control test_walking_control.cpp)
 
+# The weight support the supervisor's damping carries (statics read back through the legs).
+stride_control_test(test_weight_support test_weight_support.cpp)
+
 # Step adjustment (ESCHER Eq. 5): deadband, sector, stepping limits.
 stride_control_test(test_step_adjustment test_step_adjustment.cpp)
 

@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <vector>
 
 #include "stride/control/leg_ik.hpp"
 #include "stride/control/robot_model.hpp"
+#include "stride/control/weight_support.hpp"
 
 // The hooks must use glibc's reserved names: that is the point of the interposition.
 // NOLINTBEGIN(bugprone-reserved-identifier)
@@ -133,6 +135,33 @@ TEST(ControlAllocations, PerCycleCallsDoNotAllocate) {
   EXPECT_EQ(s1, IkStatus::kOk);
   EXPECT_TRUE(reach_clamped(s2));
   EXPECT_TRUE(joint_limit_clamped(s3));
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(ControlAllocations, WeightSupportAllocatesNothing) {
+  const RobotModel model = RobotModel::from_urdf_file(STRIDE_BIPED_URDF);
+  WeightSupport support(model, {"l_sole", "r_sole"}, "imu_link", {});
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(12), dq = Eigen::VectorXd::Constant(12, 0.1);
+  Eigen::VectorXd tau(12);
+  q[3] = q[9] = 1.0;
+  q[2] = q[8] = -0.55;
+  q[4] = q[10] = -0.45;
+  const Eigen::Quaterniond imu(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()));
+  double sink = 0.0;
+  int ok = 0;
+  long allocations = 0;
+  {
+    AllocationCounter counter;
+    for (int cycle = 0; cycle < 10; ++cycle) {
+      // Both feet, one, none: every path of compute().
+      const std::array<double, 2> fz{cycle % 3 == 2 ? 0.0 : 140.0, cycle % 3 == 0 ? 140.0 : 0.0};
+      ok += support.compute(q, dq, imu, fz, tau).ok ? 1 : 0;
+      sink += tau.sum();
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(ok, 10);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -24,13 +25,21 @@ inline sim::Scenario scenario(const std::string& yaml) {
 }
 
 struct SupervisedRun {
-  explicit SupervisedRun(const sim::Scenario& s, const std::string& controller = "posture_hold")
-      : robot(firmware::load_robot_config(s.robot_config_path)),
+  // `edit` (optional) changes the robot's config before anything is built from it.
+  explicit SupervisedRun(const sim::Scenario& s, const std::string& controller = "posture_hold",
+                         const std::function<void(firmware::RobotConfig&)>& edit = {})
+      : robot(edited(firmware::load_robot_config(s.robot_config_path), edit)),
         inner(firmware::make_inner_controller(controller, robot)),
         supervisor(robot, *inner.controller, inner.sink, inner.hooks, commands),
         runner(s, robot, supervisor, &commands),
         black_box(2.0, robot.period_ns()) {
     supervisor.attach_timing(&runner.core().timing());
+  }
+
+  static firmware::RobotConfig edited(firmware::RobotConfig c,
+                                      const std::function<void(firmware::RobotConfig&)>& edit) {
+    if (edit) edit(c);
+    return c;
   }
 
   std::int64_t now_ns() const { return runner.simulator().now_ns(); }

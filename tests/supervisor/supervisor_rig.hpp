@@ -5,8 +5,10 @@
 // (read -> supervisor -> write), the drives answer (read by the next cycle).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "fake_drives.hpp"
@@ -55,11 +57,21 @@ class ScriptedInner final : public firmware::Controller,
   bool fallen() const override { return fall; }
   bool estimate_finite() const override { return estimate_ok; }
   void engage(std::int64_t, const hal::RobotState&) override { ++engaged; }
+  // support_Nm[j] for every joint while `support` is set; otherwise none (damping alone).
+  bool weight_support(const hal::RobotState&, std::span<double> tau_Nm) override {
+    ++support_calls;
+    if (!support) return false;
+    for (std::size_t j = 0; j < tau_Nm.size(); ++j) tau_Nm[j] = support_Nm[j];
+    return true;
+  }
 
   std::uint64_t steps = 0;
   int engaged = 0;
   bool fall = false, estimate_ok = true, refuse = false;
   int gap_joint = -1, nan_joint = -1;
+  bool support = false;
+  std::array<double, hal::kMaxJoints> support_Nm{};
+  std::uint64_t support_calls = 0;
   std::vector<firmware::CommandKind> received;
 };
 

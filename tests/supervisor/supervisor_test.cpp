@@ -501,6 +501,113 @@ TEST(Supervisor, EStopDampsAtOnceAndDampIsNotAFault) {
   expect_damping(rig);
 }
 
+// The lowering (config: lowered_posture, lower_time_s, support_hold_s, support_fade_s): every
+// damping setpoint keeps kp 0 and the configured kd; the inner controller's weight support rides
+// on it as feed-forward, full while the damping's velocity reference follows the minimum-jerk path
+// to the lowered posture and during the hold, then fading to nothing; joints with no lowered
+// posture get no velocity reference.
+TEST(Supervisor, DampingCarriesTheWeightAlongTheLoweringPathThenLetsGo) {
+  SupervisorRig rig(true);
+  const SupervisorSettings& s = rig.robot.supervisor;
+  ASSERT_GT(s.support_fade_s, 0.0);
+  const std::size_t knee = rig.joint("l_knee"), yaw = rig.joint("l_hip_yaw");
+  ASSERT_TRUE(std::isfinite(s.lowered_posture_rad[knee]));
+  ASSERT_FALSE(std::isfinite(s.lowered_posture_rad[yaw]));
+  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) rig.scripted->support_Nm[j] = 7.0;
+  rig.scripted->support_Nm[knee] = 1e6;  // beyond the joint's effort limit: clamped
+  rig.scripted->support = true;
+  ASSERT_TRUE(rig.arm());
+  const double knee_from = rig.state().joints[knee].q_rad;
+  rig.submit(EStopCommand{});
+  rig.cycle();
+  const double t0 = rig.t_s() - 1e-9 * static_cast<double>(rig.robot.period_ns());
+  ASSERT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  const double effort = rig.robot.joints[knee].limits.effort_max_Nm;
+  double path_rad = 0.0;  // the knee's velocity reference integrated
+  double last_tau = 7.0;
+  bool faded = false;
+  while (rig.t_s() - t0 < s.lower_time_s + s.support_hold_s + s.support_fade_s + 0.5) {
+    const double t = rig.t_s() - t0;
+    rig.cycle();
+    for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) {
+      const hal::JointCommand& c = rig.command().joints[j];
+      ASSERT_EQ(c.request, DriveRequest::kCommand);
+      ASSERT_EQ(c.kp_Nm_per_rad, 0.0);
+      ASSERT_DOUBLE_EQ(c.kd_Nm_s_per_rad, s.damping_kd_Nm_s_per_rad[j]);
+    }
+    const hal::JointCommand& k = rig.command().joints[knee];
+    const hal::JointCommand& y = rig.command().joints[yaw];
+    EXPECT_EQ(y.dq_radps, 0.0) << "t " << t;
+    path_rad += k.dq_radps * 1e-9 * static_cast<double>(rig.robot.period_ns());
+    if (t < s.lower_time_s + s.support_hold_s) {
+      EXPECT_DOUBLE_EQ(y.tau_ff_Nm, 7.0) << "t " << t;
+      EXPECT_DOUBLE_EQ(k.tau_ff_Nm, effort) << "t " << t;
+    } else {
+      EXPECT_EQ(k.dq_radps, 0.0) << "t " << t;
+      EXPECT_LE(y.tau_ff_Nm, last_tau + 1e-12) << "t " << t;  // fading, never back up
+      last_tau = y.tau_ff_Nm;
+      faded = faded || y.tau_ff_Nm == 0.0;
+    }
+  }
+  EXPECT_TRUE(faded);
+  EXPECT_EQ(rig.command().joints[yaw].tau_ff_Nm, 0.0);
+  EXPECT_NEAR(path_rad, s.lowered_posture_rad[knee] - knee_from, 0.01);
+  EXPECT_GT(rig.supervisor->counters().supported_damping_cycles, 0u);
+}
+
+// The support is computed from the measured posture, attitude and loads: a fault that says those
+// are stale gets damping alone. Only a robot the firmware held up is let down: damping that
+// follows a failed arm attempt gets no new support.
+TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
+  {
+    SupervisorRig rig(true);
+    rig.scripted->support_Nm.fill(5.0);
+    rig.scripted->support = true;
+    ASSERT_TRUE(rig.arm());
+    rig.sensors_on = false;
+    rig.cycles(static_cast<int>(rig.robot.thresholds.imu_missed_reads_max) + 2);
+    ASSERT_EQ(last_fault(rig).issue, Issue::kImuStale);
+    rig.cycles(5);
+    expect_damping(rig);
+    EXPECT_EQ(rig.supervisor->counters().supported_damping_cycles, 0u);
+  }
+  {
+    SupervisorRig rig(true);
+    rig.scripted->support_Nm.fill(5.0);
+    rig.scripted->support = true;
+    ASSERT_TRUE(rig.arm());
+    rig.submit(DampCommand{});
+    rig.cycles(5);
+    EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
+    // A knee out of its limits: a fault, then an arm attempt refused for it, back to the fault.
+    rig.set_q(rig.joint("r_knee"), -0.3);
+    rig.cycles(5);
+    ASSERT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+    rig.submit(ArmCommand{});
+    for (int i = 0; i < 500 && rig.supervisor->counters().arms_refused == 0; ++i) rig.cycle();
+    ASSERT_EQ(rig.supervisor->counters().arms_refused, 1u);
+    rig.cycle();
+    ASSERT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+    expect_damping(rig);
+  }
+}
+
+// While the support lets the robot down, shutdown waits: drives leave motor mode only after the
+// support has gone and the joints are still.
+TEST(Supervisor, ShutdownWaitsForTheLoweringToEnd) {
+  SupervisorRig rig(true);
+  rig.scripted->support_Nm.fill(5.0);
+  rig.scripted->support = true;
+  ASSERT_TRUE(rig.arm());
+  rig.supervisor->request_shutdown();
+  const double t0 = rig.t_s();
+  ASSERT_TRUE(rig.until(SupervisorState::kShutdownExit, 20000));
+  const SupervisorSettings& s = rig.robot.supervisor;
+  EXPECT_GE(rig.t_s() - t0, s.lower_time_s + s.support_hold_s + s.support_fade_s);
+  EXPECT_LE(rig.t_s() - t0,
+            s.lower_time_s + s.support_hold_s + s.support_fade_s + s.still_time_s + 0.05);
+}
+
 TEST(Supervisor, EStopWhileDisarmedSendsNothing) {
   SupervisorRig rig;
   rig.submit(EStopCommand{});

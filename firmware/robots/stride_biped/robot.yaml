@@ -45,7 +45,13 @@
 #                         shutdown damps until every joint is that still, then exits motor mode;
 #                         black_box_s [5] seconds of cycle data kept;
 #                         damping_kd {<joint>: kd} (N m s/rad, > 0, within the drive's kd range;
-#                         default joints[].gains.kd): the damping every fault switches to, kp = 0
+#                         default joints[].gains.kd): the damping every fault switches to, kp = 0;
+#                         lowering on damping (with the walking controller, which computes the
+#                         weight support): lowered_posture {<joint>: q_rad, within its limits;
+#                         joints left out get no velocity reference} reached over lower_time_s
+#                         [2] by the damping's velocity reference while the weight is carried,
+#                         support_hold_s [0.5] more, then the support fades over support_fade_s
+#                         [3] (0: damping alone, no support)
 #
 # Bus budget (every frame counted worst case with bit stuffing, Davis et al. 2007: 135 bits for
 # 8 data bytes; see hal/include/stride/hal/bus_load.hpp). Per joint per cycle one command and one
@@ -232,9 +238,10 @@ realtime:
   priority: 80
   cpu: 1
 
-# The supervisor. Damping on a fault is kp = 0 with these kd: the robot sits down slowly instead of
-# dropping (pelvis descent <= 1 m/s, checked in simulation by tests/supervisor). The hip pitch,
-# knee and ankle pitch carry the weight when the legs fold, so they get the drives' largest kd.
+# The supervisor. Damping on a fault is kp = 0 with these kd, plus the weight support and the
+# lowering path below: the robot crouches and sits down instead of dropping (pelvis descent <= 1 m/s,
+# checked in simulation by tests/supervisor, on the gantry and on open ground). The hip pitch, knee
+# and ankle pitch carry the weight when the legs fold, so they get the drives' largest kd.
 supervisor:
   ramp_time_s: 2.0
   arm_probe_timeout_s: 0.2
@@ -250,8 +257,11 @@ supervisor:
   still_time_s: 0.3
   shutdown_timeout_s: 5.0
   black_box_s: 5.0
-  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.2, l_ankle_pitch: -1.0,
-                    r_hip_pitch: -1.2, r_knee: 2.2, r_ankle_pitch: -1.0}
+  # Lowering (a fault, damp or shutdown on the ground): the weight is carried while the damping's
+  # velocity reference folds the legs into this crouch (pelvis upright over the feet, knees just
+  # inside their stop), held, then let go; tests/supervisor/open_ground_fault_test.cpp.
+  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.15, l_ankle_pitch: -0.95,
+                    r_hip_pitch: -1.2, r_knee: 2.15, r_ankle_pitch: -0.95}
   lower_time_s: 2.0
   support_hold_s: 0.5
   support_fade_s: 6.0

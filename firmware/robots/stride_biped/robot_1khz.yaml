@@ -184,3 +184,14 @@ thresholds:
 realtime:
   priority: 80
   cpu: 1
+
+# The supervisor: robot.yaml's defaults, and its lowering on damping.
+supervisor:
+  # Lowering (a fault, damp or shutdown on the ground): the weight is carried while the damping's
+  # velocity reference folds the legs into this crouch (pelvis upright over the feet, knees just
+  # inside their stop), held, then let go; tests/supervisor/open_ground_fault_test.cpp.
+  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.15, l_ankle_pitch: -0.95,
+                    r_hip_pitch: -1.2, r_knee: 2.15, r_ankle_pitch: -0.95}
+  lower_time_s: 2.0
+  support_hold_s: 0.5
+  support_fade_s: 6.0

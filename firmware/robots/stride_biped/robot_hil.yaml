@@ -194,8 +194,9 @@ realtime:
   priority: 80
   cpu: 0
 
-# The supervisor. Damping on a fault is kp = 0 with these kd: the robot sits down slowly instead of
-# dropping (pelvis descent <= 1 m/s, checked in simulation by tests/supervisor). The hip pitch,
+# The supervisor. Damping on a fault is kp = 0 with these kd, plus the weight support and the
+# lowering path: the robot crouches and sits down instead of dropping (pelvis descent <= 1 m/s,
+# checked in simulation by tests/supervisor). The hip pitch,
 # knee and ankle pitch carry the weight when the legs fold, so they get the drives' largest kd.
 supervisor:
   ramp_time_s: 2.0
@@ -212,6 +213,14 @@ supervisor:
   still_time_s: 0.3
   shutdown_timeout_s: 5.0
   black_box_s: 5.0
+  # Lowering (a fault, damp or shutdown on the ground): the weight is carried while the damping's
+  # velocity reference folds the legs into this crouch (pelvis upright over the feet, knees just
+  # inside their stop), held, then let go; tests/supervisor/open_ground_fault_test.cpp.
+  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.15, l_ankle_pitch: -0.95,
+                    r_hip_pitch: -1.2, r_knee: 2.15, r_ankle_pitch: -0.95}
+  lower_time_s: 2.0
+  support_hold_s: 0.5
+  support_fade_s: 6.0
   damping_kd:
     l_hip_yaw: 1.0
     l_hip_roll: 4.0

@@ -3,21 +3,20 @@
 // ground is lowered instead of folding under its own weight.
 //
 // Statics of a floating base with contacts (Featherstone, "Rigid Body Dynamics Algorithms", 2008,
-// ch. 2 and 5, as in whole_body_reference.hpp): holding still needs S^T tau + J_c^T f = g(q), so for
-// each leg joint tau = g_j(q) - sum_feet (J_sole^T w_sole)_j. The ground forces f are chosen here:
-// vertical, summing to the robot's weight, shared between the feet by where the CoM lies between
-// them (the measured loads only say which feet touch), and acting where the whole weight's centre
-// of pressure is the CoM's ground projection
-// (the zero-moment condition of a robot at rest, S. Kajita et al., "Introduction to Humanoid
-// Robotics", Springer 2014, sec. 3.2), moved ahead along the CoM's horizontal velocity to the
-// divergent component of motion xi = c + c_dot / omega when com_velocity_gain is 1 (J. Englsberger
-// et al., "Three-dimensional bipedal walking control based on divergent component of motion",
-// IEEE T-RO 2015, eq. 5 and 9: with the CoP on xi, xi stands still and the CoM comes to rest on it
-// at the rate omega). That is damping of the CoM's motion, not a position servo: a robot that
-// was moving when the fault came is brought to rest over its feet instead of carried over their
-// edge by its momentum. Both feet's CoPs move by the same offset from their sole centres,
-// clamped into the soles. The CoM velocity comes from the joint velocities with the most loaded
-// sole held still on the ground.
+// ch. 2 and 5, as in whole_body_reference.hpp): holding still needs S^T tau + J_c^T f = g(q), so
+// for each leg joint tau = g_j(q) - sum_feet (J_sole^T w_sole)_j. The ground forces f are chosen
+// here: vertical, summing to the robot's weight, shared between the feet by where the CoM lies
+// between them (the measured loads only say which feet touch), and acting where the whole weight's
+// centre of pressure is the CoM's ground projection (the zero-moment condition of a robot at rest,
+// S. Kajita et al., "Introduction to Humanoid Robotics", Springer 2014, sec. 3.2), moved ahead
+// along the CoM's horizontal velocity to the divergent component of motion xi = c + c_dot / omega
+// when com_velocity_gain is 1 (J. Englsberger et al., "Three-dimensional bipedal walking control
+// based on divergent component of motion", IEEE T-RO 2015, eq. 5 and 9: with the CoP on xi, xi
+// stands still and the CoM comes to rest on it at the rate omega). That is damping of the CoM's
+// motion, not a position servo: a robot that was moving when the fault came is brought to rest over
+// its feet instead of carried over their edge by its momentum. Both feet's CoPs move by the same
+// offset from their sole centres, clamped into the soles. The CoM velocity comes from the joint
+// velocities with the most loaded sole held still on the ground.
 //
 // Why this shape and not the torques measured when the fault began: a constant torque holds the
 // joints but not the balance (the robot topples rigidly, measured in session 5); torques recomputed
@@ -39,13 +38,13 @@ namespace stride::control {
 struct WeightSupportParams {
   double foot_length_m = 0.22;  // the sole rectangle the CoP is clamped into
   double foot_width_m = 0.11;
-  double contact_min_N = 20.0;  // a foot carries weight above this normal load
+  double contact_min_N = 20.0;     // a foot carries weight above this normal load
   double com_velocity_gain = 1.0;  // 0: CoP under the CoM; 1: on the DCM
 };
 
 struct WeightSupportResult {
-  bool ok = false;                                 // false: inputs not finite, tau is zero
-  int loaded_feet = 0;                             // 0, 1 or 2
+  bool ok = false;                                        // false: inputs not finite, tau is zero
+  int loaded_feet = 0;                                    // 0, 1 or 2
   Eigen::Vector3d com_world_m = Eigen::Vector3d::Zero();  // base at the origin, IMU attitude
   Eigen::Vector3d com_velocity_mps = Eigen::Vector3d::Zero();  // the loaded sole held still
   // Where the CoM's ground projection had to be moved to lie in the soles (0: it lies in them).
@@ -60,8 +59,9 @@ class WeightSupport {
   WeightSupport(const RobotModel& model, const std::array<std::string_view, 2>& sole_frames,
                 std::string_view imu_frame, const WeightSupportParams& params);
 
-  // q_rad, dq_radps: the model's joint order; world_q_imu: the IMU's attitude; fz_N: the measured normal
-  // load of the left and right foot (ground on foot, N), which decides the feet in contact. tau_Nm: num_joints() entries.
+  // q_rad, dq_radps: the model's joint order; world_q_imu: the IMU's attitude; fz_N: the measured
+  // normal load of the left and right foot (ground on foot, N), which decides the feet in contact.
+  // tau_Nm: num_joints() entries.
   const WeightSupportResult& compute(const Eigen::Ref<const Eigen::VectorXd>& q_rad,
                                      const Eigen::Ref<const Eigen::VectorXd>& dq_radps,
                                      const Eigen::Quaterniond& world_q_imu,

@@ -281,7 +281,7 @@ class Supervisor final : public Controller {
   bool support_allowed_ = true;
   std::array<double, hal::kMaxJoints> support_tau_Nm_{};
   std::array<double, hal::kMaxJoints> lower_from_rad_{};  // NaN: no velocity reference
-  bool lower_from_pending_ = false;                        // taken at the first damping cycle
+  bool lower_from_pending_ = false;                       // taken at the first damping cycle
   int exit_cycles_ = 0;
   int gantry_release_cycles_ = 0;
 

@@ -1,0 +1,232 @@
+// WeightSupport (control/weight_support.hpp): the torques it returns, read back through the legs'
+// Jacobians, must be those of a robot at rest on its soles: the ground wrenches they imply balance
+// gravity on the floating base, are pure pushes at a CoP inside each loaded sole, and put the
+// whole weight's CoP under the CoM (or ahead of it on the DCM, for a moving CoM).
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "stride/control/robot_model.hpp"
+#include "stride/control/weight_support.hpp"
+
+namespace stride::control {
+namespace {
+
+constexpr int kJoints = 12;
+
+struct Bench {
+  Bench() : model(RobotModel::from_urdf_file(STRIDE_BIPED_URDF)) {
+    model.update(Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(kJoints));
+    pelvis_R_imu = model.world_T_frame(model.require_frame("imu_link")).linear();
+    sole = {model.require_frame("l_sole"), model.require_frame("r_sole")};
+  }
+  WeightSupport support(double gain = 0.0) const {
+    WeightSupportParams p;
+    p.com_velocity_gain = gain;
+    return WeightSupport(model, {"l_sole", "r_sole"}, "imu_link", p);
+  }
+  // The IMU attitude that puts the pelvis at world_R_pelvis.
+  Eigen::Quaterniond imu(const Eigen::Matrix3d& world_R_pelvis) const {
+    return Eigen::Quaterniond(world_R_pelvis * pelvis_R_imu);
+  }
+
+  // The ground wrench on each sole ([f; moment about the sole origin], world) that the joint
+  // torques imply: each leg's six joints see tau = g - J_leg^T w.
+  std::array<Eigen::Matrix<double, 6, 1>, 2> implied_wrenches(const Eigen::VectorXd& q,
+                                                              const Eigen::Matrix3d& world_R_pelvis,
+                                                              const Eigen::VectorXd& tau) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = world_R_pelvis;
+    model.update(T, q);
+    Eigen::VectorXd g(6 + kJoints);
+    model.gravity_torques(g);
+    std::array<Eigen::Matrix<double, 6, 1>, 2> w{};
+    for (int i = 0; i < 2; ++i) {
+      Eigen::MatrixXd J(6, 6 + kJoints);
+      model.frame_jacobian(sole[i], J);
+      const Eigen::Matrix<double, 6, 6> J_leg = J.block<6, 6>(0, 6 + 6 * i);
+      const Eigen::Matrix<double, 6, 1> rhs = g.segment<6>(6 + 6 * i) - tau.segment<6>(6 * i);
+      w[i] = J_leg.transpose().partialPivLu().solve(rhs);
+    }
+    return w;
+  }
+  // Base rows of g - sum J_base^T w: zero when the wrenches hold the robot at rest.
+  Eigen::Matrix<double, 6, 1> base_imbalance(const std::array<Eigen::Matrix<double, 6, 1>, 2>& w) {
+    Eigen::VectorXd g(6 + kJoints);
+    model.gravity_torques(g);
+    Eigen::Matrix<double, 6, 1> r = g.head<6>();
+    for (int i = 0; i < 2; ++i) {
+      Eigen::MatrixXd J(6, 6 + kJoints);
+      model.frame_jacobian(sole[i], J);
+      r -= J.leftCols<6>().transpose() * w[i];
+    }
+    return r;
+  }
+  // Where a wrench's force acts on the sole plane (sole frame x, y), and its torque about the
+  // vertical through that point.
+  Eigen::Vector2d cop_sole(int i, const Eigen::Matrix<double, 6, 1>& w) const {
+    const Eigen::Matrix3d R = model.world_T_frame(sole[i]).linear();
+    const Eigen::Vector3d f = R.transpose() * w.head<3>();
+    const Eigen::Vector3d m = R.transpose() * w.tail<3>();
+    return {-m.y() / f.z(), m.x() / f.z()};
+  }
+  Eigen::Vector2d cop_world(int i, const Eigen::Matrix<double, 6, 1>& w) const {
+    const Eigen::Vector2d c = cop_sole(i, w);
+    return (model.world_T_frame(sole[i]) * Eigen::Vector3d(c.x(), c.y(), 0.0)).head<2>();
+  }
+
+  RobotModel model;
+  Eigen::Matrix3d pelvis_R_imu;
+  std::array<int, 2> sole{};
+};
+
+// Standing postures: bent knees, the pelvis level, feet flat and a little apart.
+Eigen::VectorXd standing(double knee, double lean = 0.0, double roll = 0.0) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(kJoints);
+  for (int s = 0; s < 2; ++s) {
+    q[6 * s + 1] = roll;
+    q[6 * s + 2] = -0.55 * knee + lean;
+    q[6 * s + 3] = knee;
+    q[6 * s + 4] = -0.45 * knee - lean;
+    q[6 * s + 5] = -roll;
+  }
+  return q;
+}
+
+TEST(WeightSupport, TorquesHoldTheRobotAtRestWithTheCopUnderTheCom) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  const double weight_N = b.model.total_mass() * RobotModel::kStandardGravity_m_s2;
+  for (const Eigen::VectorXd& q :
+       {standing(1.0), standing(1.6, 0.1), standing(0.6, -0.05, 0.04), standing(2.0, 0.2)}) {
+    Eigen::VectorXd tau(kJoints);
+    const WeightSupportResult& r =
+        ws.compute(q, dq, b.imu(Eigen::Matrix3d::Identity()), {150.0, 150.0}, tau);
+    ASSERT_TRUE(r.ok);
+    EXPECT_EQ(r.loaded_feet, 2);
+    EXPECT_EQ(r.cop_clamp_m, 0.0);
+    const auto w = b.implied_wrenches(q, Eigen::Matrix3d::Identity(), tau);
+    EXPECT_LT(b.base_imbalance(w).norm(), 1e-6) << "not at rest, knee " << q[3];
+    EXPECT_NEAR(w[0](2) + w[1](2), weight_N, 1e-6);
+    Eigen::Vector2d cop = Eigen::Vector2d::Zero();
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GT(w[i](2), 0.0);                        // pushes, never pulls
+      EXPECT_NEAR(w[i].head<2>().norm(), 0.0, 1e-6);  // no friction needed
+      const Eigen::Vector2d c = b.cop_sole(i, w[i]);
+      EXPECT_LE(std::abs(c.x()), 0.11 + 1e-9);
+      EXPECT_LE(std::abs(c.y()), 0.055 + 1e-9);
+      cop += w[i](2) / weight_N * b.cop_world(i, w[i]);
+    }
+    EXPECT_NEAR((cop - r.com_world_m.head<2>()).norm(), 0.0, 1e-6);
+  }
+}
+
+TEST(WeightSupport, OneLoadedFootCarriesEverythingAndNoFootOnlyTheLegs) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const Eigen::VectorXd q = standing(1.0);
+  const Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  Eigen::VectorXd tau(kJoints);
+  ASSERT_TRUE(ws.compute(q, dq, b.imu(Eigen::Matrix3d::Identity()), {0.0, 250.0}, tau).ok);
+  auto w = b.implied_wrenches(q, Eigen::Matrix3d::Identity(), tau);
+  EXPECT_LT(w[0].norm(), 1e-6);  // the lifted leg holds up its own links only
+  EXPECT_NEAR(w[1](2), b.model.total_mass() * RobotModel::kStandardGravity_m_s2, 1e-6);
+
+  // Hanging (a gantry): each leg holds its own links, nothing is pushed into the ground.
+  ASSERT_TRUE(ws.compute(q, dq, b.imu(Eigen::Matrix3d::Identity()), {5.0, 3.0}, tau).ok);
+  w = b.implied_wrenches(q, Eigen::Matrix3d::Identity(), tau);
+  EXPECT_LT(w[0].norm() + w[1].norm(), 1e-6);
+}
+
+TEST(WeightSupport, ACopOutsideTheSolesIsClampedToTheirEdge) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const Eigen::VectorXd q = standing(1.0);
+  // The whole robot pitched forward by 0.4 rad about the feet: the CoM is far ahead of the toes.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  Eigen::VectorXd tau(kJoints);
+  const WeightSupportResult& r =
+      ws.compute(q, Eigen::VectorXd::Zero(kJoints), b.imu(R), {150.0, 150.0}, tau);
+  ASSERT_TRUE(r.ok);
+  EXPECT_GT(r.cop_clamp_m, 0.05);
+  const auto w = b.implied_wrenches(q, R, tau);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(b.cop_sole(i, w[i]).x(), 0.11, 1e-6);  // on the toe edge, no further
+  }
+}
+
+TEST(WeightSupport, AMovingComPutsTheCopAheadOnTheDcm) {
+  Bench b;
+  WeightSupport still = b.support(0.0), dcm = b.support(1.0);
+  const Eigen::VectorXd q = standing(1.0);
+  // Both ankles pitching: the legs rotate about the ankles, feet flat, the body moves forward.
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  dq[4] = dq[10] = -0.2;
+  Eigen::VectorXd tau(kJoints), tau0(kJoints);
+  const Eigen::Quaterniond level = b.imu(Eigen::Matrix3d::Identity());
+  const WeightSupportResult r = dcm.compute(q, dq, level, {150.0, 150.0}, tau);
+  ASSERT_TRUE(still.compute(q, dq, level, {150.0, 150.0}, tau0).ok);
+  ASSERT_TRUE(r.ok);
+  EXPECT_GT(std::abs(r.com_velocity_mps.x()), 0.02);
+  // The sign of the CoM's motion follows the ankles' convention; the CoP leads it either way.
+  const auto w = b.implied_wrenches(q, Eigen::Matrix3d::Identity(), tau);
+  const double height_m = r.com_world_m.z() - b.model.world_T_frame(b.sole[0]).translation().z();
+  const double omega = std::sqrt(b.model.gravity().norm() / height_m);
+  const auto w0 = b.implied_wrenches(q, Eigen::Matrix3d::Identity(), tau0);
+  const double weight_N = w[0](2) + w[1](2);
+  const double cop_x =
+      (w[0](2) * b.cop_world(0, w[0]).x() + w[1](2) * b.cop_world(1, w[1]).x()) / weight_N;
+  const double cop0_x =
+      (w0[0](2) * b.cop_world(0, w0[0]).x() + w0[1](2) * b.cop_world(1, w0[1]).x()) / weight_N;
+  EXPECT_NEAR(cop0_x, r.com_world_m.x(), 1e-6);
+  // The CoM velocity with the sole held still, by finite differences of the CoM seen from the sole.
+  auto com_in_sole = [&](const Eigen::VectorXd& qq) {
+    b.model.update(Eigen::Isometry3d::Identity(), qq);
+    return Eigen::Vector3d(b.model.world_T_frame(b.sole[0]).inverse() * b.model.com_world());
+  };
+  const double h = 1e-6;
+  const Eigen::Vector3d v_sole = (com_in_sole(q + h * dq) - com_in_sole(q - h * dq)) / (2 * h);
+  b.model.update(Eigen::Isometry3d::Identity(), q);
+  const Eigen::Vector3d v = b.model.world_T_frame(b.sole[0]).linear() * v_sole;
+  EXPECT_NEAR((v - r.com_velocity_mps).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(cop_x - cop0_x, r.com_velocity_mps.x() / omega, 1e-6);
+}
+
+TEST(WeightSupport, NonFiniteOrMissizedInputsGiveNothing) {
+  Bench b;
+  WeightSupport ws = b.support(1.0);
+  const Eigen::Quaterniond level = b.imu(Eigen::Matrix3d::Identity());
+  Eigen::VectorXd q = standing(1.0), dq = Eigen::VectorXd::Zero(kJoints), tau(kJoints);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  tau.setConstant(3.0);
+  q[3] = nan;
+  EXPECT_FALSE(ws.compute(q, dq, level, {150.0, 150.0}, tau).ok);
+  EXPECT_EQ(tau.norm(), 0.0);
+  q = standing(1.0);
+  dq[2] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(ws.compute(q, dq, level, {150.0, 150.0}, tau).ok);
+  dq.setZero();
+  EXPECT_FALSE(ws.compute(q, dq, level, {nan, 150.0}, tau).ok);
+  EXPECT_FALSE(ws.compute(q, dq, Eigen::Quaterniond(0, 0, 0, 0), {150.0, 150.0}, tau).ok);
+  Eigen::VectorXd short_tau(3);
+  EXPECT_FALSE(ws.compute(q, dq, level, {150.0, 150.0}, short_tau).ok);
+  EXPECT_TRUE(ws.compute(q, dq, level, {150.0, 150.0}, tau).ok);
+}
+
+TEST(WeightSupport, RejectsBadParametersAndUnknownFrames) {
+  Bench b;
+  WeightSupportParams p;
+  p.foot_length_m = 0.0;
+  EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
+  p = {};
+  p.com_velocity_gain = -1.0;
+  EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
+  EXPECT_THROW(WeightSupport(b.model, {"l_sole", "no_sole"}, "imu_link", {}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace stride::control
