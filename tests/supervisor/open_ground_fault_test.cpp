@@ -8,17 +8,19 @@
 // velocity reference folding the legs into robot.yaml's lowered_posture, then the support fading
 // out; the robot ends sitting on the ground. Measured (robot.yaml, seed 5), max pelvis descent:
 //
-//   case                                   damping alone   with the lowering
-//   standing: e-stop, damp, shutdown       1.42 m/s        0.90 m/s
-//   standing: r_hip_pitch drive error      1.39 m/s        0.51 m/s
-//   standing: l_knee silent (no support)   1.15 m/s        1.15 m/s   known limit
-//   walking, e-stop at 10 phases           1.10-1.84 m/s   0.72-0.93 m/s
-//   pushes of 1.0-1.5 N*s/kg (falls)       2.1-2.5 m/s     1.8-2.6 m/s   known limit
+//   case                                         damping alone   with the lowering
+//   standing: e-stop at 8 times in 5.2-7.5 s     0.86-1.03 m/s   0.89-0.92 m/s
+//   walking: e-stop at 10 phases of 2 strides    0.79-1.40 m/s   0.72-0.93 m/s
+//   dead drive, limp or silent: 6 joints x 3 t   0.81-1.07 m/s   (damping alone)
+//   pushes of 1.0-1.5 N*s/kg (falls)             2.1-2.5 m/s     1.8-2.6 m/s
 //
-// Known limits, printed and not held to 1 m/s: a drive that falls silent takes its leg's knee or
-// hip with it and its last position makes the statics wrong, so it gets damping alone; a push far
-// beyond recovery has the robot falling at well over 1 m/s before the fall is detected, and
-// damping does not stop a fall in progress (that needs a falling strategy).
+// Known limits, printed and not held to 1 m/s: a drive that falls silent, reports an error or
+// overheats does not deliver its share of the statics (and a silent one's last position makes them
+// wrong), so its fault gets damping alone: worst 1.07 m/s over the table's cases. Sparing the dead
+// joint (ground forces chosen so that it needs no torque) was measured and not kept: 0.64 m/s for a
+// limp hip pitch but 1.68 m/s for a silent one. A push far beyond recovery has the robot falling at
+// well over 1 m/s before the fall is detected, and damping does not stop a fall in progress (that
+// needs a falling strategy).
 #include <gtest/gtest.h>
 
 #include <cmath>
