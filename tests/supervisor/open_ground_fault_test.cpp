@@ -9,16 +9,18 @@
 // out; the robot ends sitting on the ground. Measured (robot.yaml, seed 5), max pelvis descent:
 //
 //   case                                         damping alone   with the lowering
-//   standing: e-stop at 8 times in 5.2-7.5 s     0.86-1.03 m/s   0.89-0.92 m/s
-//   walking: e-stop at 10 phases of 2 strides    0.79-1.40 m/s   0.72-0.93 m/s
-//   dead drive, limp or silent: 6 joints x 3 t   0.81-1.07 m/s   (damping alone)
-//   pushes of 1.0-1.5 N*s/kg (falls)             2.1-2.5 m/s     1.8-2.6 m/s
+//   standing: e-stop at 8 times in 5.2-7.5 s     0.86-1.03 m/s   0.90-0.92 m/s
+//   walking: e-stop at 10 phases of 2 strides    0.86-1.27 m/s   0.70-0.90 m/s
+//   dead drive, limp or silent: 6 joints x 3 t   0.81-1.01 m/s   (damping alone)
+//   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s
+//
+// (damping kd 5 N*m*s/rad on every joint, the drives' largest.)
 //
 // Known limits, printed and not held to 1 m/s: a drive that falls silent, reports an error or
 // overheats does not deliver its share of the statics (and a silent one's last position makes them
-// wrong), so its fault gets damping alone: worst 1.07 m/s over the table's cases. Sparing the dead
-// joint (ground forces chosen so that it needs no torque) was measured and not kept: 0.64 m/s for a
-// limp hip pitch but 1.68 m/s for a silent one. A push far beyond recovery has the robot falling at
+// wrong), so its fault gets damping alone: worst 1.01 m/s, a dead ankle pitch. Sparing the dead
+// joint (ground forces chosen so that it needs no torque) was measured and not kept: 0.64 m/s for
+// a limp hip pitch but 1.68 m/s for a silent one. A push far beyond recovery has the robot falling at
 // well over 1 m/s before the fall is detected, and damping does not stop a fall in progress (that
 // needs a falling strategy).
 #include <gtest/gtest.h>
@@ -213,7 +215,7 @@ INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingEStop,
                          ::testing::Values(1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.2, 2.4, 2.6, 2.8));
 
 // The mechanism earns its place: with damping alone (support_fade_s 0) an e-stop 1.4 s into the
-// same walk drops the robot (measured 1.40 m/s).
+// same walk drops the robot (measured 1.27 m/s).
 TEST(OpenGroundWalkingEStop, DampingAloneDropsTheWalkingRobot) {
   SupervisedRun r(test::scenario(open_ground(kDuration_s)), "walking",
                   [](RobotConfig& c) { c.supervisor.support_fade_s = 0.0; });

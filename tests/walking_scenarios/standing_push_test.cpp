@@ -7,12 +7,14 @@
 // (attitude compliance vs mu = 0, two steps vs single steps only), when one was measured.
 // Label long: the limit per direction, the largest impulse such that every impulse below it in
 // steps of 0.05 N*s/kg was survived (not fallen), for the shipped config and without each
-// mechanism. Measured (lockstep, seed 17, model mass 30.5 kg), N*s/kg by direction
-// 0/45/90/135/180/225/270/315 deg (0 = forward, 90 = left):
-//   shipped (mu 0.25, one or two steps)  0.55 0.60 0.75 0.85 0.55 0.85 0.75 0.55
+// mechanism. Measured (lockstep, seed 17, model mass 30.5 kg; re-run after the standing attitude
+// hand-over of 8ee5941), N*s/kg by direction 0/45/90/135/180/225/270/315 deg (0 = forward,
+// 90 = left):
+//   shipped (mu 0.25, one or two steps)  0.55 0.80 0.75 0.80 0.55 0.85 0.75 0.80
 //   mu = 0                               0.55 0.45 0.75 0.85 0.55 0.85 0.75 0.75
-//   single steps only                    0.55 0.80 0.75 0.85 0.55 0.85 0.75 0.80
+//   single steps only                    0.55 0.80 0.75 0.80 0.55 0.85 0.75 0.80
 //   no stepping (ankle/DCM stabilizer)   0.55 0.80 0.75 0.80 0.55 0.80 0.75 0.80
+// (before the hand-over the shipped row read 0.55 0.60 0.75 0.85 0.55 0.85 0.75 0.55.)
 // Beyond these the fall detector trips (DCM 0.25 m outside the feet) before or during the
 // first recovery step: the trigger from Delta_com comes ~0.27 s after a push's onset.
 #include <gtest/gtest.h>

@@ -19,17 +19,20 @@
 // again, at rest, by the end, without a fault; plus a push that only step adjustment survives.
 // Label long: the limit per case, the largest impulse such that every impulse below it in steps
 // of 0.05 N*s/kg was survived (not fallen), shipped and without step adjustment. Measured
-// (lockstep, seed 13, model mass 30.5 kg; push onsets 7.963 s (left swing) / 8.820 s (right) in
-// mid-swing, 7.535 s / 8.392 s in double support), N*s/kg (N*s), shipped | step adjustment off:
+// (lockstep, seed 13, model mass 30.5 kg; re-run after the standing attitude hand-over of
+// 8ee5941: push onsets 7.969 s (left swing) / 8.825 s (right) in mid-swing, 7.541 s / 8.397 s in
+// double support), N*s/kg (N*s), shipped | step adjustment off:
 //   case (swinging / trailing foot)            mid-swing                double support
-//   left,  left foot  (away from stance)   0.35 (10.7) | 0.30 (9.2)   0.60 (18.3) | 0.55 (16.8)
+//   left,  left foot  (away from stance)   0.35 (10.7) | 0.30 (9.2)   0.55 (16.8) | 0.55 (16.8)
 //   left,  right foot (towards stance)     0.35 (10.7) | 0.35 (10.7)  0.35 (10.7) | 0.35 (10.7)
-//   right, left foot  (towards stance)     0.35 (10.7) | 0.35 (10.7)  0.40 (12.2) | 0.35 (10.7)
-//   right, right foot (away from stance)   0.35 (10.7) | 0.30 (9.2)   0.60 (18.3) | 0.55 (16.8)
-//   forward,  left foot                    0.50 (15.3) | 0.55 (16.8)  0.60 (18.3) | 0.60 (18.3)
-//   forward,  right foot                   0.50 (15.3) | 0.55 (16.8)  0.65 (19.8) | 0.60 (18.3)
-//   backward, left foot                    0.75 (22.9) | 0.60 (18.3)  0.75 (22.9) | 0.75 (22.9)
+//   right, left foot  (towards stance)     0.35 (10.7) | 0.35 (10.7)  0.35 (10.7) | 0.35 (10.7)
+//   right, right foot (away from stance)   0.35 (10.7) | 0.30 (9.2)   0.55 (16.8) | 0.55 (16.8)
+//   forward,  left foot                    0.55 (16.8) | 0.60 (18.3)  0.60 (18.3) | 0.60 (18.3)
+//   forward,  right foot                   0.55 (16.8) | 0.55 (16.8)  0.60 (18.3) | 0.60 (18.3)
+//   backward, left foot                    0.75 (22.9) | 0.60 (18.3)  0.80 (24.4) | 0.80 (24.4)
 //   backward, right foot                   0.75 (22.9) | 0.60 (18.3)  0.80 (24.4) | 0.80 (24.4)
+// Step adjustment earns its place in mid-swing (away from the stance foot, backward); in double
+// support it no longer changes a limit (before the hand-over it added 0.05 in five cases).
 // (In double support "towards / away" names the foot that stands in the single support after
 // it.) Why lateral pushes in mid-swing end at 0.35-0.40: with 0.6 s of single support the lateral
 // DCM offset grows by exp(omega T) ~ 14 per step (omega = 4.4 /s). Away from the stance foot,

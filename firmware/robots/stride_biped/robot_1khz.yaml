@@ -195,3 +195,16 @@ supervisor:
   lower_time_s: 2.0
   support_hold_s: 0.5
   support_fade_s: 6.0
+  damping_kd:
+    l_hip_yaw: 5.0
+    l_hip_roll: 5.0
+    l_hip_pitch: 5.0
+    l_knee: 5.0
+    l_ankle_pitch: 5.0
+    l_ankle_roll: 5.0
+    r_hip_yaw: 5.0
+    r_hip_roll: 5.0
+    r_hip_pitch: 5.0
+    r_knee: 5.0
+    r_ankle_pitch: 5.0
+    r_ankle_roll: 5.0

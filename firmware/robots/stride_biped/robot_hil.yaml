@@ -196,8 +196,8 @@ realtime:
 
 # The supervisor. Damping on a fault is kp = 0 with these kd, plus the weight support and the
 # lowering path: the robot crouches and sits down instead of dropping (pelvis descent <= 1 m/s,
-# checked in simulation by tests/supervisor). The hip pitch,
-# knee and ankle pitch carry the weight when the legs fold, so they get the drives' largest kd.
+# checked in simulation by tests/supervisor). Every joint gets
+# the drives' largest kd: damping alone is all a fault with a dead drive or a stale sensor gets.
 supervisor:
   ramp_time_s: 2.0
   arm_probe_timeout_s: 0.2
@@ -222,18 +222,18 @@ supervisor:
   support_hold_s: 0.5
   support_fade_s: 6.0
   damping_kd:
-    l_hip_yaw: 1.0
-    l_hip_roll: 4.0
+    l_hip_yaw: 5.0
+    l_hip_roll: 5.0
     l_hip_pitch: 5.0
     l_knee: 5.0
     l_ankle_pitch: 5.0
-    l_ankle_roll: 1.0
-    r_hip_yaw: 1.0
-    r_hip_roll: 4.0
+    l_ankle_roll: 5.0
+    r_hip_yaw: 5.0
+    r_hip_roll: 5.0
     r_hip_pitch: 5.0
     r_knee: 5.0
     r_ankle_pitch: 5.0
-    r_ankle_roll: 1.0
+    r_ankle_roll: 5.0
 
 # Fast DDS (schema in robot.yaml). Inside user-mode Linux every message costs system calls on the
 # one CPU the real-time loop shares with the simulator, so the topics are decimated (recording
