@@ -281,6 +281,9 @@ void Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
   const bool support =
       share > 0.0 && hooks_->weight_support(st, std::span<double>(support_tau_Nm_.data(), n_));
   if (support) ++counters_.supported_damping_cycles;
+  // Support that could not be computed once (a joint stopped answering, a sensor went invalid) is
+  // not taken up again in this episode: the robot has been let go meanwhile.
+  if (share > 0.0 && !support) support_allowed_ = false;
   if (lower_from_pending_ && damping_since_ns_ >= 0) {
     lower_from_pending_ = false;
     for (std::size_t j = 0; j < n; ++j) {
@@ -672,11 +675,13 @@ void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
   set_state(now_ns, SupervisorState::kFault);
   // The weight support is computed from the measured posture, attitude and foot loads, and asks
   // every joint for its share: not after a fault that says a measurement is stale or corrupt, or
-  // that a drive cannot deliver (silent, in error, overheating).
+  // that a drive cannot deliver (silent, in error, overheating, out of reach on its bus).
   switch (r.issue) {
     case Issue::kJointSilent:
     case Issue::kDriveError:
     case Issue::kOverTemperature:
+    case Issue::kBusError:  // the drives on that bus are out of reach
+    case Issue::kTxDropped:
     case Issue::kImuStale:
     case Issue::kFtStale:
     case Issue::kNonFiniteState:

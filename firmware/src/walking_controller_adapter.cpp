@@ -302,7 +302,10 @@ bool WalkingControllerAdapter::weight_support(const hal::RobotState& state,
                                               std::span<double> tau_Nm) {
   if (state.num_joints < n_ || tau_Nm.size() < n_ || !state.imu.valid) return false;
   for (std::size_t i = 0; i < n_; ++i) {
-    if (!state.joints[i].valid) return false;
+    // A joint whose replies stopped: its position is old and its drive is about to go limp.
+    if (!state.joints[i].valid || state.joints[i].missed_reads > kSupportMissedReadsMax) {
+      return false;
+    }
     support_q_rad_[static_cast<Eigen::Index>(i)] = state.joints[i].q_rad;
     support_dq_radps_[static_cast<Eigen::Index>(i)] = state.joints[i].dq_radps;
   }

@@ -20,9 +20,9 @@
 // overheats does not deliver its share of the statics (and a silent one's last position makes them
 // wrong), so its fault gets damping alone: worst 1.01 m/s, a dead ankle pitch. Sparing the dead
 // joint (ground forces chosen so that it needs no torque) was measured and not kept: 0.64 m/s for
-// a limp hip pitch but 1.68 m/s for a silent one. A push far beyond recovery has the robot falling at
-// well over 1 m/s before the fall is detected, and damping does not stop a fall in progress (that
-// needs a falling strategy).
+// a limp hip pitch but 1.68 m/s for a silent one. A push far beyond recovery has the robot falling
+// at well over 1 m/s before the fall is detected, and damping does not stop a fall in progress
+// (that needs a falling strategy).
 #include <gtest/gtest.h>
 
 #include <cmath>

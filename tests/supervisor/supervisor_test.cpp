@@ -555,9 +555,10 @@ TEST(Supervisor, DampingCarriesTheWeightAlongTheLoweringPathThenLetsGo) {
   EXPECT_GT(rig.supervisor->counters().supported_damping_cycles, 0u);
 }
 
-// The support is computed from the measured posture, attitude and loads: a fault that says those
-// are stale gets damping alone. Only a robot the firmware held up is let down: damping that
-// follows a failed arm attempt gets no new support.
+// The support is computed from the measured posture, attitude and loads and asks every drive for
+// its share: a fault that says a measurement is stale or a drive is out of reach gets damping
+// alone. Only a robot the firmware held up is let down: damping that follows a failed arm attempt
+// gets no new support, and neither does an episode in which the support once failed.
 TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
   {
     SupervisorRig rig(true);
@@ -589,6 +590,35 @@ TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
     rig.cycle();
     ASSERT_EQ(rig.supervisor->state(), SupervisorState::kFault);
     expect_damping(rig);
+  }
+  {
+    // A bus going down takes its drives out of reach: damping alone.
+    SupervisorRig rig(true);
+    rig.scripted->support_Nm.fill(5.0);
+    rig.scripted->support = true;
+    ASSERT_TRUE(rig.arm());
+    rig.wires[1]->set_down(true);
+    rig.cycles(5);
+    ASSERT_EQ(last_fault(rig).issue, Issue::kBusError);
+    expect_damping(rig);
+    EXPECT_EQ(rig.supervisor->counters().supported_damping_cycles, 0u);
+  }
+  {
+    // Support that could not be computed once is not taken up again in the same episode.
+    SupervisorRig rig(true);
+    rig.scripted->support_Nm.fill(5.0);
+    rig.scripted->support = true;
+    ASSERT_TRUE(rig.arm());
+    rig.submit(EStopCommand{});
+    rig.cycles(10);
+    EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
+    rig.scripted->support = false;
+    rig.cycle();
+    rig.scripted->support = true;
+    const std::uint64_t calls = rig.scripted->support_calls;
+    rig.cycles(10);
+    expect_damping(rig);
+    EXPECT_EQ(rig.scripted->support_calls, calls);
   }
 }
 

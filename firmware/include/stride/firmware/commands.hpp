@@ -44,8 +44,8 @@ struct Footstep {
 struct FootstepPlanCommand {
   std::size_t num_steps = 0;
   std::array<Footstep, kMaxPlanSteps> steps{};
-  double step_duration_s = 0.0;      // 0: the configured default
-  double double_support_s = 0.0;     // 0: the configured default
+  double step_duration_s = 0.0;   // 0: the configured default
+  double double_support_s = 0.0;  // 0: the configured default
 };
 
 // A localization estimate of a frame on the robot, stamped with the time it describes (not the
@@ -56,9 +56,9 @@ struct LocalizationPoseCommand {
   std::array<double, 9> covariance{};
 };
 
-using Command = std::variant<ArmCommand, StandCommand, DampCommand, EStopCommand,
-                             WalkVelocityCommand, GoalCommand, FootstepPlanCommand,
-                             LocalizationPoseCommand>;
+using Command =
+    std::variant<ArmCommand, StandCommand, DampCommand, EStopCommand, WalkVelocityCommand,
+                 GoalCommand, FootstepPlanCommand, LocalizationPoseCommand>;
 
 // Where commands go in. `submit` validates and either accepts (true) or rejects with a reason that
 // names what was wrong; a rejected command changes nothing.

@@ -70,6 +70,8 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   // SupervisedController::weight_support: the torques that carry the weight at the measured
   // posture (control::WeightSupport). Cycle's thread; allocation free.
   bool weight_support(const hal::RobotState& state, std::span<double> tau_Nm);
+  // weight_support() refuses once a joint has missed more replies in a row than this.
+  static constexpr std::uint32_t kSupportMissedReadsMax = 2;
 
  private:
   bool validate_walk(const Command& command, const char** reason);
