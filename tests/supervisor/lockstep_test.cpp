@@ -13,27 +13,15 @@
 namespace stride::firmware {
 namespace {
 
+using test::arm_and_stand;
 using test::SupervisedRun;
 
-// Hanging in the gantry, drives off; released at 3 s (the firmware has armed and ramped by then);
-// the rope catches a robot whose pelvis drops below 0.40 m, as on the HIL rig.
+// The HIL rig's gantry: the rope catches a robot whose pelvis drops below 0.40 m.
 std::string gantry(double duration_s, const std::string& extra = "") {
-  return "duration_s: " + std::to_string(duration_s) +
-         "\nseed: 3\nstart: gantry\n"
-         "gantry: {release_s: 3.0, catch_height_m: 0.40, hang_height_m: 0.59}\n" +
-         extra;
+  return test::gantry_yaml(duration_s, 3, 0.40, extra);
 }
 
 double period_s(const SupervisedRun& r) { return 1e-9 * static_cast<double>(r.robot.period_ns()); }
-
-// Arms at 0.5 s and runs until 5 s: released at 3 s, standing since.
-void arm_and_stand(SupervisedRun& r) {
-  r.run_until(0.5);
-  ASSERT_EQ(r.supervisor.state(), SupervisorState::kDisarmed);
-  ASSERT_TRUE(r.submit(ArmCommand{}));
-  r.run_until(5.0);
-  ASSERT_EQ(r.supervisor.state(), SupervisorState::kActive);
-}
 
 void expect_lowered_not_dropped(const sim::ScenarioReport& rep) {
   EXPECT_FALSE(rep.fell);

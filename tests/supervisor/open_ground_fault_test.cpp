@@ -39,26 +39,17 @@
 namespace stride::firmware {
 namespace {
 
+using test::arm_and_stand;
 using test::SupervisedRun;
 
 // Released from the gantry at 3 s as on the rig; its rope would only catch the pelvis 5 cm above
 // the ground: the robot stands on open ground.
 std::string open_ground(double duration_s, const std::string& extra = "") {
-  return "duration_s: " + std::to_string(duration_s) +
-         "\nseed: 5\nstart: gantry\n"
-         "gantry: {release_s: 3.0, catch_height_m: 0.05, hang_height_m: 0.59}\n" +
-         extra;
+  return test::gantry_yaml(duration_s, 5, 0.05, extra);
 }
 
 // Lowering (2 s), hold (0.5 s) and fade (6 s) after a fault at ~6 s, and time to settle.
 constexpr double kDuration_s = 18.0;
-
-void arm_and_stand(SupervisedRun& r) {
-  r.run_until(0.5);
-  ASSERT_TRUE(r.submit(ArmCommand{}));
-  r.run_until(5.0);
-  ASSERT_EQ(r.supervisor.state(), SupervisorState::kActive);
-}
 
 // Runs to the end; `each` (optional) sees every period. STRIDE_TRACE=1 prints the ground truth
 // every 50 ms.

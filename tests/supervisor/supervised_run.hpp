@@ -3,6 +3,8 @@
 // on in-process buses instead of SocketCAN and simulated time instead of the real-time loop.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -22,6 +24,16 @@ inline std::string robots_dir() { return std::string(STRIDE_ROBOTS_DIR) + "/stri
 
 inline sim::Scenario scenario(const std::string& yaml) {
   return sim::load_scenario_text(yaml, "supervisor_test.yaml", robots_dir());
+}
+
+// Hanging in the gantry, drives off, released at 3 s (the firmware has armed and ramped by then);
+// the rope catches a robot whose pelvis drops below catch_height_m (0.40 m on the HIL rig; 5 cm
+// above the ground leaves the robot on open ground).
+inline std::string gantry_yaml(double duration_s, int seed, double catch_height_m,
+                               const std::string& extra = "") {
+  return "duration_s: " + std::to_string(duration_s) + "\nseed: " + std::to_string(seed) +
+         "\nstart: gantry\ngantry: {release_s: 3.0, catch_height_m: " +
+         std::to_string(catch_height_m) + ", hang_height_m: 0.59}\n" + extra;
 }
 
 struct SupervisedRun {
@@ -75,5 +87,14 @@ struct SupervisedRun {
   sim::LockstepRunner runner;
   firmware::BlackBox black_box;
 };
+
+// Arms at 0.5 s and runs until 5 s: released from the gantry at 3 s, standing since.
+inline void arm_and_stand(SupervisedRun& r) {
+  r.run_until(0.5);
+  ASSERT_EQ(r.supervisor.state(), firmware::SupervisorState::kDisarmed);
+  ASSERT_TRUE(r.submit(firmware::ArmCommand{}));
+  r.run_until(5.0);
+  ASSERT_EQ(r.supervisor.state(), firmware::SupervisorState::kActive);
+}
 
 }  // namespace stride::test

@@ -30,6 +30,13 @@ void expect_damping(const SupervisorRig& rig) {
   }
 }
 
+// Arms with a scripted inner controller that offers tau_Nm of weight support on every joint.
+void arm_with_support(SupervisorRig& rig, double tau_Nm = 5.0) {
+  rig.scripted->support_Nm.fill(tau_Nm);
+  rig.scripted->support = true;
+  ASSERT_TRUE(rig.arm());
+}
+
 const Finding& last_fault(const SupervisorRig& rig) {
   return rig.supervisor->fault_history().back();
 }
@@ -562,9 +569,7 @@ TEST(Supervisor, DampingCarriesTheWeightAlongTheLoweringPathThenLetsGo) {
 TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
   {
     SupervisorRig rig(true);
-    rig.scripted->support_Nm.fill(5.0);
-    rig.scripted->support = true;
-    ASSERT_TRUE(rig.arm());
+    arm_with_support(rig);
     rig.sensors_on = false;
     rig.cycles(static_cast<int>(rig.robot.thresholds.imu_missed_reads_max) + 2);
     ASSERT_EQ(last_fault(rig).issue, Issue::kImuStale);
@@ -574,9 +579,7 @@ TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
   }
   {
     SupervisorRig rig(true);
-    rig.scripted->support_Nm.fill(5.0);
-    rig.scripted->support = true;
-    ASSERT_TRUE(rig.arm());
+    arm_with_support(rig);
     rig.submit(DampCommand{});
     rig.cycles(5);
     EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
@@ -594,9 +597,7 @@ TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
   {
     // A bus going down takes its drives out of reach: damping alone.
     SupervisorRig rig(true);
-    rig.scripted->support_Nm.fill(5.0);
-    rig.scripted->support = true;
-    ASSERT_TRUE(rig.arm());
+    arm_with_support(rig);
     rig.wires[1]->set_down(true);
     rig.cycles(5);
     ASSERT_EQ(last_fault(rig).issue, Issue::kBusError);
@@ -606,9 +607,7 @@ TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
   {
     // Support that could not be computed once is not taken up again in the same episode.
     SupervisorRig rig(true);
-    rig.scripted->support_Nm.fill(5.0);
-    rig.scripted->support = true;
-    ASSERT_TRUE(rig.arm());
+    arm_with_support(rig);
     rig.submit(EStopCommand{});
     rig.cycles(10);
     EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
@@ -626,9 +625,7 @@ TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
 // support has gone and the joints are still.
 TEST(Supervisor, ShutdownWaitsForTheLoweringToEnd) {
   SupervisorRig rig(true);
-  rig.scripted->support_Nm.fill(5.0);
-  rig.scripted->support = true;
-  ASSERT_TRUE(rig.arm());
+  arm_with_support(rig);
   rig.supervisor->request_shutdown();
   const double t0 = rig.t_s();
   ASSERT_TRUE(rig.until(SupervisorState::kShutdownExit, 20000));
