@@ -21,11 +21,19 @@
 //   active      the inner controller runs (SupervisedController::engage() first). Walking commands
 //               are forwarded to it; an open-ended walk_velocity not renewed within
 //               supervisor.command_timeout_s becomes a stand command (finish the step, stand).
-//   damping     an operator's damp command: every drive kp 0, kd = supervisor.damping_kd.
-//   fault       the same damping, latched, with the reason recorded. An arm command clears it by
-//               arming again (probing re-checks everything, e.g. that a bus is back).
-//   shutdown    SIGINT/SIGTERM/script: damping until every joint is still (or a time-out), then
-//               "exit motor mode" to every drive for kExitCycles cycles, then off (finished()).
+//   damping     an operator's damp command: every drive kp 0, kd = supervisor.damping_kd. Coming
+//               from active or ramping, the robot is let down: the inner controller's
+//               weight_support() rides on the damping as feed-forward while the damping's
+//               velocity reference follows a minimum-jerk path to supervisor.lowered_posture
+//               (lower_time_s), is held (support_hold_s), then fades out (support_fade_s).
+//               Damping alone after a fault whose measurements are stale or whose drive cannot
+//               deliver, after a failed arm attempt, or once the support could not be computed.
+//   fault       the same damping (and lowering), latched, with the reason recorded. An arm
+//               command clears it by arming again (probing re-checks everything, e.g. that a bus
+//               is back).
+//   shutdown    SIGINT/SIGTERM/script: damping (and lowering) until every joint is still after
+//               the support has faded (or a time-out counted from there), then "exit motor mode"
+//               to every drive for kExitCycles cycles, then off (finished()).
 //   off         nothing is sent any more; the executable exits.
 //
 // Faults (armed states, checked every cycle): a drive silent for more than
