@@ -220,6 +220,32 @@ TEST(OpenGroundWalkingEStop, DampingAloneDropsTheWalkingRobot) {
   EXPECT_EQ(r.supervisor.counters().supported_damping_cycles, 0u);
 }
 
+// The same lowering at the HIL rig's 250 Hz (robot_hil.yaml) and at 1 kHz on eight buses
+// (robot_1khz.yaml): an e-stop standing and one 1.8 s into the walk (measured 0.91 / 0.89 m/s at
+// 250 Hz, 0.92 / 0.91 m/s at 1 kHz).
+class OpenGroundRates : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OpenGroundRates, EStopsStandingAndWalkingAreLoweredNotDropped) {
+  const std::string robot = std::string("robot: ") + GetParam() + "\n";
+  for (const double walk_s : {0.0, 1.8}) {
+    SupervisedRun r(test::scenario(open_ground(kDuration_s, robot)), "walking");
+    arm_and_stand(r);
+    r.run_until(5.5);
+    if (walk_s > 0.0) {
+      ASSERT_TRUE(r.submit(forward_steps(8)));
+    }
+    r.run_until(5.5 + std::max(walk_s, 0.5));
+    ASSERT_TRUE(r.submit(EStopCommand{}));
+    run_to_end(r);
+    const std::string what = std::string(GetParam()) + (walk_s > 0.0 ? ", walking" : ", standing");
+    EXPECT_LE(max_descent(r, what.c_str()), 1.0);
+    EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Configs, OpenGroundRates,
+                         ::testing::Values("robot_hil.yaml", "robot_1khz.yaml"));
+
 // Known limit (issue 7 line 6): a push far beyond what the balance controller recovers from, 0.1 s
 // on the pelvis. The walking controller detects the fall, the supervisor faults and damps, and
 // its report says so; the robot is already falling fast by then.
