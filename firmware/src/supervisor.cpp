@@ -200,7 +200,9 @@ Supervisor::Supervisor(const RobotConfig& config, Controller& inner, CommandSink
       inner_sink_(inner_sink),
       hooks_(hooks),
       commands_(commands),
-      ramp_(ramp_config(config)) {
+      ramp_(ramp_config(config)),
+      lowering_(control::Quintic::rest_to_rest(0.0, 1.0, config.supervisor.lower_time_s)),
+      support_fade_(control::Quintic::rest_to_rest(1.0, 0.0, config.supervisor.support_fade_s)) {
   n_ = config_.joints.size();
   if (n_ > hal::kMaxJoints) throw std::invalid_argument("Supervisor: too many joints");
   if (config_.buses.size() > hal::kMaxBuses)
@@ -263,21 +265,19 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
   published_state_.store(s);
 }
 
-double Supervisor::support_share(std::int64_t now_ns) const {
-  const SupervisorSettings& s = config_.supervisor;
-  if (damping_since_ns_ < 0 || !(s.support_fade_s > 0.0)) return 0.0;
-  const double t =
-      1e-9 * static_cast<double>(now_ns - damping_since_ns_) - s.lower_time_s - s.support_hold_s;
-  if (t <= 0.0) return 1.0;
-  const double u = t / s.support_fade_s;
-  if (u >= 1.0) return 0.0;
-  return 1.0 - u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);  // minimum jerk, 1 -> 0
-}
-
-void Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
+bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
                               hal::RobotCommand& cmd, bool supported) {
   const std::size_t n = std::min(n_, cmd.num_joints);
-  const double share = supported && support_allowed_ && hooks_ ? support_share(now_ns) : 0.0;
+  const SupervisorSettings& ss = config_.supervisor;
+  // Into damping: the lowering's time and the support's, which starts fading after it and the hold.
+  const double t_s =
+      damping_since_ns_ >= 0 ? 1e-9 * static_cast<double>(now_ns - damping_since_ns_) : 0.0;
+  const double fade_t_s = t_s - ss.lower_time_s - ss.support_hold_s;
+  // Exactly 0 once faded (the polynomial's end value need not be): shutdown waits for it.
+  const double share = supported && support_allowed_ && hooks_ && damping_since_ns_ >= 0 &&
+                               fade_t_s < ss.support_fade_s
+                           ? support_fade_.at(fade_t_s).position
+                           : 0.0;
   const bool support =
       share > 0.0 && hooks_->weight_support(st, std::span<double>(support_tau_Nm_.data(), n_));
   if (support) ++counters_.supported_damping_cycles;
@@ -292,12 +292,9 @@ void Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
           js.valid && std::isfinite(js.q_rad) ? js.q_rad : std::numeric_limits<double>::quiet_NaN();
     }
   }
-  // The lowering path's velocity (minimum jerk from where the joints were to the lowered posture):
+  // The lowering path's rate (minimum jerk from where the joints were to the lowered posture, 1/s):
   // only while the weight is carried, so that the damping lowers the robot rather than fights it.
-  const SupervisorSettings& ss = config_.supervisor;
-  const double u =
-      support ? 1e-9 * static_cast<double>(now_ns - damping_since_ns_) / ss.lower_time_s : 1.0;
-  const double rate = u < 1.0 ? 30.0 * u * u * (1.0 - u) * (1.0 - u) / ss.lower_time_s : 0.0;
+  const double rate = support && t_s < ss.lower_time_s ? lowering_.at(t_s).velocity : 0.0;
   for (std::size_t j = 0; j < n; ++j) {
     hal::JointCommand& jc = cmd.joints[j];
     jc = {};
@@ -314,6 +311,7 @@ void Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
       jc.dq_radps = (to - lower_from_rad_[j]) * rate;
     }
   }
+  return support;
 }
 
 void Supervisor::track_buses(std::int64_t now_ns, const hal::RobotState& st) {
@@ -923,10 +921,9 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
       break;
 
     case SupervisorState::kShutdownDamping: {
-      fill_damping(now_ns, st, cmd, true);
       // While the support lasts the robot is being let down: stillness and the time-out count
       // from its end.
-      const bool supporting = support_allowed_ && hooks_ && support_share(now_ns) > 0.0;
+      const bool supporting = fill_damping(now_ns, st, cmd, true);
       if (supporting) shutdown_start_ns_ = now_ns;
       bool still = !supporting;
       for (std::size_t j = 0; j < n; ++j) {

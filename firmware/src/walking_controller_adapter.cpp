@@ -71,9 +71,6 @@ WalkingControllerAdapter::WalkingControllerAdapter(const RobotConfig& robot,
         model_, std::array<std::string_view, 2>{e.frames.sole[0], e.frames.sole[1]}, e.frames.imu,
         wp);
   }
-  support_q_rad_.setZero(static_cast<Eigen::Index>(n_));
-  support_dq_radps_.setZero(static_cast<Eigen::Index>(n_));
-  support_tau_Nm_.setZero(static_cast<Eigen::Index>(n_));
   input_.q_rad.setZero(static_cast<Eigen::Index>(n_));
   input_.dq_radps.setZero(static_cast<Eigen::Index>(n_));
   hold_command_.num_joints = n_;
@@ -300,29 +297,21 @@ void WalkingControllerAdapter::fill_input(std::int64_t now_ns, const hal::RobotS
 
 bool WalkingControllerAdapter::weight_support(const hal::RobotState& state,
                                               std::span<double> tau_Nm) {
-  if (state.num_joints < n_ || tau_Nm.size() < n_ || !state.imu.valid) return false;
+  if (tau_Nm.size() < n_) return false;
+  // The walking controller's own sensor input (it does not step while the supervisor damps).
+  fill_input(state.stamp_ns, state);
+  if (!input_.joints_valid || !input_.imu.valid || !input_.ft[0].valid || !input_.ft[1].valid) {
+    return false;
+  }
   for (std::size_t i = 0; i < n_; ++i) {
     // A joint whose replies stopped: its position is old and its drive is about to go limp.
-    if (!state.joints[i].valid || state.joints[i].missed_reads > kSupportMissedReadsMax) {
-      return false;
-    }
-    support_q_rad_[static_cast<Eigen::Index>(i)] = state.joints[i].q_rad;
-    support_dq_radps_[static_cast<Eigen::Index>(i)] = state.joints[i].dq_radps;
+    if (state.joints[i].missed_reads > kSupportMissedReadsMax) return false;
   }
-  std::array<double, 2> fz_N{};
-  for (int s = 0; s < 2; ++s) {
-    const std::size_t k = static_cast<std::size_t>(ft_index_[s]);
-    if (k >= state.num_ft || !state.ft[k].valid) return false;
-    fz_N[static_cast<std::size_t>(s)] = state.ft[k].force_N[2];
-  }
-
-  const hal::ImuState& imu = state.imu;
-  const Eigen::Quaterniond world_q_imu(imu.world_q_imu_wxyz[0], imu.world_q_imu_wxyz[1],
-                                       imu.world_q_imu_wxyz[2], imu.world_q_imu_wxyz[3]);
-  if (!support_->compute(support_q_rad_, support_dq_radps_, world_q_imu, fz_N, support_tau_Nm_).ok)
-    return false;
-  for (std::size_t i = 0; i < n_; ++i) tau_Nm[i] = support_tau_Nm_[static_cast<Eigen::Index>(i)];
-  return true;
+  Eigen::Map<Eigen::VectorXd> tau(tau_Nm.data(), static_cast<Eigen::Index>(n_));
+  return support_
+      ->compute(input_.q_rad, input_.dq_radps, input_.imu.world_q_imu,
+                {input_.ft[0].force_N.z(), input_.ft[1].force_N.z()}, tau)
+      .ok;
 }
 
 bool WalkingControllerAdapter::ready_to_walk(const hal::RobotState& /*state*/) const {

@@ -59,6 +59,7 @@
 #include <string>
 #include <vector>
 
+#include "stride/control/minimum_jerk.hpp"
 #include "stride/firmware/command_buffer.hpp"
 #include "stride/firmware/config.hpp"
 #include "stride/firmware/controller.hpp"
@@ -226,11 +227,10 @@ class Supervisor final : public Controller {
   bool check_arming(const hal::RobotState& st, Finding& f) const;
   bool sensors_ok(const hal::RobotState& st, Finding& f) const;
   bool check_inner(const hal::RobotState& st, hal::RobotCommand& cmd, Finding& f);
-  // Damping on every joint; `supported`: with the weight support's feed-forward while it lasts.
-  void fill_damping(std::int64_t now_ns, const hal::RobotState& st, hal::RobotCommand& cmd,
+  // Damping on every joint; `supported`: with the weight support's feed-forward and the lowering
+  // path while they last. True when this cycle carried the support.
+  bool fill_damping(std::int64_t now_ns, const hal::RobotState& st, hal::RobotCommand& cmd,
                     bool supported);
-  // The share of the weight support left (1 -> 0) this long into damping.
-  double support_share(std::int64_t now_ns) const;
   void emit(const SupervisorEvent& e) { events_.push(e); }
   double tilt_rad(const hal::RobotState& st) const;
   bool monitoring() const;
@@ -242,6 +242,10 @@ class Supervisor final : public Controller {
   CommandBuffer& commands_;
   const CycleTiming* timing_ = nullptr;
   PostureHold ramp_;
+  // Minimum-jerk profiles of the lowering: the path's progress 0 -> 1 over lower_time_s, the
+  // support's share 1 -> 0 over support_fade_s.
+  control::Quintic lowering_;
+  control::Quintic support_fade_;
   std::size_t n_ = 0;
   std::int64_t period_ns_ = 0;
 

@@ -93,7 +93,6 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   control::RobotModel model_;
   std::unique_ptr<control::WalkingController> walking_;
   std::unique_ptr<control::WeightSupport> support_;
-  Eigen::VectorXd support_q_rad_, support_dq_radps_, support_tau_Nm_;
   PostureHold startup_;
   PostureHold recovery_;
   PostureHold* hold_;  // the one running in kStartup
