@@ -17,6 +17,9 @@ WeightSupport::WeightSupport(const RobotModel& model,
   if (!(params_.contact_min_N >= 0.0)) {
     throw std::invalid_argument("weight support: contact_min_N must be >= 0");
   }
+  if (!(params_.contact_height_tol_m > 0.0)) {
+    throw std::invalid_argument("weight support: contact_height_tol_m must be > 0");
+  }
   if (!(params_.com_velocity_gain >= 0.0 && params_.com_velocity_gain <= 2.0)) {
     throw std::invalid_argument("weight support: com_velocity_gain must be in [0, 2]");
   }
@@ -33,17 +36,66 @@ WeightSupport::WeightSupport(const RobotModel& model,
   pelvis_R_imu_ = model_.world_T_frame(imu_).linear();
 }
 
+SoleContacts WeightSupport::contacts_from_loads(const std::array<double, 2>& fz_N) const {
+  SoleContacts c;
+  for (int i = 0; i < 2; ++i)
+    c.loaded[i] = std::isfinite(fz_N[i]) && fz_N[i] > params_.contact_min_N;
+  c.still = c.loaded[0] && (!c.loaded[1] || fz_N[0] >= fz_N[1]) ? 0 : 1;
+  return c;
+}
+
+SoleContacts WeightSupport::contacts_from_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q_rad,
+                                                     const Eigen::Quaterniond& world_q_imu) {
+  SoleContacts c;
+  if (q_rad.size() != model_.num_joints() || !q_rad.allFinite() ||
+      !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5)) {
+    return c;
+  }
+  Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
+  world_T_pelvis.linear() = world_q_imu.normalized().toRotationMatrix() * pelvis_R_imu_.transpose();
+  model_.update(world_T_pelvis, q_rad);
+  const double z_l = model_.world_T_frame(sole_[0]).translation().z();
+  const double z_r = model_.world_T_frame(sole_[1]).translation().z();
+  const double lowest = std::min(z_l, z_r);
+  c.loaded[0] = z_l - lowest <= params_.contact_height_tol_m;
+  c.loaded[1] = z_r - lowest <= params_.contact_height_tol_m;
+  c.still = z_l <= z_r ? 0 : 1;
+  return c;
+}
+
+Eigen::Quaterniond WeightSupport::attitude_with_sole_level(
+    const Eigen::Ref<const Eigen::VectorXd>& q_rad, int side) {
+  if (q_rad.size() != model_.num_joints() || !q_rad.allFinite() || side < 0 || side > 1) {
+    return Eigen::Quaterniond::Identity();
+  }
+  model_.update(Eigen::Isometry3d::Identity(), q_rad);
+  // world_R_sole = I: world_R_imu = (pelvis_R_sole)^T pelvis_R_imu.
+  const Eigen::Matrix3d pelvis_R_sole = model_.world_T_frame(sole_[side]).linear();
+  return Eigen::Quaterniond(pelvis_R_sole.transpose() * pelvis_R_imu_).normalized();
+}
+
 const WeightSupportResult& WeightSupport::compute(const Eigen::Ref<const Eigen::VectorXd>& q_rad,
                                                   const Eigen::Ref<const Eigen::VectorXd>& dq_radps,
                                                   const Eigen::Quaterniond& world_q_imu,
                                                   const std::array<double, 2>& fz_N,
                                                   Eigen::Ref<Eigen::VectorXd> tau_Nm) {
+  if (!std::isfinite(fz_N[0]) || !std::isfinite(fz_N[1])) {
+    out_ = WeightSupportResult{};
+    tau_Nm.setZero();
+    return out_;
+  }
+  return compute_with_contacts(q_rad, dq_radps, world_q_imu, contacts_from_loads(fz_N), tau_Nm);
+}
+
+const WeightSupportResult& WeightSupport::compute_with_contacts(
+    const Eigen::Ref<const Eigen::VectorXd>& q_rad,
+    const Eigen::Ref<const Eigen::VectorXd>& dq_radps, const Eigen::Quaterniond& world_q_imu,
+    const SoleContacts& contacts, Eigen::Ref<Eigen::VectorXd> tau_Nm) {
   out_ = WeightSupportResult{};
   tau_Nm.setZero();
   const int n = model_.num_joints();
   if (q_rad.size() != n || dq_radps.size() != n || tau_Nm.size() != n || !q_rad.allFinite() ||
-      !dq_radps.allFinite() || !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5) ||
-      !std::isfinite(fz_N[0]) || !std::isfinite(fz_N[1])) {
+      !dq_radps.allFinite() || !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5)) {
     return out_;
   }
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
@@ -53,17 +105,17 @@ const WeightSupportResult& WeightSupport::compute(const Eigen::Ref<const Eigen::
   tau_Nm = g_.tail(n);
   out_.com_world_m = model_.com_world();
 
-  std::array<bool, 2> loaded{};
+  const std::array<bool, 2>& loaded = contacts.loaded;
   for (int i = 0; i < 2; ++i) {
-    loaded[i] = fz_N[i] > params_.contact_min_N;
     if (loaded[i]) ++out_.loaded_feet;
   }
   out_.ok = true;
   if (out_.loaded_feet == 0) return out_;  // airborne: each leg holds its own links
 
-  // The CoM velocity with the most loaded sole still: its twist J_b nu_b + J_q dq = 0 gives the
-  // base's twist nu_b (J_b, the base columns, is invertible: [I -[r]x; 0 I]).
-  const int still = loaded[0] && (!loaded[1] || fz_N[0] >= fz_N[1]) ? 0 : 1;
+  // The CoM velocity with a loaded sole still: its twist J_b nu_b + J_q dq = 0 gives the base's
+  // twist nu_b (J_b, the base columns, is invertible: [I -[r]x; 0 I]).
+  const int wanted = contacts.still == 1 ? 1 : 0;
+  const int still = loaded[wanted] ? wanted : 1 - wanted;
   model_.frame_jacobian(sole_[still], J_);
   const Eigen::Matrix<double, 6, 6> J_base = J_.leftCols<6>();
   Eigen::Matrix<double, 6, 1> joint_twist;

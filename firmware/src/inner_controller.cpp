@@ -43,8 +43,9 @@ class SupervisedWalking final : public Controller, public CommandSink, public Su
     return finite(e.world_T_pelvis.translation()) && finite(e.com_m) &&
            finite(e.com_velocity_mps) && e.dcm_m.allFinite() && std::isfinite(e.tilt_rad);
   }
-  bool weight_support(const hal::RobotState& state, std::span<double> tau_Nm) override {
-    return adapter_.weight_support(state, tau_Nm);
+  bool weight_support(const hal::RobotState& state, SensorTrust trust,
+                      std::span<double> tau_Nm) override {
+    return adapter_.weight_support(state, trust.imu, trust.ft, tau_Nm);
   }
   void engage(std::int64_t now_ns, const hal::RobotState& /*state*/) override {
     adapter_.submit(now_ns, Command{DampCommand{}}, nullptr);

@@ -279,7 +279,8 @@ bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
                            ? support_fade_.at(fade_t_s).position
                            : 0.0;
   const bool support =
-      share > 0.0 && hooks_->weight_support(st, std::span<double>(support_tau_Nm_.data(), n_));
+      share > 0.0 && hooks_->weight_support(st, trusted_sensors(st),
+                                            std::span<double>(support_tau_Nm_.data(), n_));
   if (support) ++counters_.supported_damping_cycles;
   // Support that could not be computed once (a joint stopped answering, a sensor went invalid) is
   // not taken up again in this episode: the robot has been let go meanwhile.
@@ -409,6 +410,25 @@ bool Supervisor::sensors_ok(const hal::RobotState& st, Finding& f) const {
     }
   }
   return true;
+}
+
+SupervisedController::SensorTrust Supervisor::trusted_sensors(const hal::RobotState& st) const {
+  const Thresholds& th = config_.thresholds;
+  SupervisedController::SensorTrust t;
+  const hal::ImuState& imu = st.imu;
+  t.imu = config_.imu && imu.valid && imu.missed_reads <= th.imu_missed_reads_max &&
+          finite3(imu.gyro_radps) && finite3(imu.accel_mps2) &&
+          std::isfinite(imu.world_q_imu_wxyz[0]) && std::isfinite(imu.world_q_imu_wxyz[1]) &&
+          std::isfinite(imu.world_q_imu_wxyz[2]) && std::isfinite(imu.world_q_imu_wxyz[3]);
+  const std::size_t nft = std::min(st.num_ft, hal::kMaxFtSensors);
+  for (std::size_t i = 0; i < nft; ++i) {
+    const hal::FtState& ft = st.ft[i];
+    if (!ft.valid || ft.missed_reads > th.ft_missed_reads_max || !finite3(ft.force_N) ||
+        !finite3(ft.torque_Nm)) {
+      t.ft = false;
+    }
+  }
+  return t;
 }
 
 double Supervisor::tilt_rad(const hal::RobotState& st) const {
@@ -671,19 +691,16 @@ void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
   e.finding = r;
   emit(e);
   set_state(now_ns, SupervisorState::kFault);
-  // The weight support is computed from the measured posture, attitude and foot loads, and asks
-  // every joint for its share: not after a fault that says a measurement is stale or corrupt, or
-  // that a drive cannot deliver (silent, in error, overheating, out of reach on its bus).
+  // The weight support asks every joint for its share: not after a fault that says a drive cannot
+  // deliver (silent, in error, overheating, out of reach on its bus). A stale or corrupt sensor
+  // is left out of it each cycle instead (trusted_sensors()), and a joint's corrupt measurement
+  // makes the support refuse.
   switch (r.issue) {
     case Issue::kJointSilent:
     case Issue::kDriveError:
     case Issue::kOverTemperature:
     case Issue::kBusError:  // the drives on that bus are out of reach
     case Issue::kTxDropped:
-    case Issue::kImuStale:
-    case Issue::kFtStale:
-    case Issue::kNonFiniteState:
-    case Issue::kNonFiniteEstimate:
       support_allowed_ = false;
       break;
     default:

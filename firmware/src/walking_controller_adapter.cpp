@@ -295,22 +295,29 @@ void WalkingControllerAdapter::fill_input(std::int64_t now_ns, const hal::RobotS
   }
 }
 
-bool WalkingControllerAdapter::weight_support(const hal::RobotState& state,
-                                              std::span<double> tau_Nm) {
+bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool imu_trusted,
+                                              bool ft_trusted, std::span<double> tau_Nm) {
   if (tau_Nm.size() < n_) return false;
   // The walking controller's own sensor input (it does not step while the supervisor damps).
   fill_input(state.stamp_ns, state);
-  if (!input_.joints_valid || !input_.imu.valid || !input_.ft[0].valid || !input_.ft[1].valid) {
-    return false;
-  }
+  const bool imu_ok = imu_trusted && input_.imu.valid;
+  const bool ft_ok = ft_trusted && input_.ft[0].valid && input_.ft[1].valid;
+  // The kinematics stand in for one sensor, using the other.
+  if (!input_.joints_valid || (!imu_ok && !ft_ok)) return false;
   for (std::size_t i = 0; i < n_; ++i) {
     // A joint whose replies stopped: its position is old and its drive is about to go limp.
     if (state.joints[i].missed_reads > kSupportMissedReadsMax) return false;
   }
   Eigen::Map<Eigen::VectorXd> tau(tau_Nm.data(), static_cast<Eigen::Index>(n_));
-  return support_
-      ->compute(input_.q_rad, input_.dq_radps, input_.imu.world_q_imu,
-                {input_.ft[0].force_N.z(), input_.ft[1].force_N.z()}, tau)
+  control::SoleContacts contacts;
+  Eigen::Quaterniond world_q_imu = input_.imu.world_q_imu;
+  if (ft_ok) {
+    contacts = support_->contacts_from_loads({input_.ft[0].force_N.z(), input_.ft[1].force_N.z()});
+    if (!imu_ok) world_q_imu = support_->attitude_with_sole_level(input_.q_rad, contacts.still);
+  } else {
+    contacts = support_->contacts_from_kinematics(input_.q_rad, world_q_imu);
+  }
+  return support_->compute_with_contacts(input_.q_rad, input_.dq_radps, world_q_imu, contacts, tau)
       .ok;
 }
 

@@ -197,7 +197,17 @@ Scenario parse(const YamlDocument& doc) {
       } else {
         throw f.error("kind", "must be silent or limp (got '" + kind + "')");
       }
-      fault.joint = f.get<std::string>("joint");
+      if (f.has("joint") == f.has("sensor")) {
+        throw f.error("joint", "needs exactly one of joint or sensor");
+      }
+      if (f.has("joint")) {
+        fault.joint = f.get<std::string>("joint");
+      } else {
+        fault.sensor = f.get<std::string>("sensor");
+        if (fault.kind != FaultKind::kSilent) {
+          throw f.error("kind", "a sensor can only fall silent (got '" + kind + "')");
+        }
+      }
       s.faults.push_back(fault);
     }
   }

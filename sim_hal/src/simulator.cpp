@@ -160,7 +160,8 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
               model_->body_id("imu_link"),
               robot.imu.base_id,
               sensor_every_steps(robot.imu.rate_hz),
-              0};
+              0,
+              false};
     imu_.emplace(std::move(s));
   }
   for (std::size_t i = 0; i < robot.ft_sensors.size(); ++i) {
@@ -169,7 +170,7 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
     resolve_ft_bodies(*model_, fc.name, foot, sensor);
     fts_.push_back(FtSlot{SimFt(cfg.ft, Rng(scenario.seed, rng_stream::kFtBase + i), foot, sensor),
                           static_cast<int>(port_of_bus.at(fc.bus)), fc.base_id,
-                          sensor_every_steps(fc.rate_hz), 0});
+                          sensor_every_steps(fc.rate_hz), 0, false});
   }
   // Outbox of one period: every drive may answer a queue-full of frames, and every sensor may
   // send at physics rate.
@@ -191,6 +192,19 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
   }
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
     const FaultSpec& f = scenario.faults[i];
+    if (!f.sensor.empty()) {
+      int sensor = kNoSensor;
+      if (f.sensor == "imu" && imu_) sensor = kImuSensor;
+      for (std::size_t k = 0; k < robot.ft_sensors.size(); ++k) {
+        if (robot.ft_sensors[k].name == f.sensor) sensor = static_cast<int>(k);
+      }
+      if (sensor == kNoSensor) {
+        scenario_error(scenario, "faults[" + std::to_string(i) + "].sensor",
+                       "no sensor '" + f.sensor + "' (imu or an F/T sensor of the robot config)");
+      }
+      faults_.push_back(FaultSlot{f, 0, sensor, to_ns(f.t_s), false});
+      continue;
+    }
     std::size_t joint = robot.joints.size();
     for (std::size_t j = 0; j < robot.joints.size(); ++j) {
       if (robot.joints[j].name == f.joint) joint = j;
@@ -199,7 +213,7 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
       scenario_error(scenario, "faults[" + std::to_string(i) + "].joint",
                      "no drive for joint '" + f.joint + "'");
     }
-    faults_.push_back(FaultSlot{f, joint, to_ns(f.t_s), false});
+    faults_.push_back(FaultSlot{f, joint, kNoSensor, to_ns(f.t_s), false});
   }
   if (scenario.localization.enabled) {
     localization_body_ = mj_name2id(m, mjOBJ_BODY, scenario.localization.frame.c_str());
@@ -351,6 +365,14 @@ void Simulator::step_period() {
   for (auto& f : faults_) {
     if (!f.applied && t0 >= f.at_ns) {
       f.applied = true;
+      if (f.sensor == kImuSensor) {
+        imu_->silent = true;
+        continue;
+      }
+      if (f.sensor >= 0) {
+        fts_[static_cast<std::size_t>(f.sensor)].silent = true;
+        continue;
+      }
       drives_[f.joint].drive.set_fault(f.spec.kind == FaultKind::kSilent ? DriveFault::kSilent
                                                                          : DriveFault::kLimp);
     }
@@ -414,7 +436,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
   if (imu_) {
     imu_->imu.update(body_angular_velocity_local(m, d, imu_->body),
                      body_specific_force_local(m, d, imu_->body), dt_s_);
-    if (next % imu_->every_steps == 0) {
+    if (next % imu_->every_steps == 0 && !imu_->silent) {
       auto& out = ports_[static_cast<std::size_t>(imu_->port)].outbox;
       std::array<hal::CanFrame, hal::kImuFrameCount> frames;
       hal::imu_encode(imu_->base_id, imu_->seq++, imu_->imu.sample(), frames);
@@ -423,7 +445,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
     }
   }
   for (auto& ft : fts_) {
-    if (next % ft.every_steps != 0) continue;
+    if (next % ft.every_steps != 0 || ft.silent) continue;
     auto& out = ports_[static_cast<std::size_t>(ft.port)].outbox;
     std::array<hal::CanFrame, hal::kFtFrameCount> frames;
     hal::ft_encode(ft.base_id, ft.seq++, ft.ft.measure(m, d), frames);

@@ -142,6 +142,10 @@ TEST(Scenario, UnknownKeysAndBadValuesAreNamed) {
                   "localization.outlier_rate");
   expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: melted, joint: l_knee}]\n",
                   "faults[0].kind");
+  expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: silent, joint: l_knee, sensor: imu}]\n",
+                  "faults[0].joint");
+  expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: silent}]\n", "faults[0].joint");
+  expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: limp, sensor: imu}]\n", "faults[0].kind");
   expect_error_at("duration_s: 1\nterrain: {softness: 2}\n", "terrain.softness");
   expect_error_at("duration_s: 1\nwalk: {step_duration_s: 1}\n", "walk");
   expect_error_at("duration_s: 1\nwalk: {goal: {x: 1, y: 0}, velocity: {vx: 0.1, duration_s: 1}}\n",
@@ -186,6 +190,8 @@ TEST(Scenario, CommandLineExitsTwoNamingTheKey) {
       "pushes[0].body");
   expect_cli_error("duration_s: 1\nfaults: [{t_s: 0, kind: silent, joint: l_kne}]\n",
                    "faults[0].joint");
+  expect_cli_error("duration_s: 1\nfaults: [{t_s: 0, kind: silent, sensor: l_fot}]\n",
+                   "faults[0].sensor");
   expect_cli_error("duration_s: 1\nmismatch: {mass_scale: {tosro: 1.1}}\n",
                    "mismatch.mass_scale.tosro");
   expect_cli_error("duration_s: 1\nlocalization: {frame: nowhere}\n", "localization.frame");

@@ -136,13 +136,13 @@ TEST_P(OpenGroundStanding, TheRobotCrouchesThenSitsDownNotDropped) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Faults, OpenGroundStanding,
-                         ::testing::Values(StandingCase{"estop", "", 1},
-                                           StandingCase{"damp", "", 2},
-                                           StandingCase{"shutdown", "", 3}),
-                         [](const ::testing::TestParamInfo<StandingCase>& i) {
-                           return std::string(i.param.name);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Faults, OpenGroundStanding,
+    ::testing::Values(
+        StandingCase{"estop", "", 1}, StandingCase{"damp", "", 2}, StandingCase{"shutdown", "", 3},
+        StandingCase{"imu_silent", "faults: [{t_s: 6.0, kind: silent, sensor: imu}]\n", 0},
+        StandingCase{"ft_silent", "faults: [{t_s: 6.0, kind: silent, sensor: l_foot}]\n", 0}),
+    [](const ::testing::TestParamInfo<StandingCase>& i) { return std::string(i.param.name); });
 
 // Known limit: a drive that fell silent, reports an error or overheats does not deliver its share
 // of the statics, so its fault gets damping alone; the leg it belongs to folds.
@@ -204,6 +204,37 @@ TEST_P(OpenGroundWalkingEStop, TheWalkingRobotIsLoweredNotDropped) {
 
 INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingEStop,
                          ::testing::Values(1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.2, 2.4, 2.6, 2.8));
+
+// A sensor falls silent while walking (the IMU, or the F/T of the foot that is about to land or
+// carries the robot): the support leaves it out, the leg kinematics standing in for it.
+class OpenGroundWalkingSensorSilent
+    : public ::testing::TestWithParam<std::pair<const char*, double>> {};
+
+TEST_P(OpenGroundWalkingSensorSilent, TheWalkingRobotIsLoweredNotDropped) {
+  const auto [sensor, walk_s] = GetParam();
+  char fault[96];
+  std::snprintf(fault, sizeof fault, "faults: [{t_s: %.2f, kind: silent, sensor: %s}]\n",
+                5.5 + walk_s, sensor);
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, fault)), "walking");
+  arm_and_stand(r);
+  r.run_until(5.5);
+  ASSERT_TRUE(r.submit(forward_steps(8)));
+  run_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  const Issue issue = r.supervisor.fault_history().front().issue;
+  EXPECT_TRUE(issue == Issue::kImuStale || issue == Issue::kFtStale) << to_string(issue);
+  char what[64];
+  std::snprintf(what, sizeof what, "%s silent %.1f s into the walk", sensor, walk_s);
+  EXPECT_LE(max_descent(r, what), 1.0);
+  EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
+  expect_damped(r);
+}
+
+INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingSensorSilent,
+                         ::testing::Values(std::pair{"imu", 1.0}, std::pair{"imu", 1.4},
+                                           std::pair{"imu", 1.8}, std::pair{"imu", 2.2},
+                                           std::pair{"l_foot", 1.0}, std::pair{"l_foot", 1.4},
+                                           std::pair{"r_foot", 1.8}, std::pair{"r_foot", 2.2}));
 
 // The mechanism earns its place: with damping alone (support_fade_s 0) an e-stop 1.4 s into the
 // same walk drops the robot (measured 1.27 m/s).
@@ -278,5 +309,30 @@ INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPush,
                          ::testing::Values(std::pair{0.0, 1.5}, std::pair{180.0, 1.5},
                                            std::pair{90.0, 1.5}, std::pair{45.0, 1.0}));
 
+}  // namespace
+}  // namespace stride::firmware
+namespace stride::firmware {
+namespace {
+TEST(ZExperiment, EarlyEStopAfterPush) {
+  const double dir_deg = std::atof(std::getenv("X_DIR"));
+  const double imp = std::atof(std::getenv("X_IMP"));
+  const double t_stop = std::atof(std::getenv("X_TSTOP"));
+  const double lower = std::atof(std::getenv("X_LOWER"));
+  const double mass_kg =
+      control::RobotModel::from_urdf_file(test::robots_dir() + "/robot.urdf").total_mass();
+  const double f_N = imp * mass_kg / 0.1;
+  const double a = dir_deg * std::numbers::pi / 180.0;
+  char push[160];
+  std::snprintf(push, sizeof push,
+                "pushes: [{t_s: 6.0, body: pelvis, force_N: [%.1f, %.1f, 0.0], duration_s: 0.1}]\n",
+                f_N * std::cos(a), f_N * std::sin(a));
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, push)), "walking",
+                  [&](RobotConfig& c) { c.supervisor.lower_time_s = lower; });
+  arm_and_stand(r);
+  r.run_until(6.0 + t_stop);
+  if (t_stop > 0) r.submit(EStopCommand{});
+  run_to_end(r);
+  max_descent(r, "exp");
+}
 }  // namespace
 }  // namespace stride::firmware

@@ -58,8 +58,10 @@ class ScriptedInner final : public firmware::Controller,
   bool estimate_finite() const override { return estimate_ok; }
   void engage(std::int64_t, const hal::RobotState&) override { ++engaged; }
   // support_Nm[j] for every joint while `support` is set; otherwise none (damping alone).
-  bool weight_support(const hal::RobotState&, std::span<double> tau_Nm) override {
+  bool weight_support(const hal::RobotState&, SensorTrust trust,
+                      std::span<double> tau_Nm) override {
     ++support_calls;
+    last_trust = trust;
     if (!support) return false;
     for (std::size_t j = 0; j < tau_Nm.size(); ++j) tau_Nm[j] = support_Nm[j];
     return true;
@@ -72,6 +74,7 @@ class ScriptedInner final : public firmware::Controller,
   bool support = false;
   std::array<double, hal::kMaxJoints> support_Nm{};
   std::uint64_t support_calls = 0;
+  SensorTrust last_trust;
   std::vector<firmware::CommandKind> received;
 };
 

@@ -24,7 +24,15 @@
 // decides how fast the robot moves, and the supervisor fades the support out to let it down.
 //
 // No foot loaded (hanging in a gantry): each leg holds only its own links (g_j(q)).
-// Real-time contract: compute() is allocation free and does not throw.
+//
+// Without one of its sensors (a fault says the IMU or an F/T sensor went stale): the statics only
+// need the gravity's direction and the feet on the ground, and a robot being lowered stands on
+// flat soles on level ground, so either can come from the leg kinematics instead. The attitude is
+// the one that puts the most loaded sole level; the feet on the ground are those whose soles lie
+// within contact_height_tol_m of the lowest, at the IMU's attitude (the flat-ground contact
+// assumption of kinematic contact detection: the heights are exact where the sole is flat).
+// Real-time contract: compute() and the contact and attitude functions are allocation free and do
+// not throw.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,8 +46,16 @@ namespace stride::control {
 struct WeightSupportParams {
   double foot_length_m = 0.22;  // the sole rectangle the CoP is clamped into
   double foot_width_m = 0.11;
-  double contact_min_N = 20.0;     // a foot carries weight above this normal load
-  double com_velocity_gain = 1.0;  // 0: CoP under the CoM; 1: on the DCM
+  double contact_min_N = 20.0;         // a foot carries weight above this normal load
+  double com_velocity_gain = 1.0;      // 0: CoP under the CoM; 1: on the DCM
+  double contact_height_tol_m = 0.01;  // kinematic contacts: this close to the lowest sole
+};
+
+// The feet that carry weight, and the one held still to measure the CoM's velocity (the most
+// loaded, or the lowest).
+struct SoleContacts {
+  std::array<bool, 2> loaded{};  // left, right
+  int still = 0;
 };
 
 struct WeightSupportResult {
@@ -67,6 +83,22 @@ class WeightSupport {
                                      const Eigen::Quaterniond& world_q_imu,
                                      const std::array<double, 2>& fz_N,
                                      Eigen::Ref<Eigen::VectorXd> tau_Nm);
+  // The same with the feet on the ground given (e.g. from contacts_from_kinematics()).
+  const WeightSupportResult& compute_with_contacts(
+      const Eigen::Ref<const Eigen::VectorXd>& q_rad,
+      const Eigen::Ref<const Eigen::VectorXd>& dq_radps, const Eigen::Quaterniond& world_q_imu,
+      const SoleContacts& contacts, Eigen::Ref<Eigen::VectorXd> tau_Nm);
+
+  // Feet above contact_min_N of normal load (non-finite loads: not loaded).
+  SoleContacts contacts_from_loads(const std::array<double, 2>& fz_N) const;
+  // Feet whose soles lie within contact_height_tol_m of the lowest at the posture and attitude;
+  // none for non-finite inputs.
+  SoleContacts contacts_from_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q_rad,
+                                        const Eigen::Quaterniond& world_q_imu);
+  // The IMU's attitude with sole `side` (0 left, 1 right) level, heading zero; identity for
+  // non-finite joints or a bad side.
+  Eigen::Quaterniond attitude_with_sole_level(const Eigen::Ref<const Eigen::VectorXd>& q_rad,
+                                              int side);
 
   const RobotModel& model() const { return model_; }
 

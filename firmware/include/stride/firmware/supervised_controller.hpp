@@ -25,15 +25,25 @@ class SupervisedController {
   // step()).
   virtual bool estimate_finite() const { return true; }
 
+  // Which of the robot's sensors the supervisor still trusts this cycle (fresh and finite).
+  struct SensorTrust {
+    bool imu = true;
+    bool ft = true;  // every F/T sensor
+  };
+
   // Joint torques (the config's joint order) that carry the robot's weight at the posture `state`
   // measures, through the feet that carry load (control/weight_support.hpp): the feed-forward the
   // supervisor adds to its damping setpoints and fades out, so that a robot on the ground is
-  // lowered rather than folding under its weight. False (tau not to be used) when the controller
-  // has no model or the measurements do not allow it (a joint not answering, the IMU or an F/T
-  // sensor not valid). The supervisor does not ask again in the same damping episode after a false.
+  // lowered rather than folding under its weight. A sensor not trusted is not read: its share comes
+  // from the leg kinematics (the IMU's attitude from a level sole, the feet on the ground from the
+  // soles' heights), one of the two at a time. False (tau not to be used) when the controller has
+  // no model or the measurements do not allow it (a joint not answering, neither sensor trusted).
+  // The supervisor does not ask again in the same damping episode after a false.
   // Called on the cycle's thread while the supervisor damps; real-time: no allocation.
-  virtual bool weight_support(const hal::RobotState& state, std::span<double> tau_Nm) {
+  virtual bool weight_support(const hal::RobotState& state, SensorTrust trust,
+                              std::span<double> tau_Nm) {
     (void)state;
+    (void)trust;
     (void)tau_Nm;
     return false;
   }

@@ -26,8 +26,10 @@
 //               weight_support() rides on the damping as feed-forward while the damping's
 //               velocity reference follows a minimum-jerk path to supervisor.lowered_posture
 //               (lower_time_s), is held (support_hold_s), then fades out (support_fade_s).
-//               Damping alone after a fault whose measurements are stale or whose drive cannot
-//               deliver, after a failed arm attempt, or once the support could not be computed.
+//               Damping alone after a fault whose drive cannot deliver, after a failed arm
+//               attempt, or once the support could not be computed (a joint's measurement
+//               missing or corrupt, neither IMU nor F/T trusted). A stale or corrupt IMU or F/T
+//               sensor is left out of the support (the leg kinematics stand in for it).
 //   fault       the same damping (and lowering), latched, with the reason recorded. An arm
 //               command clears it by arming again (probing re-checks everything, e.g. that a bus
 //               is back).
@@ -233,6 +235,8 @@ class Supervisor final : public Controller {
                     bool supported);
   void emit(const SupervisorEvent& e) { events_.push(e); }
   double tilt_rad(const hal::RobotState& st) const;
+  // The sensors fresh and finite by the thresholds' measure, what the weight support may read.
+  SupervisedController::SensorTrust trusted_sensors(const hal::RobotState& st) const;
   bool monitoring() const;
 
   RobotConfig config_;

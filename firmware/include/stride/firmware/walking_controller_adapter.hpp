@@ -69,7 +69,8 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   std::uint64_t late_rejections() const { return late_rejections_; }
   // SupervisedController::weight_support: the torques that carry the weight at the measured
   // posture (control::WeightSupport). Cycle's thread; allocation free.
-  bool weight_support(const hal::RobotState& state, std::span<double> tau_Nm);
+  bool weight_support(const hal::RobotState& state, bool imu_trusted, bool ft_trusted,
+                      std::span<double> tau_Nm);
   // weight_support() refuses once a joint has missed more replies in a row than this.
   static constexpr std::uint32_t kSupportMissedReadsMax = 2;
 

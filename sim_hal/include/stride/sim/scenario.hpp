@@ -66,10 +66,13 @@ struct GantrySpec {
 
 enum class FaultKind : std::uint8_t { kSilent, kLimp };
 
+// A drive's fault (`joint`), or a sensor that falls silent (`sensor`: "imu" or an F/T sensor's
+// name in the robot config): exactly one of the two.
 struct FaultSpec {
   double t_s = 0.0;
   FaultKind kind = FaultKind::kSilent;
   std::string joint;
+  std::string sensor;
 };
 
 struct Scenario {

@@ -133,6 +133,7 @@ class Simulator {
     std::uint32_t base_id = 0;
     int every_steps = 1;
     std::uint8_t seq = 0;
+    bool silent = false;  // a scenario fault: sends nothing more
   };
   struct FtSlot {
     SimFt ft;
@@ -140,6 +141,7 @@ class Simulator {
     std::uint32_t base_id = 0;
     int every_steps = 1;
     std::uint8_t seq = 0;
+    bool silent = false;
   };
   // A distinct CanBus object: one per robot bus, or one for several buses sharing an interface.
   struct Port {
@@ -155,9 +157,13 @@ class Simulator {
   struct FaultSlot {
     FaultSpec spec;
     std::size_t joint = 0;
+    int sensor = kNoSensor;  // kImuSensor, an index into fts_, or kNoSensor: a drive's fault
     std::int64_t at_ns = 0;
     bool applied = false;
   };
+
+  static constexpr int kNoSensor = -2;
+  static constexpr int kImuSensor = -1;
 
   void set_initial_state(const Scenario& scenario, const SimulatorSetup& setup);
   void settle_standing(double duration_s, const std::vector<double>& q_ref,
