@@ -157,11 +157,16 @@ TEST(ControlAllocations, WeightSupportAllocatesNothing) {
       const std::array<double, 2> fz{cycle % 3 == 2 ? 0.0 : 140.0, cycle % 3 == 0 ? 140.0 : 0.0};
       ok += support.compute(q, dq, imu, fz, tau).ok ? 1 : 0;
       sink += tau.sum();
+      // Without the IMU, or without the F/T sensors: the kinematics stand in.
+      const Eigen::Quaterniond level = support.attitude_with_sole_level(q, cycle % 2);
+      const SoleContacts contacts = support.contacts_from_kinematics(q, level);
+      ok += support.compute_with_contacts(q, dq, level, contacts, tau).ok ? 1 : 0;
+      sink += tau.sum();
     }
     allocations = counter.count();
   }
   EXPECT_EQ(allocations, 0);
-  EXPECT_EQ(ok, 10);
+  EXPECT_EQ(ok, 20);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

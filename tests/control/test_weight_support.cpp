@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "stride/control/robot_model.hpp"
 #include "stride/control/weight_support.hpp"
@@ -194,6 +195,94 @@ TEST(WeightSupport, AMovingComPutsTheCopAheadOnTheDcm) {
   const Eigen::Vector3d v = b.model.world_T_frame(b.sole[0]).linear() * v_sole;
   EXPECT_NEAR((v - r.com_velocity_mps).norm(), 0.0, 1e-6);
   EXPECT_NEAR(cop_x - cop0_x, r.com_velocity_mps.x() / omega, 1e-6);
+}
+
+// Without the IMU: the attitude that puts a sole level gives the statics of the true attitude
+// whenever that sole really is level (whatever the heading: gravity alone enters them).
+TEST(WeightSupport, ALevelSoleStandsInForTheImu) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  // The pelvis pitched or rolled in the world (and turned), the hips bent back so that both soles
+  // stay level.
+  for (const auto& [pitch, roll] :
+       {std::pair{-0.3, 0.0}, std::pair{0.2, 0.0}, std::pair{0.0, -0.1}, std::pair{0.0, 0.08}}) {
+    Eigen::VectorXd q = standing(1.2);
+    for (int leg = 0; leg < 2; ++leg) {
+      q[6 * leg + 1] -= roll;
+      q[6 * leg + 2] -= pitch;
+    }
+    const Eigen::Matrix3d world_R_pelvis = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                                               .toRotationMatrix();
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = world_R_pelvis;
+    b.model.update(T, q);
+    for (int side = 0; side < 2; ++side) {
+      ASSERT_NEAR(b.model.world_T_frame(b.sole[side]).linear()(2, 2), 1.0, 1e-9);  // the premise
+    }
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Quaterniond level = ws.attitude_with_sole_level(q, side);
+      Eigen::VectorXd tau_true(kJoints), tau_level(kJoints);
+      ASSERT_TRUE(ws.compute(q, dq, b.imu(world_R_pelvis), {150.0, 150.0}, tau_true).ok);
+      ASSERT_TRUE(ws.compute(q, dq, level, {150.0, 150.0}, tau_level).ok);
+      EXPECT_LT((tau_true - tau_level).norm(), 1e-6) << "pitch " << pitch << " roll " << roll;
+      T.linear() = level.toRotationMatrix() * b.pelvis_R_imu.transpose();
+      b.model.update(T, q);
+      EXPECT_NEAR(b.model.world_T_frame(b.sole[side]).linear()(2, 2), 1.0, 1e-9);
+    }
+  }
+  EXPECT_TRUE(
+      ws.attitude_with_sole_level(standing(1.0), 2).isApprox(Eigen::Quaterniond::Identity()));
+  Eigen::VectorXd bad = standing(1.0);
+  bad[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(ws.attitude_with_sole_level(bad, 0).isApprox(Eigen::Quaterniond::Identity()));
+}
+
+// Without the F/T sensors: the feet on the ground are the soles at the lowest height, and the
+// support computed on them is the one the loads would have given.
+TEST(WeightSupport, TheSolesHeightsStandInForTheFootLoads) {
+  Bench b;
+  WeightSupport ws = b.support(1.0);
+  const Eigen::Quaterniond level = b.imu(Eigen::Matrix3d::Identity());
+  const Eigen::VectorXd q = standing(1.0);
+  SoleContacts both = ws.contacts_from_kinematics(q, level);
+  EXPECT_TRUE(both.loaded[0]);
+  EXPECT_TRUE(both.loaded[1]);
+  // The left knee bent further lifts the left sole (several cm): the right one carries the robot.
+  Eigen::VectorXd lifted = q;
+  lifted[2] -= 0.25;
+  lifted[3] += 0.5;
+  lifted[4] -= 0.25;
+  const SoleContacts right = ws.contacts_from_kinematics(lifted, level);
+  EXPECT_FALSE(right.loaded[0]);
+  EXPECT_TRUE(right.loaded[1]);
+  EXPECT_EQ(right.still, 1);
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  dq[3] = 0.4;  // moving: the CoM velocity is measured about the still sole
+  Eigen::VectorXd tau_loads(kJoints), tau_kin(kJoints);
+  ASSERT_TRUE(ws.compute(lifted, dq, level, {0.0, 250.0}, tau_loads).ok);
+  ASSERT_TRUE(ws.compute_with_contacts(lifted, dq, level, right, tau_kin).ok);
+  EXPECT_LT((tau_loads - tau_kin).norm(), 1e-9);
+  // A sole a few millimetres up, within contact_height_tol_m (1 cm), still counts as on the ground.
+  Eigen::VectorXd hover = q;
+  hover[3] += 0.03;
+  hover[2] -= 0.015;
+  hover[4] -= 0.015;
+  b.model.update(Eigen::Isometry3d::Identity(), hover);
+  const double dz_m = b.model.world_T_frame(b.sole[0]).translation().z() -
+                      b.model.world_T_frame(b.sole[1]).translation().z();
+  EXPECT_GT(dz_m, 0.002);
+  EXPECT_LT(dz_m, 0.01);
+  const SoleContacts near = ws.contacts_from_kinematics(hover, level);
+  EXPECT_TRUE(near.loaded[0]);
+  EXPECT_TRUE(near.loaded[1]);
+  EXPECT_EQ(near.still, 1);
+  Eigen::VectorXd bad = q;
+  bad[0] = std::numeric_limits<double>::infinity();
+  const SoleContacts none = ws.contacts_from_kinematics(bad, level);
+  EXPECT_FALSE(none.loaded[0] || none.loaded[1]);
 }
 
 TEST(WeightSupport, NonFiniteOrMissizedInputsGiveNothing) {

@@ -126,7 +126,7 @@ struct SupervisorRig {
 
   void send_sensors() {
     if (!sensors_on) return;
-    if (can.has_imu) {
+    if (can.has_imu && imu_on) {
       std::array<hal::CanFrame, hal::kImuFrameCount> f;
       hal::imu_encode(can.imu.base_id, seq, imu, f);
       port[can.imu.bus]->send(f);
@@ -188,6 +188,7 @@ struct SupervisorRig {
   std::unique_ptr<firmware::CycleCore> core;
   hal::ImuSample imu{};
   bool sensors_on = true;
+  bool imu_on = true;
   bool ft_on = true;
   std::uint8_t seq = 0;
   std::int64_t t_ns = 1'000'000'000;

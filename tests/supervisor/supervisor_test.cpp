@@ -566,17 +566,31 @@ TEST(Supervisor, DampingCarriesTheWeightAlongTheLoweringPathThenLetsGo) {
 // its share: a fault that says a measurement is stale or a drive is out of reach gets damping
 // alone. Only a robot the firmware held up is let down: damping that follows a failed arm attempt
 // gets no new support, and neither does an episode in which the support once failed.
-TEST(Supervisor, NoWeightSupportOnStaleSensorsOrAfterAFailedArm) {
-  {
-    SupervisorRig rig(true);
-    arm_with_support(rig);
-    rig.sensors_on = false;
-    rig.cycles(static_cast<int>(rig.robot.thresholds.imu_missed_reads_max) + 2);
-    ASSERT_EQ(last_fault(rig).issue, Issue::kImuStale);
-    rig.cycles(5);
-    expect_damping(rig);
-    EXPECT_EQ(rig.supervisor->counters().supported_damping_cycles, 0u);
-  }
+// A stale sensor is left out of the support, cycle by cycle: the controller is told which ones it
+// may read (and stands in for them with the leg kinematics).
+TEST(Supervisor, AStaleSensorIsLeftOutOfTheWeightSupport) {
+  SupervisorRig rig(true);
+  arm_with_support(rig);
+  EXPECT_EQ(rig.scripted->support_calls, 0u);
+  rig.imu_on = false;
+  rig.cycles(static_cast<int>(rig.robot.thresholds.imu_missed_reads_max) + 2);
+  ASSERT_EQ(last_fault(rig).issue, Issue::kImuStale);
+  rig.cycles(5);
+  EXPECT_FALSE(rig.scripted->last_trust.imu);
+  EXPECT_TRUE(rig.scripted->last_trust.ft);
+  EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
+  EXPECT_GT(rig.supervisor->counters().supported_damping_cycles, 0u);
+  rig.ft_on = false;
+  rig.cycles(static_cast<int>(rig.robot.thresholds.ft_missed_reads_max) + 2);
+  EXPECT_FALSE(rig.scripted->last_trust.imu);
+  EXPECT_FALSE(rig.scripted->last_trust.ft);
+  rig.imu_on = true;
+  rig.cycles(3);
+  EXPECT_TRUE(rig.scripted->last_trust.imu);
+  EXPECT_FALSE(rig.scripted->last_trust.ft);
+}
+
+TEST(Supervisor, NoWeightSupportForUnreachableDrivesOrAfterAFailedArm) {
   {
     SupervisorRig rig(true);
     arm_with_support(rig);
