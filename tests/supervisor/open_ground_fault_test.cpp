@@ -311,28 +311,3 @@ INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPush,
 
 }  // namespace
 }  // namespace stride::firmware
-namespace stride::firmware {
-namespace {
-TEST(ZExperiment, EarlyEStopAfterPush) {
-  const double dir_deg = std::atof(std::getenv("X_DIR"));
-  const double imp = std::atof(std::getenv("X_IMP"));
-  const double t_stop = std::atof(std::getenv("X_TSTOP"));
-  const double lower = std::atof(std::getenv("X_LOWER"));
-  const double mass_kg =
-      control::RobotModel::from_urdf_file(test::robots_dir() + "/robot.urdf").total_mass();
-  const double f_N = imp * mass_kg / 0.1;
-  const double a = dir_deg * std::numbers::pi / 180.0;
-  char push[160];
-  std::snprintf(push, sizeof push,
-                "pushes: [{t_s: 6.0, body: pelvis, force_N: [%.1f, %.1f, 0.0], duration_s: 0.1}]\n",
-                f_N * std::cos(a), f_N * std::sin(a));
-  SupervisedRun r(test::scenario(open_ground(kDuration_s, push)), "walking",
-                  [&](RobotConfig& c) { c.supervisor.lower_time_s = lower; });
-  arm_and_stand(r);
-  r.run_until(6.0 + t_stop);
-  if (t_stop > 0) r.submit(EStopCommand{});
-  run_to_end(r);
-  max_descent(r, "exp");
-}
-}  // namespace
-}  // namespace stride::firmware
