@@ -11,16 +11,22 @@
 //   case                                         damping alone   with the lowering
 //   standing: e-stop at 8 times in 5.2-7.5 s     0.86-1.03 m/s   0.90-0.92 m/s
 //   walking: e-stop at 10 phases of 2 strides    0.86-1.27 m/s   0.70-0.90 m/s
+//   IMU or F/T silent, standing and 8 phases     -               0.76-0.92 m/s
 //   dead drive, limp or silent: 6 joints x 3 t   0.81-1.01 m/s   (damping alone)
 //   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s
 //
 // (damping kd 5 N*m*s/rad on every joint, the drives' largest.)
 //
+// A silent IMU or F/T sensor is left out of the support: the attitude that puts the loaded sole
+// level stands in for the IMU, the soles' heights for the foot loads (weight_support.hpp).
+//
 // Known limits, printed and not held to 1 m/s: a drive that falls silent, reports an error or
 // overheats does not deliver its share of the statics (and a silent one's last position makes them
-// wrong), so its fault gets damping alone: worst 1.01 m/s, a dead ankle pitch. Sparing the dead
-// joint (ground forces chosen so that it needs no torque) was measured and not kept: 0.64 m/s for
-// a limp hip pitch but 1.68 m/s for a silent one. A push far beyond recovery has the robot falling
+// wrong), so its fault gets damping alone: worst 1.01 m/s standing, a dead ankle pitch; 0.84-1.28
+// m/s limp while walking (4 joints x 4 phases). Sparing the dead joint was measured twice and not
+// kept: ground forces chosen so that it needs no torque (0.64 m/s for a limp hip pitch but 1.68
+// m/s for a silent one), and each foot's CoP moved onto the line where its leg needs none from
+// the dead joint (standing 0.64-1.04 m/s, walking 0.64-1.78 m/s). A push far beyond recovery has the robot falling
 // at well over 1 m/s before the fall is detected, and damping does not stop a fall in progress
 // (that needs a falling strategy).
 #include <gtest/gtest.h>
