@@ -13,6 +13,7 @@
 //   walking: e-stop at 10 phases of 2 strides    0.86-1.27 m/s   0.70-0.90 m/s
 //   IMU or F/T silent, standing and 8 phases     -               0.76-0.92 m/s
 //   dead drive, limp or silent: 6 joints x 3 t   0.81-1.01 m/s   (damping alone)
+//   bus down (4 buses; 3 drives limp)            0.83-1.11 m/s   (damping alone)
 //   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s
 //
 // (damping kd 5 N*m*s/rad on every joint, the drives' largest.)
@@ -26,9 +27,9 @@
 // m/s limp while walking (4 joints x 4 phases). Sparing the dead joint was measured twice and not
 // kept: ground forces chosen so that it needs no torque (0.64 m/s for a limp hip pitch but 1.68
 // m/s for a silent one), and each foot's CoP moved onto the line where its leg needs none from
-// the dead joint (standing 0.64-1.04 m/s, walking 0.64-1.78 m/s). A push far beyond recovery has the robot falling
-// at well over 1 m/s before the fall is detected, and damping does not stop a fall in progress
-// (that needs a falling strategy).
+// the dead joint (standing 0.64-1.04 m/s, walking 0.64-1.78 m/s). A push far beyond recovery has
+// the robot falling at well over 1 m/s before the fall is detected, and damping does not stop a
+// fall in progress (that needs a falling strategy).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -174,6 +175,28 @@ INSTANTIATE_TEST_SUITE_P(Drives, OpenGroundDeadDrive,
                          ::testing::Values(std::pair{"silent", "l_knee"},
                                            std::pair{"limp", "r_hip_pitch"},
                                            std::pair{"limp", "l_ankle_pitch"}));
+
+// Known limit: a bus that goes down takes its drives out of reach (and a sensor with them); they
+// go limp by their own watchdog (hal/PROTOCOLS.md), half a leg, and the other drives get damping
+// alone.
+class OpenGroundBusDown : public ::testing::TestWithParam<int> {};
+
+TEST_P(OpenGroundBusDown, GetsDampingAlone) {
+  const auto bus = static_cast<std::size_t>(GetParam());
+  SupervisedRun r(test::scenario(open_ground(14.0)), "walking");
+  arm_and_stand(r);
+  r.run_until(6.0);
+  r.runner.wire(bus).set_down(true);
+  run_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kBusError);
+  EXPECT_EQ(r.supervisor.counters().supported_damping_cycles, 0u);
+  const double v = max_descent(r, ("bus " + r.robot.buses[bus].name + " down").c_str());
+  EXPECT_LT(v, std::sqrt(2.0 * 9.81 * 0.54));  // slower than a free fall from its height
+  EXPECT_EQ(r.supervisor.state(), SupervisorState::kFault);
+}
+
+INSTANTIATE_TEST_SUITE_P(Buses, OpenGroundBusDown, ::testing::Values(0, 1, 2, 3));
 
 FootstepPlanCommand forward_steps(int n) {
   FootstepPlanCommand p;

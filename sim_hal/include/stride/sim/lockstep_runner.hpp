@@ -82,6 +82,8 @@ class LockstepRunner {
   const Simulator& simulator() const { return *sim_; }
   firmware::CycleCore& core() { return *core_; }
   hal::CanRobotHal& hal() { return *hal_; }
+  // The robot config's bus `b` (the firmware's side of it): tests take it down with set_down().
+  hal::InProcessCanWire& wire(std::size_t b) { return *wires_.at(b); }
   const Scenario& scenario() const { return scenario_; }
 
  private:
