@@ -265,6 +265,34 @@ INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingSensorSilent,
                                            std::pair{"l_foot", 1.0}, std::pair{"l_foot", 1.4},
                                            std::pair{"r_foot", 1.8}, std::pair{"r_foot", 2.2}));
 
+// Known limit: a drive going limp while walking (damping alone), at the phases where it is worst
+// (measured 0.84-1.28 m/s over 4 joints x 4 phases).
+class OpenGroundWalkingDeadDrive : public ::testing::TestWithParam<std::pair<const char*, double>> {
+};
+
+TEST_P(OpenGroundWalkingDeadDrive, GetsDampingAlone) {
+  const auto [joint, walk_s] = GetParam();
+  char fault[96];
+  std::snprintf(fault, sizeof fault, "faults: [{t_s: %.2f, kind: limp, joint: %s}]\n", 5.5 + walk_s,
+                joint);
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, fault)), "walking");
+  arm_and_stand(r);
+  r.run_until(5.5);
+  ASSERT_TRUE(r.submit(forward_steps(8)));
+  run_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kDriveError);
+  EXPECT_EQ(r.supervisor.counters().supported_damping_cycles, 0u);
+  char what[64];
+  std::snprintf(what, sizeof what, "limp %s %.1f s into the walk", joint, walk_s);
+  EXPECT_LT(max_descent(r, what), std::sqrt(2.0 * 9.81 * 0.54));
+  expect_damped(r);
+}
+
+INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingDeadDrive,
+                         ::testing::Values(std::pair{"l_ankle_pitch", 1.4},
+                                           std::pair{"l_knee", 1.4}, std::pair{"r_hip_roll", 2.2}));
+
 // The mechanism earns its place: with damping alone (support_fade_s 0) an e-stop 1.4 s into the
 // same walk drops the robot (measured 1.27 m/s).
 TEST(OpenGroundWalkingEStop, DampingAloneDropsTheWalkingRobot) {
