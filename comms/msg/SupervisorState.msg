@@ -26,3 +26,5 @@ uint64 commands_rejected
 uint64 watchdog_stops
 uint64 setpoints_clamped
 uint64 drive_gaps
+# Damping cycles that carried the weight support (the robot being lowered, not let go).
+uint64 supported_damping_cycles

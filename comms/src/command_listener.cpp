@@ -52,7 +52,7 @@ struct CommandListener::Impl {
       : participant(p), sink(s), limits(l), options(std::move(o)) {
     if (!options.now_ns) options.now_ns = monotonic_ns;
     results = &participant.writer<msg::CommandResultPubSubType>(topic::kCommandResults,
-                                                                  QosClass::kEvent, 0);
+                                                                QosClass::kEvent, 0);
     add<msg::ArmCommand, msg::ArmCommandPubSubType>(topic::kArm, QosClass::kCommand);
     add<msg::ModeCommand, msg::ModeCommandPubSubType>(topic::kMode, QosClass::kCommand, 16);
     add<msg::WalkVelocityCommand, msg::WalkVelocityCommandPubSubType>(topic::kWalkVelocity,
@@ -113,8 +113,7 @@ struct CommandListener::Impl {
     }
     if (why == nullptr) {
       std::optional<control::StanceFeet> feet;
-      if (std::holds_alternative<firmware::FootstepPlanCommand>(command) &&
-          options.standing_feet) {
+      if (std::holds_alternative<firmware::FootstepPlanCommand>(command) && options.standing_feet) {
         feet = options.standing_feet();
       }
       why = firmware::check_command(command, limits, feet ? &*feet : nullptr, reason_buf);
@@ -203,9 +202,7 @@ Verdict CommandListener::handle(const msg::ModeCommand& m) { return impl_->handl
 Verdict CommandListener::handle(const msg::WalkVelocityCommand& m) { return impl_->handle(m); }
 Verdict CommandListener::handle(const msg::GoalCommand& m) { return impl_->handle(m); }
 Verdict CommandListener::handle(const msg::FootstepPlanCommand& m) { return impl_->handle(m); }
-Verdict CommandListener::handle(const msg::LocalizationPoseCommand& m) {
-  return impl_->handle(m);
-}
+Verdict CommandListener::handle(const msg::LocalizationPoseCommand& m) { return impl_->handle(m); }
 
 ListenerStats CommandListener::stats() const {
   ListenerStats s;

@@ -57,7 +57,8 @@ builtin_interfaces::msg::Time to_time(std::int64_t t_ns) {
 }
 
 std::int64_t to_ns(const builtin_interfaces::msg::Time& t) {
-  return static_cast<std::int64_t>(t.sec()) * 1'000'000'000 + static_cast<std::int64_t>(t.nanosec());
+  return static_cast<std::int64_t>(t.sec()) * 1'000'000'000 +
+         static_cast<std::int64_t>(t.nanosec());
 }
 
 void set_header(std_msgs::msg::Header& h, std::int64_t stamp_ns, const char* frame_id) {
@@ -199,6 +200,7 @@ void to_msg(const TelemetrySnapshot& s, msg::SupervisorState& m) {
   m.watchdog_stops(v.watchdog_stops);
   m.setpoints_clamped(v.setpoints_clamped);
   m.drive_gaps(v.drive_gaps);
+  m.supported_damping_cycles(v.supported_damping_cycles);
 }
 
 void to_msg(const TelemetrySnapshot& s, std::int64_t compute_max_ns,
@@ -256,13 +258,20 @@ const char* to_command(const msg::ArmCommand& /*m*/, firmware::Command& out) {
 const char* to_command(const msg::ModeCommand& m, firmware::Command& out) {
   namespace k = msg::ModeCommand_Constants;
   switch (m.mode()) {
-    case k::STAND: out = firmware::StandCommand{}; return nullptr;
-    case k::DAMP: out = firmware::DampCommand{}; return nullptr;
-    case k::ESTOP: out = firmware::EStopCommand{}; return nullptr;
+    case k::STAND:
+      out = firmware::StandCommand{};
+      return nullptr;
+    case k::DAMP:
+      out = firmware::DampCommand{};
+      return nullptr;
+    case k::ESTOP:
+      out = firmware::EStopCommand{};
+      return nullptr;
     case k::WALK:
       return "mode walk: the firmware has no walk mode; walking starts with a walk_velocity, "
              "goal or footstep_plan command";
-    default: return "unknown mode (expected STAND 1, WALK 2, DAMP 3 or ESTOP 4)";
+    default:
+      return "unknown mode (expected STAND 1, WALK 2, DAMP 3 or ESTOP 4)";
   }
 }
 
@@ -350,11 +359,16 @@ void to_msg(const firmware::LocalizationPoseCommand& c, msg::LocalizationPoseCom
 const char* mode_name(std::uint8_t mode) {
   namespace k = msg::ModeCommand_Constants;
   switch (mode) {
-    case k::STAND: return "stand";
-    case k::WALK: return "walk";
-    case k::DAMP: return "damp";
-    case k::ESTOP: return "estop";
-    default: return "unknown";
+    case k::STAND:
+      return "stand";
+    case k::WALK:
+      return "walk";
+    case k::DAMP:
+      return "damp";
+    case k::ESTOP:
+      return "estop";
+    default:
+      return "unknown";
   }
 }
 
@@ -367,19 +381,34 @@ const char* walking_state_name(std::uint8_t state) {
 
 const char* supervisor_state_name(std::uint8_t state) {
   static constexpr const char* kNames[] = {
-      "disarmed", "probing", "enabling", "ramping",          "active",
+      "disarmed", "probing", "enabling",         "ramping",       "active",
       "damping",  "fault",   "shutdown_damping", "shutdown_exit", "off"};
   return state < std::size(kNames) ? kNames[state] : "unknown";
 }
 
 const char* issue_name(std::uint8_t issue) {
-  static constexpr const char* kNames[] = {
-      "none",           "estop",          "joint_silent",       "drive_error",
-      "over_temperature", "imu_stale",    "ft_stale",           "implausible_replies",
-      "position_limit", "velocity_limit", "torque_limit",       "fall",
-      "tilt",           "non_finite_state", "non_finite_estimate", "non_finite_command",
-      "bus_error",      "tx_dropped",     "deadline_misses",    "no_reply",
-      "out_of_limits",  "shutting_down"};
+  static constexpr const char* kNames[] = {"none",
+                                           "estop",
+                                           "joint_silent",
+                                           "drive_error",
+                                           "over_temperature",
+                                           "imu_stale",
+                                           "ft_stale",
+                                           "implausible_replies",
+                                           "position_limit",
+                                           "velocity_limit",
+                                           "torque_limit",
+                                           "fall",
+                                           "tilt",
+                                           "non_finite_state",
+                                           "non_finite_estimate",
+                                           "non_finite_command",
+                                           "bus_error",
+                                           "tx_dropped",
+                                           "deadline_misses",
+                                           "no_reply",
+                                           "out_of_limits",
+                                           "shutting_down"};
   return issue < std::size(kNames) ? kNames[issue] : "unknown";
 }
 

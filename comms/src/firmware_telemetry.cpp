@@ -55,6 +55,7 @@ void SupervisorTelemetry::fill(const firmware::Supervisor& sup, TelemetrySnapsho
   o.watchdog_stops = c.watchdog_stops;
   o.setpoints_clamped = c.setpoints_clamped;
   o.drive_gaps = c.drive_gaps;
+  o.supported_damping_cycles = c.supported_damping_cycles;
   // New entries of the histories (written by the supervisor on this same thread).
   o.num_faults = 0;
   const auto& faults = sup.fault_history();

@@ -68,10 +68,9 @@ void fill_estimate(const control::EstimatedState& e, EstimatorSnapshot& o) {
 
 }  // namespace
 
-void fill_cycle(std::uint64_t cycle, const hal::RobotState& state,
-                const hal::RobotCommand& command, const firmware::CycleReport& report,
-                const firmware::CycleTiming& timing, std::int64_t period_ns,
-                TelemetrySnapshot& s) noexcept {
+void fill_cycle(std::uint64_t cycle, const hal::RobotState& state, const hal::RobotCommand& command,
+                const firmware::CycleReport& report, const firmware::CycleTiming& timing,
+                std::int64_t period_ns, TelemetrySnapshot& s) noexcept {
   s.stamp_ns = state.stamp_ns;
   s.cycle = cycle;
   s.num_joints = static_cast<std::uint32_t>(std::min(state.num_joints, kMaxSnapshotJoints));
@@ -89,8 +88,7 @@ void fill_cycle(std::uint64_t cycle, const hal::RobotState& state,
     o.age_ns = j.age_ns;
     o.missed_reads = j.missed_reads;
     o.rejected_frames = j.rejected_frames;
-    const hal::JointCommand& c =
-        i < command.num_joints ? command.joints[i] : hal::JointCommand{};
+    const hal::JointCommand& c = i < command.num_joints ? command.joints[i] : hal::JointCommand{};
     o.request = static_cast<std::uint8_t>(c.request);
     o.position_cmd_rad = c.q_rad;
     o.velocity_cmd_radps = c.dq_radps;
@@ -129,10 +127,14 @@ void fill_cycle(std::uint64_t cycle, const hal::RobotState& state,
 std::uint8_t mode_code(firmware::WalkingControllerAdapter::Mode mode) noexcept {
   using M = firmware::WalkingControllerAdapter::Mode;
   switch (mode) {
-    case M::kStartup: return 0;
-    case M::kBlend: return 1;
-    case M::kWalking: return 2;
-    case M::kDamping: return 3;
+    case M::kStartup:
+      return 0;
+    case M::kBlend:
+      return 1;
+    case M::kWalking:
+      return 2;
+    case M::kDamping:
+      return 3;
   }
   return 255;
 }

@@ -235,6 +235,7 @@ void rows(const msg::SupervisorState& m, RowWriter& w) {
   w.col("watchdog_stops", m.watchdog_stops());
   w.col("setpoints_clamped", m.setpoints_clamped());
   w.col("drive_gaps", m.drive_gaps());
+  w.col("supported_damping_cycles", m.supported_damping_cycles());
   w.end_row();
 }
 

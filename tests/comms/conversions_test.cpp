@@ -14,9 +14,9 @@ namespace {
 namespace msg = stride_msgs::msg;
 
 TEST(Stamps, NanosecondsRoundTripThroughRosTimeIncludingNegative) {
-  for (std::int64_t t : {std::int64_t{0}, std::int64_t{1}, std::int64_t{999'999'999},
-                         std::int64_t{1'000'000'000}, std::int64_t{123'456'789'012},
-                         std::int64_t{-1}, std::int64_t{-1'500'000'000}}) {
+  for (std::int64_t t :
+       {std::int64_t{0}, std::int64_t{1}, std::int64_t{999'999'999}, std::int64_t{1'000'000'000},
+        std::int64_t{123'456'789'012}, std::int64_t{-1}, std::int64_t{-1'500'000'000}}) {
     const builtin_interfaces::msg::Time rt = to_time(t);
     EXPECT_LT(rt.nanosec(), 1'000'000'000u);
     EXPECT_EQ(to_ns(rt), t);
@@ -48,6 +48,10 @@ TelemetrySnapshot sample() {
   s.controller.num_steps = 2;
   s.controller.steps[1] = {1, {0.4, -0.1, 0.05}, 0.2, 0.6};
   s.controller.queue_revision = 9;
+  s.supervisor.state = 6;
+  s.supervisor.fault_count = 2;
+  s.supervisor.drive_gaps = 4;
+  s.supervisor.supported_damping_cycles = 4250;
   return s;
 }
 
@@ -102,6 +106,13 @@ TEST(Telemetry, FieldsLandWhereTheirNamesSay) {
   to_msg(s, cs);
   EXPECT_EQ(cs.state(), msg::ControllerState_Constants::STATE_SINGLE_SUPPORT);
   EXPECT_EQ(cs.steps_queued(), 2u);
+
+  msg::SupervisorState ss;
+  to_msg(s, ss);
+  EXPECT_EQ(ss.state(), msg::SupervisorState_Constants::STATE_FAULT);
+  EXPECT_EQ(ss.fault_count(), 2u);
+  EXPECT_EQ(ss.drive_gaps(), 4u);
+  EXPECT_EQ(ss.supported_damping_cycles(), 4250u);
 }
 
 TEST(Commands, ModesMapToFirmwareCommandsAndUnknownOnesAreRefused) {

@@ -176,6 +176,7 @@ struct SupervisorSnapshot {
   std::uint64_t watchdog_stops = 0;
   std::uint64_t setpoints_clamped = 0;
   std::uint64_t drive_gaps = 0;
+  std::uint64_t supported_damping_cycles = 0;
   std::uint32_t num_faults = 0;
   std::array<FaultSnapshot, kMaxCycleFaults> faults{};
 };
