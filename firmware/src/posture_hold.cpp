@@ -21,6 +21,7 @@ PostureHoldConfig posture_hold_config(const RobotConfig& c) {
 PostureHold::PostureHold(const PostureHoldConfig& c)
     : n_(c.target_q_rad.size()),
       ramp_ns_(static_cast<std::int64_t>(std::llround(c.ramp_time_s * 1e9))),
+      profile_(control::Quintic::rest_to_rest(0.0, 1.0, 1e-9 * static_cast<double>(ramp_ns_))),
       phase_(c.enter_motor_mode ? Phase::kEnterMotorMode : Phase::kWaitForState) {
   if (c.kp_Nm_per_rad.size() != n_ || c.kd_Nm_s_per_rad.size() != n_) {
     throw std::invalid_argument("PostureHold: target, kp and kd must have one entry per joint");
@@ -82,8 +83,9 @@ void PostureHold::step(std::int64_t now_ns, const hal::RobotState& state,
   if (phase_ == Phase::kRamping) {
     const double x = std::clamp(
         static_cast<double>(now_ns - ramp_start_ns_) / static_cast<double>(ramp_ns_), 0.0, 1.0);
-    s = x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
-    ds_dt = 30.0 * x * x * (1.0 - x) * (1.0 - x) / (1e-9 * static_cast<double>(ramp_ns_));
+    const control::ScalarState p = profile_.at(1e-9 * static_cast<double>(now_ns - ramp_start_ns_));
+    s = p.position;
+    ds_dt = p.velocity;
     progress_ = x;
     if (x >= 1.0) {
       phase_ = Phase::kHolding;

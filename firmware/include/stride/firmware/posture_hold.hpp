@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "stride/control/minimum_jerk.hpp"
 #include "stride/firmware/config.hpp"
 #include "stride/firmware/controller.hpp"
 
@@ -54,6 +55,7 @@ class PostureHold final : public Controller {
   std::size_t n_;
   std::array<double, hal::kMaxJoints> target_{}, kp_{}, kd_{}, start_{};
   std::int64_t ramp_ns_;
+  control::Quintic profile_;  // 0 to 1 over the ramp, minimum jerk
   Phase phase_;
   std::int64_t ramp_start_ns_ = 0;
   double progress_ = 0.0;
