@@ -84,18 +84,21 @@ const WeightSupportResult& WeightSupport::compute(const Eigen::Ref<const Eigen::
     tau_Nm.setZero();
     return out_;
   }
-  return compute_with_contacts(q_rad, dq_radps, world_q_imu, contacts_from_loads(fz_N), tau_Nm);
+  return compute_with_contacts(q_rad, dq_radps, world_q_imu, contacts_from_loads(fz_N),
+                               Eigen::Vector2d::Zero(), tau_Nm);
 }
 
 const WeightSupportResult& WeightSupport::compute_with_contacts(
     const Eigen::Ref<const Eigen::VectorXd>& q_rad,
     const Eigen::Ref<const Eigen::VectorXd>& dq_radps, const Eigen::Quaterniond& world_q_imu,
-    const SoleContacts& contacts, Eigen::Ref<Eigen::VectorXd> tau_Nm) {
+    const SoleContacts& contacts, const Eigen::Vector2d& com_offset_heading_m,
+    Eigen::Ref<Eigen::VectorXd> tau_Nm) {
   out_ = WeightSupportResult{};
   tau_Nm.setZero();
   const int n = model_.num_joints();
   if (q_rad.size() != n || dq_radps.size() != n || tau_Nm.size() != n || !q_rad.allFinite() ||
-      !dq_radps.allFinite() || !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5)) {
+      !dq_radps.allFinite() || !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5) ||
+      !com_offset_heading_m.allFinite()) {
     return out_;
   }
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
@@ -132,7 +135,11 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
   // The shares come from where the CoM lies between the soles (the statics' own answer), not from
   // the measured loads: following those would feed a lean back into the torques that caused it.
   std::array<double, 2> share{};
-  const Eigen::Vector2d c = out_.com_world_m.head<2>() +
+  // The model's CoM error turns with the pelvis' heading.
+  const Eigen::Matrix3d world_R_pelvis = world_T_pelvis.linear();
+  const double heading = std::atan2(world_R_pelvis(1, 0), world_R_pelvis(0, 0));
+  const Eigen::Vector2d com_offset = Eigen::Rotation2Dd(heading) * com_offset_heading_m;
+  const Eigen::Vector2d c = out_.com_world_m.head<2>() + com_offset +
                             params_.com_velocity_gain / omega * out_.com_velocity_mps.head<2>();
   const Eigen::Vector2d p_l = model_.world_T_frame(sole_[0]).translation().head<2>();
   const Eigen::Vector2d p_r = model_.world_T_frame(sole_[1]).translation().head<2>();

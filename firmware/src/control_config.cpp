@@ -183,6 +183,13 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
     p.max_com_offset_m =
         a->get_or<double>("max_com_offset_m", p.max_com_offset_m, in_range(0.0, 0.2));
   }
+  if (auto o = r.optional_map("com_offset")) {
+    control::ComOffsetParams& p = c.com_offset;
+    p.time_constant_s = o->get_or<double>("time_constant_s", p.time_constant_s, positive);
+    p.still_speed_max_mps =
+        o->get_or<double>("still_speed_max_mps", p.still_speed_max_mps, positive);
+    p.offset_max_m = o->get_or<double>("offset_max_m", p.offset_max_m, in_range(0.0, 0.2));
+  }
   if (auto e = r.optional_map("estimator")) {
     control::FootWrenchParams& f = w.estimator.contact;
     f.contact_on_N = e->get_or<double>("contact_on_N", f.contact_on_N, positive);

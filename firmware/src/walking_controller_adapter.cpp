@@ -42,6 +42,7 @@ WalkingControllerAdapter::WalkingControllerAdapter(const RobotConfig& robot,
     : n_(robot.joints.size()),
       control_(control),
       model_(control::RobotModel::from_urdf_file(robot.urdf.string(), joint_names(robot))),
+      com_offset_(control.com_offset),
       startup_(startup),
       // Bringing the robot up again after damping always ramps, from wherever it then is.
       recovery_(with_ramp(startup, std::max(robot.posture_hold.ramp_time_s, 1.0))),
@@ -317,8 +318,23 @@ bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool
   } else {
     contacts = support_->contacts_from_kinematics(input_.q_rad, world_q_imu);
   }
-  return support_->compute_with_contacts(input_.q_rad, input_.dq_radps, world_q_imu, contacts, tau)
+  return support_
+      ->compute_with_contacts(input_.q_rad, input_.dq_radps, world_q_imu, contacts,
+                              com_offset_.offset_heading_m(), tau)
       .ok;
+}
+
+void WalkingControllerAdapter::learn_com_offset(std::int64_t now_ns, bool standing) {
+  const control::EstimatedState& e = walking_->estimate();
+  const double dt_s =
+      com_offset_last_ns_ >= 0 ? 1e-9 * static_cast<double>(now_ns - com_offset_last_ns_) : 0.0;
+  com_offset_last_ns_ = now_ns;
+  // Standing only: while walking the ZMP also carries the CoM's accelerations.
+  if (!standing || !e.valid || !e.zmp_valid) return;
+  const Eigen::Matrix3d& R = e.world_T_pelvis.linear();
+  com_offset_.update(e.zmp_m, e.com_m.head<2>(), e.com_velocity_mps.head<2>(),
+                     std::atan2(R(1, 0), R(0, 0)), e.feet[0].contact() && e.feet[1].contact(),
+                     dt_s);
 }
 
 bool WalkingControllerAdapter::ready_to_walk(const hal::RobotState& /*state*/) const {
@@ -380,6 +396,7 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
 
   hold_->step(now_ns, state, hold_command_);
   const control::WalkingOutput& out = walking_->step(input_);
+  learn_com_offset(now_ns, out.state == control::WalkingState::kStanding);
   if (out.damping) {
     ++damping_entries_;
     mode_ = Mode::kDamping;

@@ -41,6 +41,9 @@ stride_control_test(test_walking_control test_walking_control.cpp)
 # The weight support the supervisor's damping carries (statics read back through the legs).
 stride_control_test(test_weight_support test_weight_support.cpp)
 
+# The model CoM's error learnt from a standing robot's measured ZMP (the weight support uses it).
+stride_control_test(test_com_offset_estimator test_com_offset_estimator.cpp)
+
 # Step adjustment (ESCHER Eq. 5): deadband, sector, stepping limits.
 stride_control_test(test_step_adjustment test_step_adjustment.cpp)
 

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "stride/control/com_offset_estimator.hpp"
 #include "stride/control/leg_ik.hpp"
 #include "stride/control/robot_model.hpp"
 #include "stride/control/weight_support.hpp"
@@ -141,6 +142,7 @@ TEST(ControlAllocations, PerCycleCallsDoNotAllocate) {
 TEST(ControlAllocations, WeightSupportAllocatesNothing) {
   const RobotModel model = RobotModel::from_urdf_file(STRIDE_BIPED_URDF);
   WeightSupport support(model, {"l_sole", "r_sole"}, "imu_link", {});
+  ComOffsetEstimator offset;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(12), dq = Eigen::VectorXd::Constant(12, 0.1);
   Eigen::VectorXd tau(12);
   q[3] = q[9] = 1.0;
@@ -157,10 +159,13 @@ TEST(ControlAllocations, WeightSupportAllocatesNothing) {
       const std::array<double, 2> fz{cycle % 3 == 2 ? 0.0 : 140.0, cycle % 3 == 0 ? 140.0 : 0.0};
       ok += support.compute(q, dq, imu, fz, tau).ok ? 1 : 0;
       sink += tau.sum();
+      offset.update({0.01, 0.0}, {0.0, 0.0}, {0.0, 0.0}, 0.3, true, 0.002);
       // Without the IMU, or without the F/T sensors: the kinematics stand in.
       const Eigen::Quaterniond level = support.attitude_with_sole_level(q, cycle % 2);
       const SoleContacts contacts = support.contacts_from_kinematics(q, level);
-      ok += support.compute_with_contacts(q, dq, level, contacts, tau).ok ? 1 : 0;
+      ok += support.compute_with_contacts(q, dq, level, contacts, offset.offset_heading_m(), tau).ok
+                ? 1
+                : 0;
       sink += tau.sum();
     }
     allocations = counter.count();

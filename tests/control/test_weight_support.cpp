@@ -126,6 +126,38 @@ TEST(WeightSupport, TorquesHoldTheRobotAtRestWithTheCopUnderTheCom) {
   }
 }
 
+// The model CoM's error (heading frame) moves the whole weight's CoP by that error turned with
+// the pelvis' heading.
+TEST(WeightSupport, AComOffsetMovesTheCopWithTheHeading) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const Eigen::VectorXd q = standing(1.2);
+  const Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  const double weight_N = b.model.total_mass() * RobotModel::kStandardGravity_m_s2;
+  const double heading = 0.6;
+  const Eigen::Matrix3d world_R_pelvis =
+      Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector2d offset(0.02, -0.01);
+  const SoleContacts both{{true, true}, 0};
+  Eigen::VectorXd tau(kJoints);
+  const WeightSupportResult& r =
+      ws.compute_with_contacts(q, dq, b.imu(world_R_pelvis), both, offset, tau);
+  ASSERT_TRUE(r.ok);
+  EXPECT_EQ(r.cop_clamp_m, 0.0);
+  const auto w = b.implied_wrenches(q, world_R_pelvis, tau);
+  // The model is at rest only up to the moment of its weight about the offset: that is the point.
+  EXPECT_NEAR(b.base_imbalance(w).norm(), weight_N * offset.norm(), 1e-6);
+  EXPECT_NEAR(w[0](2) + w[1](2), weight_N, 1e-6);
+  Eigen::Vector2d cop = Eigen::Vector2d::Zero();
+  for (int i = 0; i < 2; ++i) cop += w[i](2) / weight_N * b.cop_world(i, w[i]);
+  const Eigen::Vector2d expected = r.com_world_m.head<2>() + Eigen::Rotation2Dd(heading) * offset;
+  EXPECT_NEAR((cop - expected).norm(), 0.0, 1e-6);
+  Eigen::VectorXd nan_offset_tau(kJoints);
+  EXPECT_FALSE(ws.compute_with_contacts(q, dq, b.imu(world_R_pelvis), both,
+                                        Eigen::Vector2d(std::nan(""), 0.0), nan_offset_tau)
+                   .ok);
+}
+
 TEST(WeightSupport, OneLoadedFootCarriesEverythingAndNoFootOnlyTheLegs) {
   Bench b;
   WeightSupport ws = b.support();
@@ -263,7 +295,8 @@ TEST(WeightSupport, TheSolesHeightsStandInForTheFootLoads) {
   dq[3] = 0.4;  // moving: the CoM velocity is measured about the still sole
   Eigen::VectorXd tau_loads(kJoints), tau_kin(kJoints);
   ASSERT_TRUE(ws.compute(lifted, dq, level, {0.0, 250.0}, tau_loads).ok);
-  ASSERT_TRUE(ws.compute_with_contacts(lifted, dq, level, right, tau_kin).ok);
+  ASSERT_TRUE(
+      ws.compute_with_contacts(lifted, dq, level, right, Eigen::Vector2d::Zero(), tau_kin).ok);
   EXPECT_LT((tau_loads - tau_kin).norm(), 1e-9);
   // A sole a few millimetres up, within contact_height_tol_m (1 cm), still counts as on the ground.
   Eigen::VectorXd hover = q;

@@ -12,6 +12,8 @@
 //   standing: e-stop at 8 times in 5.2-7.5 s     0.86-1.03 m/s   0.90-0.92 m/s
 //   walking: e-stop at 10 phases of 2 strides    0.86-1.27 m/s   0.70-0.90 m/s
 //   IMU or F/T silent, standing and 8 phases     -               0.76-0.92 m/s
+//   torso CoM 2-3 cm off the model's, 5 cases    -               0.49-0.90 m/s (1.27 m/s when
+//                                                                the offset is not learnt)
 //   dead drive, limp or silent: 6 joints x 3 t   0.81-1.01 m/s   (damping alone)
 //   bus down (4 buses; 3 drives limp)            0.83-1.11 m/s   (damping alone)
 //   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s
@@ -292,6 +294,64 @@ TEST_P(OpenGroundWalkingDeadDrive, GetsDampingAlone) {
 INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingDeadDrive,
                          ::testing::Values(std::pair{"l_ankle_pitch", 1.4},
                                            std::pair{"l_knee", 1.4}, std::pair{"r_hip_roll", 2.2}));
+
+// A model that is wrong about the CoM (the true torso CoM moved, as by a battery): the weight
+// support places its CoP by the CoM corrected with the offset learnt while standing
+// (com_offset_estimator.hpp), or the robot drifts off its feet while it is lowered.
+struct ModelErrorCase {
+  const char* name;
+  const char* mismatch;
+  double walk_s;  // 0: e-stop standing
+};
+
+class OpenGroundModelError : public ::testing::TestWithParam<ModelErrorCase> {};
+
+SupervisedRun::Edit learn_offset(bool on) {
+  return [on](RobotConfig& c) {
+    if (!on && c.control) c.control->com_offset.offset_max_m = 0.0;
+  };
+}
+
+double estop_with_model_error(const ModelErrorCase& c, bool learn) {
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, c.mismatch)), "walking",
+                  learn_offset(learn));
+  arm_and_stand(r);
+  r.run_until(5.5);
+  if (c.walk_s > 0.0) {
+    EXPECT_TRUE(r.submit(forward_steps(8)));
+  }
+  r.run_until(5.5 + std::max(c.walk_s, 0.5));
+  EXPECT_TRUE(r.submit(EStopCommand{}));
+  run_to_end(r);
+  EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
+  return max_descent(r, (std::string(c.name) + (learn ? "" : ", nothing learnt")).c_str());
+}
+
+TEST_P(OpenGroundModelError, TheRobotIsLoweredNotDropped) {
+  EXPECT_LE(estop_with_model_error(GetParam(), true), 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Mismatch, OpenGroundModelError,
+    ::testing::Values(
+        ModelErrorCase{"torso_2cm_forward", "mismatch: {com_offset_m: {torso: [0.02, 0, 0]}}\n",
+                       0.0},
+        ModelErrorCase{"torso_3cm_back", "mismatch: {com_offset_m: {torso: [-0.03, 0, 0]}}\n", 0.0},
+        ModelErrorCase{"torso_3cm_left", "mismatch: {com_offset_m: {torso: [0, 0.03, 0]}}\n", 0.0},
+        ModelErrorCase{"torso_2cm_forward_walking",
+                       "mismatch: {com_offset_m: {torso: [0.02, 0, 0]}}\n", 1.4},
+        ModelErrorCase{"torso_2cm_forward_2cm_right_walking",
+                       "mismatch: {com_offset_m: {torso: [0.02, -0.02, 0]}}\n", 2.0}),
+    [](const ::testing::TestParamInfo<ModelErrorCase>& i) { return std::string(i.param.name); });
+
+// It earns its place: without the learnt offset the robot with the torso CoM 2 cm forward of the
+// model's drifts forward while being lowered and topples (measured 1.27 m/s).
+TEST(OpenGroundModelError, WithoutTheLearntOffsetTheRobotTopples) {
+  EXPECT_GT(
+      estop_with_model_error(
+          {"torso_2cm_forward", "mismatch: {com_offset_m: {torso: [0.02, 0, 0]}}\n", 0.0}, false),
+      1.0);
+}
 
 // The mechanism earns its place: with damping alone (support_fade_s 0) an e-stop 1.4 s into the
 // same walk drops the robot (measured 1.27 m/s).

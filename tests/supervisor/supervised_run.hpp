@@ -37,9 +37,10 @@ inline std::string gantry_yaml(double duration_s, int seed, double catch_height_
 }
 
 struct SupervisedRun {
+  using Edit = std::function<void(firmware::RobotConfig&)>;
   // `edit` (optional) changes the robot's config before anything is built from it.
   explicit SupervisedRun(const sim::Scenario& s, const std::string& controller = "posture_hold",
-                         const std::function<void(firmware::RobotConfig&)>& edit = {})
+                         const Edit& edit = {})
       : robot(edited(firmware::load_robot_config(s.robot_config_path), edit)),
         inner(firmware::make_inner_controller(controller, robot)),
         supervisor(robot, *inner.controller, inner.sink, inner.hooks, commands),
@@ -48,8 +49,7 @@ struct SupervisedRun {
     supervisor.attach_timing(&runner.core().timing());
   }
 
-  static firmware::RobotConfig edited(firmware::RobotConfig c,
-                                      const std::function<void(firmware::RobotConfig&)>& edit) {
+  static firmware::RobotConfig edited(firmware::RobotConfig c, const Edit& edit) {
     if (edit) edit(c);
     return c;
   }

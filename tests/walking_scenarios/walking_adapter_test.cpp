@@ -108,6 +108,27 @@ TEST(ControlConfig, StepAdjustmentIsOnWithADeadbandAboveTheWalksDcmError) {
   }
 }
 
+// The model CoM's error the weight support learns: defaults, and a bad value names its key.
+TEST(ControlConfig, ComOffsetLearningIsConfigured) {
+  const RobotConfig c = load_robot_config(kRobotYaml);
+  ASSERT_TRUE(c.control.has_value());
+  EXPECT_DOUBLE_EQ(c.control->com_offset.time_constant_s, 1.0);
+  EXPECT_DOUBLE_EQ(c.control->com_offset.offset_max_m, 0.05);
+  const std::string at = "  estimator: {contact_on_N";
+  const RobotConfig off = parse_with(at, "  com_offset: {offset_max_m: 0.0}\n" + at);
+  EXPECT_EQ(off.control->com_offset.offset_max_m, 0.0);
+  for (const auto& [bad, key] :
+       {std::pair{"{offset_max_m: 0.5}", "control.com_offset.offset_max_m"},
+        std::pair{"{time_constant_s: 0}", "control.com_offset.time_constant_s"}}) {
+    try {
+      parse_with(at, std::string("  com_offset: ") + bad + "\n" + at);
+      FAIL() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.path(), key) << e.what();
+    }
+  }
+}
+
 // COMAN balance recovery (issue 7): the paper's K, d_max, t_wait, lambda and durations, the
 // sector scaled to this robot, mu; a bad value or an unknown key is an error naming it.
 TEST(ControlConfig, BalanceRecoveryHasThePapersNumbers) {

@@ -334,6 +334,9 @@ supervisor:
 #   admittance              (optional) ankle CoP damping and CoM admittance (cop_admittance.hpp)
 #   estimator               (optional) contact_on_N, contact_off_N, com_velocity_cutoff_hz,
 #                           touchdown_force_N (the state machine's)
+#   com_offset              (optional) time_constant_s [1], still_speed_max_mps [0.02],
+#                           offset_max_m [0.05; 0 = off]: the model CoM's error learnt while
+#                           standing (com_offset_estimator.hpp), for the supervisor's weight support
 #   fall                    max_tilt_rad, max_dcm_distance_m; (optional) min_duration_s
 #   stepping_limits         (optional) stepping_limits.hpp's SteppingLimitsParams, key by key
 #   gains                   stance, swing: {hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch,

@@ -18,6 +18,10 @@
 // offset from their sole centres, clamped into the soles. The CoM velocity comes from the joint
 // velocities with the most loaded sole held still on the ground.
 //
+// The CoM the CoP is placed by may be corrected by the model's error (com_offset_estimator.hpp):
+// with the model's CoM a centimetre off, the CoP on the model's DCM leaves a constant moment that
+// the DCM damping turns into a steady drift off the feet.
+//
 // Why this shape and not the torques measured when the fault began: a constant torque holds the
 // joints but not the balance (the robot topples rigidly, measured in session 5); torques recomputed
 // from the measured posture keep the ankles carrying the CoM wherever it goes, so the damping alone
@@ -83,11 +87,14 @@ class WeightSupport {
                                      const Eigen::Quaterniond& world_q_imu,
                                      const std::array<double, 2>& fz_N,
                                      Eigen::Ref<Eigen::VectorXd> tau_Nm);
-  // The same with the feet on the ground given (e.g. from contacts_from_kinematics()).
+  // The same with the feet on the ground given (e.g. from contacts_from_kinematics()), and the
+  // model CoM's error (true minus model, in the pelvis heading frame: com_offset_estimator.hpp)
+  // added to the CoM the CoP is placed by.
   const WeightSupportResult& compute_with_contacts(
       const Eigen::Ref<const Eigen::VectorXd>& q_rad,
       const Eigen::Ref<const Eigen::VectorXd>& dq_radps, const Eigen::Quaterniond& world_q_imu,
-      const SoleContacts& contacts, Eigen::Ref<Eigen::VectorXd> tau_Nm);
+      const SoleContacts& contacts, const Eigen::Vector2d& com_offset_heading_m,
+      Eigen::Ref<Eigen::VectorXd> tau_Nm);
 
   // Feet above contact_min_N of normal load (non-finite loads: not loaded).
   SoleContacts contacts_from_loads(const std::array<double, 2>& fz_N) const;

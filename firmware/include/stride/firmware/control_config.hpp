@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "stride/control/com_offset_estimator.hpp"
 #include "stride/control/footstep_queue.hpp"
 #include "stride/control/walking_controller.hpp"
 #include "stride/firmware/yaml_reader.hpp"
@@ -18,6 +19,8 @@ struct ControlConfig {
   control::WalkingControllerParams walking{};
   double startup_blend_s = 1.0;          // posture hold -> walking controller
   double damping_kd_Nm_s_per_rad = 2.0;  // Damp / EStop / fall
+  // The model CoM's error learnt while standing, for the supervisor's weight support.
+  control::ComOffsetParams com_offset;
   control::GoalPath goal_path = control::GoalPath::kTurnWalkTurn;
   // Steps planned ahead for an open-ended velocity command (duration 0), renewed by each command.
   double open_velocity_horizon_s = 2.0;

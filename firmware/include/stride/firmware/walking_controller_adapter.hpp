@@ -34,6 +34,7 @@
 #include <optional>
 #include <span>
 
+#include "stride/control/com_offset_estimator.hpp"
 #include "stride/control/robot_model.hpp"
 #include "stride/control/walking_controller.hpp"
 #include "stride/control/weight_support.hpp"
@@ -80,6 +81,7 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   bool apply_walk(const Command& command, const char** reason);
   void fill_input(std::int64_t now_ns, const hal::RobotState& state);
   bool ready_to_walk(const hal::RobotState& state) const;
+  void learn_com_offset(std::int64_t now_ns, bool standing);
   control::VelocityCommand velocity(const WalkVelocityCommand& v) const;
   void damping_command(const hal::RobotState& state, hal::RobotCommand& command) const;
   void clamp_into(std::size_t j, hal::JointCommand& c) const;
@@ -94,6 +96,10 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   control::RobotModel model_;
   std::unique_ptr<control::WalkingController> walking_;
   std::unique_ptr<control::WeightSupport> support_;
+  // The model's CoM error, learnt while the robot stands under the walking controller; the weight
+  // support places its CoP by the corrected CoM.
+  control::ComOffsetEstimator com_offset_;
+  std::int64_t com_offset_last_ns_ = -1;
   PostureHold startup_;
   PostureHold recovery_;
   PostureHold* hold_;  // the one running in kStartup
