@@ -199,7 +199,8 @@ firmware::DdsConfig with_environment(firmware::DdsConfig config) {
   return config;
 }
 
-std::uint32_t test_domain_id() { return 100 + static_cast<std::uint32_t>(getpid()) % 100; }
+// Domains 100-231: with 250 ports a domain from 7400, the last one's ports stay below 65536.
+std::uint32_t test_domain_id() { return 100 + static_cast<std::uint32_t>(getpid()) % 132; }
 
 firmware::DdsConfig loopback_config(std::uint32_t domain_id) {
   firmware::DdsConfig c;

@@ -30,8 +30,11 @@ target_link_libraries(test_comms_unit PRIVATE stride_comms GTest::gtest_main)
 target_compile_definitions(test_comms_unit
   PRIVATE STRIDE_ROBOT_YAML="${STRIDE_ROBOTS_DIR}/stride_biped/robot.yaml")
 stride_target(test_comms_unit)
+# One at a time: each test process picks its DDS domain from its pid, and two on one domain hear
+# each other's commands (a listener test failed once next to another on two cores).
 gtest_discover_tests(test_comms_unit
-  PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "${STRIDE_COMMS_TEST_ENV}")
+  PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "${STRIDE_COMMS_TEST_ENV}"
+  RESOURCE_LOCK stride_dds_unit)
 
 # The real-time hand-off: its own executable, because it replaces operator new (a per-thread
 # allocation counter).

@@ -84,8 +84,9 @@ class Participant {
 dds::DataWriterQos writer_qos(QosClass qos, int depth);
 dds::DataReaderQos reader_qos(QosClass qos, int depth, bool best_effort);
 
-// A domain id for a test process: 100 + pid % 100, so that tests running side by side (and
-// anything else on the machine, which uses 0 by default) do not hear each other.
+// A domain id for a test process: 100 + pid % 132, so that tests running side by side seldom
+// share one (the unit tests that would hear each other hold a ctest resource lock) and anything
+// else on the machine, which uses 0 by default, is not heard.
 std::uint32_t test_domain_id();
 
 // A DdsConfig on `domain_id` with the default (loopback-only) transports.
