@@ -282,8 +282,8 @@ bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
       share > 0.0 && hooks_->weight_support(st, trusted_sensors(st),
                                             std::span<double>(support_tau_Nm_.data(), n_));
   if (support) ++counters_.supported_damping_cycles;
-  // Support that could not be computed once (a joint stopped answering, a sensor went invalid) is
-  // not taken up again in this episode: the robot has been let go meanwhile.
+  // Support that could not be computed once (a joint stopped answering, neither the IMU nor the F/T
+  // sensors trusted) is not taken up again in this episode: the robot has been let go meanwhile.
   if (share > 0.0 && !support) support_allowed_ = false;
   if (lower_from_pending_ && damping_since_ns_ >= 0) {
     lower_from_pending_ = false;
