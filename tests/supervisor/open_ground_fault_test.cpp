@@ -241,16 +241,30 @@ INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingEStop,
 class OpenGroundWalkingSensorSilent
     : public ::testing::TestWithParam<std::pair<const char*, double>> {};
 
-TEST_P(OpenGroundWalkingSensorSilent, TheWalkingRobotIsLoweredNotDropped) {
-  const auto [sensor, walk_s] = GetParam();
-  char fault[96];
-  std::snprintf(fault, sizeof fault, "faults: [{t_s: %.2f, kind: silent, sensor: %s}]\n",
-                5.5 + walk_s, sensor);
-  SupervisedRun r(test::scenario(open_ground(kDuration_s, fault)), "walking");
+// A scenario fault `walk_s` into the walk of walk_to_end(): kind, and "joint: name" or
+// "sensor: name".
+std::string fault_into_walk(double walk_s, const char* kind, const std::string& what) {
+  char fault[128];
+  std::snprintf(fault, sizeof fault, "faults: [{t_s: %.2f, kind: %s, %s}]\n", 5.5 + walk_s, kind,
+                what.c_str());
+  return fault;
+}
+
+// Arms, stands, walks 0.8 s steps from 5.5 s and runs to the end.
+void walk_to_end(SupervisedRun& r) {
   arm_and_stand(r);
   r.run_until(5.5);
   ASSERT_TRUE(r.submit(forward_steps(8)));
   run_to_end(r);
+}
+
+TEST_P(OpenGroundWalkingSensorSilent, TheWalkingRobotIsLoweredNotDropped) {
+  const auto [sensor, walk_s] = GetParam();
+  SupervisedRun r(
+      test::scenario(open_ground(
+          kDuration_s, fault_into_walk(walk_s, "silent", std::string("sensor: ") + sensor))),
+      "walking");
+  walk_to_end(r);
   ASSERT_FALSE(r.supervisor.fault_history().empty());
   const Issue issue = r.supervisor.fault_history().front().issue;
   EXPECT_TRUE(issue == Issue::kImuStale || issue == Issue::kFtStale) << to_string(issue);
@@ -274,14 +288,11 @@ class OpenGroundWalkingDeadDrive : public ::testing::TestWithParam<std::pair<con
 
 TEST_P(OpenGroundWalkingDeadDrive, GetsDampingAlone) {
   const auto [joint, walk_s] = GetParam();
-  char fault[96];
-  std::snprintf(fault, sizeof fault, "faults: [{t_s: %.2f, kind: limp, joint: %s}]\n", 5.5 + walk_s,
-                joint);
-  SupervisedRun r(test::scenario(open_ground(kDuration_s, fault)), "walking");
-  arm_and_stand(r);
-  r.run_until(5.5);
-  ASSERT_TRUE(r.submit(forward_steps(8)));
-  run_to_end(r);
+  SupervisedRun r(
+      test::scenario(open_ground(kDuration_s,
+                                 fault_into_walk(walk_s, "limp", std::string("joint: ") + joint))),
+      "walking");
+  walk_to_end(r);
   ASSERT_FALSE(r.supervisor.fault_history().empty());
   EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kDriveError);
   EXPECT_EQ(r.supervisor.counters().supported_damping_cycles, 0u);
