@@ -36,6 +36,16 @@ WeightSupport::WeightSupport(const RobotModel& model,
   pelvis_R_imu_ = model_.world_T_frame(imu_).linear();
 }
 
+bool WeightSupport::attitude_ok(const Eigen::Quaterniond& world_q_imu) {
+  return world_q_imu.coeffs().allFinite() && world_q_imu.norm() > 0.5;
+}
+
+Eigen::Isometry3d WeightSupport::pelvis_at(const Eigen::Quaterniond& world_q_imu) const {
+  Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
+  world_T_pelvis.linear() = world_q_imu.normalized().toRotationMatrix() * pelvis_R_imu_.transpose();
+  return world_T_pelvis;
+}
+
 SoleContacts WeightSupport::contacts_from_loads(const std::array<double, 2>& fz_N) const {
   SoleContacts c;
   for (int i = 0; i < 2; ++i)
@@ -47,13 +57,10 @@ SoleContacts WeightSupport::contacts_from_loads(const std::array<double, 2>& fz_
 SoleContacts WeightSupport::contacts_from_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q_rad,
                                                      const Eigen::Quaterniond& world_q_imu) {
   SoleContacts c;
-  if (q_rad.size() != model_.num_joints() || !q_rad.allFinite() ||
-      !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5)) {
+  if (q_rad.size() != model_.num_joints() || !q_rad.allFinite() || !attitude_ok(world_q_imu)) {
     return c;
   }
-  Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
-  world_T_pelvis.linear() = world_q_imu.normalized().toRotationMatrix() * pelvis_R_imu_.transpose();
-  model_.update(world_T_pelvis, q_rad);
+  model_.update(pelvis_at(world_q_imu), q_rad);
   const double z_l = model_.world_T_frame(sole_[0]).translation().z();
   const double z_r = model_.world_T_frame(sole_[1]).translation().z();
   const double lowest = std::min(z_l, z_r);
@@ -97,12 +104,10 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
   tau_Nm.setZero();
   const int n = model_.num_joints();
   if (q_rad.size() != n || dq_radps.size() != n || tau_Nm.size() != n || !q_rad.allFinite() ||
-      !dq_radps.allFinite() || !world_q_imu.coeffs().allFinite() || !(world_q_imu.norm() > 0.5) ||
-      !com_offset_heading_m.allFinite()) {
+      !dq_radps.allFinite() || !attitude_ok(world_q_imu) || !com_offset_heading_m.allFinite()) {
     return out_;
   }
-  Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
-  world_T_pelvis.linear() = world_q_imu.normalized().toRotationMatrix() * pelvis_R_imu_.transpose();
+  const Eigen::Isometry3d world_T_pelvis = pelvis_at(world_q_imu);
   model_.update(world_T_pelvis, q_rad);
   model_.gravity_torques(g_);
   tau_Nm = g_.tail(n);
@@ -117,8 +122,8 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
 
   // The CoM velocity with a loaded sole still: its twist J_b nu_b + J_q dq = 0 gives the base's
   // twist nu_b (J_b, the base columns, is invertible: [I -[r]x; 0 I]).
-  const int wanted = contacts.still == 1 ? 1 : 0;
-  const int still = loaded[wanted] ? wanted : 1 - wanted;
+  const int preferred = contacts.still == 1 ? 1 : 0;
+  const int still = loaded[preferred] ? preferred : 1 - preferred;
   model_.frame_jacobian(sole_[still], J_);
   const Eigen::Matrix<double, 6, 6> J_base = J_.leftCols<6>();
   Eigen::Matrix<double, 6, 1> joint_twist;

@@ -24,6 +24,21 @@ bool finite3(const std::array<double, 3>& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// Fresh by the thresholds, and finite: the sensor checks that fault (sensors_ok) and that decide
+// what the weight support may read (trusted_sensors).
+bool imu_fresh(const hal::ImuState& imu, const Thresholds& th) {
+  return imu.valid && imu.missed_reads <= th.imu_missed_reads_max;
+}
+bool imu_finite(const hal::ImuState& imu) {
+  const auto& q = imu.world_q_imu_wxyz;
+  return finite3(imu.gyro_radps) && finite3(imu.accel_mps2) && std::isfinite(q[0]) &&
+         std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
+}
+bool ft_fresh(const hal::FtState& ft, const Thresholds& th) {
+  return ft.valid && ft.missed_reads <= th.ft_missed_reads_max;
+}
+bool ft_finite(const hal::FtState& ft) { return finite3(ft.force_N) && finite3(ft.torque_Nm); }
+
 bool bus_failed(CanBusState s) {
   // Error-warning is the controller's early notice and still delivers frames; passive, bus-off and
   // down mean commands may not reach the drives.
@@ -380,15 +395,13 @@ bool Supervisor::sensors_ok(const hal::RobotState& st, Finding& f) const {
     }
   }
   if (config_.imu) {
-    if (!st.imu.valid || st.imu.missed_reads > th.imu_missed_reads_max) {
+    if (!imu_fresh(st.imu, th)) {
       f.issue = Issue::kImuStale;
       f.value = st.imu.missed_reads;
       f.limit = th.imu_missed_reads_max;
       return false;
     }
-    if (!finite3(st.imu.gyro_radps) || !finite3(st.imu.accel_mps2) ||
-        !std::isfinite(st.imu.world_q_imu_wxyz[0]) || !std::isfinite(st.imu.world_q_imu_wxyz[1]) ||
-        !std::isfinite(st.imu.world_q_imu_wxyz[2]) || !std::isfinite(st.imu.world_q_imu_wxyz[3])) {
+    if (!imu_finite(st.imu)) {
       f.issue = Issue::kNonFiniteState;
       return false;
     }
@@ -396,14 +409,14 @@ bool Supervisor::sensors_ok(const hal::RobotState& st, Finding& f) const {
   const std::size_t nft = std::min(st.num_ft, hal::kMaxFtSensors);
   for (std::size_t i = 0; i < nft; ++i) {
     const hal::FtState& ft = st.ft[i];
-    if (!ft.valid || ft.missed_reads > th.ft_missed_reads_max) {
+    if (!ft_fresh(ft, th)) {
       f.issue = Issue::kFtStale;
       f.device = static_cast<std::int16_t>(i);
       f.value = ft.missed_reads;
       f.limit = th.ft_missed_reads_max;
       return false;
     }
-    if (!finite3(ft.force_N) || !finite3(ft.torque_Nm)) {
+    if (!ft_finite(ft)) {
       f.issue = Issue::kNonFiniteState;
       f.device = static_cast<std::int16_t>(i);
       return false;
@@ -415,18 +428,10 @@ bool Supervisor::sensors_ok(const hal::RobotState& st, Finding& f) const {
 SupervisedController::SensorTrust Supervisor::trusted_sensors(const hal::RobotState& st) const {
   const Thresholds& th = config_.thresholds;
   SupervisedController::SensorTrust t;
-  const hal::ImuState& imu = st.imu;
-  t.imu = config_.imu && imu.valid && imu.missed_reads <= th.imu_missed_reads_max &&
-          finite3(imu.gyro_radps) && finite3(imu.accel_mps2) &&
-          std::isfinite(imu.world_q_imu_wxyz[0]) && std::isfinite(imu.world_q_imu_wxyz[1]) &&
-          std::isfinite(imu.world_q_imu_wxyz[2]) && std::isfinite(imu.world_q_imu_wxyz[3]);
+  t.imu = config_.imu && imu_fresh(st.imu, th) && imu_finite(st.imu);
   const std::size_t nft = std::min(st.num_ft, hal::kMaxFtSensors);
   for (std::size_t i = 0; i < nft; ++i) {
-    const hal::FtState& ft = st.ft[i];
-    if (!ft.valid || ft.missed_reads > th.ft_missed_reads_max || !finite3(ft.force_N) ||
-        !finite3(ft.torque_Nm)) {
-      t.ft = false;
-    }
+    if (!ft_fresh(st.ft[i], th) || !ft_finite(st.ft[i])) t.ft = false;
   }
   return t;
 }

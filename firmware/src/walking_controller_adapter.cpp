@@ -331,10 +331,8 @@ void WalkingControllerAdapter::learn_com_offset(std::int64_t now_ns, bool standi
   com_offset_last_ns_ = now_ns;
   // Standing only: while walking the ZMP also carries the CoM's accelerations.
   if (!standing || !e.valid || !e.zmp_valid) return;
-  const Eigen::Matrix3d R = e.world_T_pelvis.linear();
   com_offset_.update(e.zmp_m, e.com_m.head<2>(), e.com_velocity_mps.head<2>(),
-                     std::atan2(R(1, 0), R(0, 0)), e.feet[0].contact() && e.feet[1].contact(),
-                     dt_s);
+                     e.base_pose().yaw_rad, e.feet[0].contact() && e.feet[1].contact(), dt_s);
 }
 
 bool WalkingControllerAdapter::ready_to_walk(const hal::RobotState& /*state*/) const {

@@ -110,6 +110,11 @@ class WeightSupport {
   const RobotModel& model() const { return model_; }
 
  private:
+  // A usable attitude (finite, not the zero quaternion), and the pelvis' pose it gives, base at the
+  // origin.
+  static bool attitude_ok(const Eigen::Quaterniond& world_q_imu);
+  Eigen::Isometry3d pelvis_at(const Eigen::Quaterniond& world_q_imu) const;
+
   RobotModel model_;
   WeightSupportParams params_;
   std::array<int, 2> sole_{-1, -1};
