@@ -20,22 +20,34 @@
 // FILE.yaml for footsteps:
 //   steps: [{side: left, x: 0.1, y: 0.1, yaw: 0.0}, ...]   step_duration_s: 0.8 (optional)
 //   double_support_s: 0.2 (optional)
-// Exit status: 0 accepted, 1 refused (the reason is printed), 2 bad usage, 3 no robot / no answer.
+// Arguments are checked before anything goes on the network, and refused with exit status 2 and a
+// message naming the argument: numbers must be finite, `mode N` an integer 0..255, durations,
+// sigmas, --timeout, --repeat and --for not negative (and --timeout, --repeat, --for > 0), a plan
+// at least one step; then the firmware's own value checks (validate_command, command_buffer.hpp).
+// Limits that depend on the robot (speeds, distances, yaw ranges, step geometry) are the robot's
+// to judge: it refuses with a reason (exit 1).
+// Exit status: 0 accepted, 1 refused by the robot (the reason is printed), 2 bad usage or a bad
+// argument, 3 no robot / no answer.
+#include <cerrno>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "stride/comms/conversions.hpp"
 #include "stride/comms/participant.hpp"
 #include "stride/comms/robot_clock.hpp"
 #include "stride/comms/topics.hpp"
+#include "stride/firmware/command_buffer.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 #include "stride_msgsPubSubTypes.h"
 #include "tool_options.hpp"
@@ -60,12 +72,50 @@ int usage(const char* why) {
   return 2;
 }
 
-std::optional<double> number(const char* s) {
-  char* end = nullptr;
-  const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0') return std::nullopt;
-  return v;  // NaN and inf pass: the robot is the one to refuse them
+// A bad argument: the message names it; nothing was sent (no DDS participant exists yet).
+int refuse(const std::string& why) {
+  std::fprintf(stderr, "stride-cmd: %s\n", why.c_str());
+  return 2;
 }
+
+// The whole of `text` as a finite number, else why not (naming the argument `name`). NaN and inf
+// are refused here rather than by the robot: a firmware that missed one would act on it.
+std::optional<std::string> finite_arg(const std::string& text, const std::string& name,
+                                      double& out) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0') return name + ": '" + text + "' is not a number";
+  if (!std::isfinite(v)) return name + ": '" + text + "' is not a finite number";
+  out = v;
+  return std::nullopt;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// An option's (finite) value in (0, max_v], or [-max_v, max_v] when `signed_ok`.
+std::optional<std::string> check_option(const std::string& name, double v, double max_v,
+                                        bool signed_ok) {
+  if (signed_ok) {
+    if (std::abs(v) > max_v) return name + ": must be within +-" + number_text(max_v);
+    return std::nullopt;
+  }
+  if (!(v > 0.0)) return name + ": must be > 0 (got " + number_text(v) + ")";
+  if (v > max_v) {
+    return name + ": must be <= " + number_text(max_v) + " (got " + number_text(v) + ")";
+  }
+  return std::nullopt;
+}
+
+// What the command line asks to send.
+struct Request {
+  std::string what;
+  std::uint8_t mode = 0;                             // stand, walk, damp, estop, mode N
+  std::optional<stride::firmware::Command> command;  // walk_velocity, goal, footsteps, localization
+};
 
 // The message to send, filled at send time with the stamp.
 struct Outgoing {
@@ -94,6 +144,7 @@ stride::firmware::FootstepPlanCommand load_plan(const std::string& path) {
   const YamlReader root = doc.root();
   stride::firmware::FootstepPlanCommand p;
   const YamlReader steps = root.seq("steps");
+  if (steps.size() == 0) throw steps.error("must list at least one step");
   if (steps.size() > stride::firmware::kMaxPlanSteps) {
     throw steps.error("at most 64 steps");
   }
@@ -106,10 +157,100 @@ stride::firmware::FootstepPlanCommand load_plan(const std::string& path) {
     p.steps[i].world_sole = {s.get<double>("x"), s.get<double>("y"), s.get_or<double>("yaw", 0.0)};
   }
   p.num_steps = steps.size();
-  p.step_duration_s = root.get_or<double>("step_duration_s", 0.0);
-  p.double_support_s = root.get_or<double>("double_support_s", 0.0);
+  p.step_duration_s = root.get_or<double>("step_duration_s", 0.0, stride::firmware::at_least(0.0));
+  p.double_support_s =
+      root.get_or<double>("double_support_s", 0.0, stride::firmware::at_least(0.0));
   doc.check_unknown_keys();
   return p;
+}
+
+// Why the command line cannot be sent: a malformed command (usage) or a bad value.
+struct Refusal {
+  std::string why;
+  bool usage = false;
+};
+
+Refusal bad_usage(std::string why) { return {std::move(why), true}; }
+
+// The command the arguments ask for, or the reason it cannot be sent. Throws ConfigError for a bad
+// footsteps file (it names the file, line and key).
+std::optional<Refusal> parse_request(const std::vector<std::string>& args, Request& r) {
+  namespace mc = msg::ModeCommand_Constants;
+  r.what = args[0];
+  const std::string& what = r.what;
+  const std::size_t n = args.size() - 1;
+  // Argument i (1-based) as a finite number; `names` name them in errors.
+  std::vector<double> v;
+  auto numbers = [&](std::initializer_list<const char*> names) -> std::optional<Refusal> {
+    std::size_t i = 1;
+    for (const char* name : names) {
+      if (i > n) break;
+      double x = 0.0;
+      if (auto e = finite_arg(args[i], what + " " + name, x)) return Refusal{*e};
+      v.push_back(x);
+      ++i;
+    }
+    return std::nullopt;
+  };
+  auto at_least_zero = [&](std::size_t i, const char* name) -> std::optional<Refusal> {
+    if (v[i] < 0.0) return Refusal{what + " " + name + ": must be >= 0 (got " + args[i + 1] + ")"};
+    return std::nullopt;
+  };
+
+  if (what == "arm" || what == "stand" || what == "walk" || what == "damp" || what == "estop") {
+    if (n != 0) return bad_usage(what + " takes no arguments");
+    r.mode = what == "stand"  ? mc::STAND
+             : what == "walk" ? mc::WALK
+             : what == "damp" ? mc::DAMP
+                              : mc::ESTOP;
+  } else if (what == "mode") {
+    if (n != 1) return bad_usage("mode N (an integer 0..255)");
+    // An integer, not a number that happens to convert: `mode 2.5` would have gone out as mode 2.
+    const std::string& t = args[1];
+    char* end = nullptr;
+    errno = 0;
+    const long m = std::strtol(t.c_str(), &end, 10);
+    if (end == t.c_str() || *end != '\0' || errno == ERANGE || m < 0 || m > 255) {
+      return Refusal{"mode N: '" + t + "' is not an integer in 0..255"};
+    }
+    r.mode = static_cast<std::uint8_t>(m);
+  } else if (what == "walk_velocity") {
+    if (n < 3 || n > 4) return bad_usage("walk_velocity VX VY WZ [DURATION_S]");
+    if (auto e = numbers({"VX", "VY", "WZ", "DURATION_S"})) return e;
+    if (n == 4) {
+      if (auto e = at_least_zero(3, "DURATION_S")) return e;
+    }
+    r.command = stride::firmware::WalkVelocityCommand{v[0], v[1], v[2], n == 4 ? v[3] : 0.0};
+  } else if (what == "goal") {
+    if (n != 3) return bad_usage("goal X Y YAW");
+    if (auto e = numbers({"X", "Y", "YAW"})) return e;
+    r.command = stride::firmware::GoalCommand{{v[0], v[1], v[2]}};
+  } else if (what == "footsteps") {
+    if (n != 1) return bad_usage("footsteps FILE.yaml");
+    r.command = load_plan(args[1]);
+  } else if (what == "localization") {
+    if (n != 3 && n != 5) return bad_usage("localization X Y YAW [SIGMA_XY SIGMA_YAW]");
+    if (auto e = numbers({"X", "Y", "YAW", "SIGMA_XY", "SIGMA_YAW"})) return e;
+    double sxy = 0.01, syaw = 0.01;
+    if (n == 5) {
+      // The variance is the square: a negative sigma would pass every check downstream.
+      if (auto e = at_least_zero(3, "SIGMA_XY")) return e;
+      if (auto e = at_least_zero(4, "SIGMA_YAW")) return e;
+      sxy = v[3];
+      syaw = v[4];
+    }
+    stride::firmware::LocalizationPoseCommand c;
+    c.world_frame_pose = {v[0], v[1], v[2]};
+    c.covariance = {sxy * sxy, 0, 0, 0, sxy * sxy, 0, 0, 0, syaw * syaw};
+    r.command = c;
+  } else {
+    return bad_usage("unknown command '" + what + "'");
+  }
+  // The firmware's value checks, the same the robot runs first: whatever the tool missed above.
+  if (r.command) {
+    if (const char* why = stride::firmware::validate_command(*r.command)) return Refusal{why};
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -124,14 +265,27 @@ int main(int argc, char** argv) {
     std::string error;
     if (tools::parse_dds_option(argc, argv, i, dds_options, error)) {
       if (!error.empty()) return usage(error.c_str());
-    } else if ((a == "--stamp-age" || a == "--repeat" || a == "--for" || a == "--timeout") &&
-               i + 1 < argc) {
-      const std::optional<double> v = number(argv[++i]);
-      if (!v) return usage((a + " needs a number").c_str());
-      (a == "--stamp-age" ? stamp_age_s
-       : a == "--repeat"  ? repeat_hz
-       : a == "--for"     ? repeat_for_s
-                          : timeout_s) = *v;
+    } else if (a == "--stamp-age" || a == "--repeat" || a == "--for" || a == "--timeout") {
+      if (i + 1 >= argc) return usage((a + " needs a number").c_str());
+      double v = 0.0;
+      if (auto e = finite_arg(argv[++i], a, v)) return refuse(*e);
+      // Bounded so that the seconds stay meaningful as nanoseconds, milliseconds and a count of
+      // repeats (1e300 overflowed each of those).
+      std::optional<std::string> e;
+      if (a == "--stamp-age") {
+        e = check_option(a, v, 86400.0, true);
+        stamp_age_s = v;
+      } else if (a == "--repeat") {
+        e = check_option(a, v, 1000.0, false);
+        repeat_hz = v;
+      } else if (a == "--for") {
+        e = check_option(a, v, 86400.0, false);
+        repeat_for_s = v;
+      } else {
+        e = check_option(a, v, 3600.0, false);
+        timeout_s = v;
+      }
+      if (e) return refuse(*e);
     } else if (a == "-h" || a == "--help") {
       usage(nullptr);
       return 0;
@@ -139,16 +293,23 @@ int main(int argc, char** argv) {
       args.push_back(a);
     }
   }
+  // One without the other used to be ignored (one send) without a word. (Both are > 0 once given.)
+  if ((repeat_hz > 0.0) != (repeat_for_s > 0.0))
+    return usage("--repeat HZ and --for S go together");
   if (args.empty()) return usage("no command given");
-  const std::string& what = args[0];
-  std::vector<double> nums;
-  if (what != "footsteps") {
-    for (std::size_t i = 1; i < args.size(); ++i) {
-      const std::optional<double> v = number(args[i].c_str());
-      if (!v) return usage(("'" + args[i] + "' is not a number").c_str());
-      nums.push_back(*v);
+
+  Request request;
+  try {
+    if (auto r = parse_request(args, request)) {
+      return r->usage ? usage(r->why.c_str()) : refuse(r->why);
     }
+  } catch (const stride::firmware::ConfigError& e) {
+    return refuse(e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stride-cmd: %s\n", e.what());
+    return 1;
   }
+  const std::string& what = request.what;
 
   try {
     Participant participant(tools::dds_config(dds_options), "stride-cmd");
@@ -162,42 +323,26 @@ int main(int argc, char** argv) {
     Outgoing out;
     namespace k = msg::CommandResult_Constants;
 
-    if (what == "arm" || what == "stand" || what == "walk" || what == "damp" || what == "estop" ||
-        what == "mode") {
-      if (what == "arm") {
-        if (!nums.empty()) return usage("arm takes no arguments");
-        auto [w, m] = make<msg::ArmCommand, msg::ArmCommandPubSubType>(
-            participant, out, topic::kArm, QosClass::kCommand);
-        out.code = k::COMMAND_ARM;
-        out.send = [w, m](std::int64_t t) {
-          set_header(m->header(), t, "");
-          w->write(m.get());
-        };
-      } else {
-        namespace mc = msg::ModeCommand_Constants;
-        std::uint8_t mode = what == "stand"  ? mc::STAND
-                            : what == "walk" ? mc::WALK
-                            : what == "damp" ? mc::DAMP
-                                             : mc::ESTOP;
-        if (what == "mode") {
-          if (nums.size() != 1 || nums[0] < 0 || nums[0] > 255) return usage("mode N (0..255)");
-          mode = static_cast<std::uint8_t>(nums[0]);
-        } else if (!nums.empty()) {
-          return usage((what + " takes no arguments").c_str());
-        }
-        auto [w, m] = make<msg::ModeCommand, msg::ModeCommandPubSubType>(
-            participant, out, topic::kMode, QosClass::kCommand);
-        m->mode(mode);
-        out.code = k::COMMAND_MODE;
-        out.send = [w, m](std::int64_t t) {
-          set_header(m->header(), t, "");
-          w->write(m.get());
-        };
-      }
-    } else if (what == "walk_velocity") {
-      if (nums.size() < 3 || nums.size() > 4) return usage("walk_velocity VX VY WZ [DURATION_S]");
-      const stride::firmware::WalkVelocityCommand c{nums[0], nums[1], nums[2],
-                                                    nums.size() == 4 ? nums[3] : 0.0};
+    if (what == "arm") {
+      auto [w, m] = make<msg::ArmCommand, msg::ArmCommandPubSubType>(participant, out, topic::kArm,
+                                                                     QosClass::kCommand);
+      out.code = k::COMMAND_ARM;
+      out.send = [w, m](std::int64_t t) {
+        set_header(m->header(), t, "");
+        w->write(m.get());
+      };
+    } else if (!request.command) {  // stand, walk, damp, estop, mode N
+      auto [w, m] = make<msg::ModeCommand, msg::ModeCommandPubSubType>(
+          participant, out, topic::kMode, QosClass::kCommand);
+      m->mode(request.mode);
+      out.code = k::COMMAND_MODE;
+      out.send = [w, m](std::int64_t t) {
+        set_header(m->header(), t, "");
+        w->write(m.get());
+      };
+    } else if (const auto* v =
+                   std::get_if<stride::firmware::WalkVelocityCommand>(&*request.command)) {
+      const stride::firmware::WalkVelocityCommand c = *v;
       auto [w, m] = make<msg::WalkVelocityCommand, msg::WalkVelocityCommandPubSubType>(
           participant, out, topic::kWalkVelocity, QosClass::kCommand);
       out.code = k::COMMAND_WALK_VELOCITY;
@@ -205,9 +350,8 @@ int main(int argc, char** argv) {
         to_msg(c, t, *m);
         w->write(m.get());
       };
-    } else if (what == "goal") {
-      if (nums.size() != 3) return usage("goal X Y YAW");
-      const stride::firmware::GoalCommand c{{nums[0], nums[1], nums[2]}};
+    } else if (const auto* g = std::get_if<stride::firmware::GoalCommand>(&*request.command)) {
+      const stride::firmware::GoalCommand c = *g;
       auto [w, m] = make<msg::GoalCommand, msg::GoalCommandPubSubType>(
           participant, out, topic::kGoal, QosClass::kCommand);
       out.code = k::COMMAND_GOAL;
@@ -215,9 +359,9 @@ int main(int argc, char** argv) {
         to_msg(c, t, *m);
         w->write(m.get());
       };
-    } else if (what == "footsteps") {
-      if (args.size() != 2) return usage("footsteps FILE.yaml");
-      const stride::firmware::FootstepPlanCommand c = load_plan(args[1]);
+    } else if (const auto* p =
+                   std::get_if<stride::firmware::FootstepPlanCommand>(&*request.command)) {
+      const stride::firmware::FootstepPlanCommand c = *p;
       auto [w, m] = make<msg::FootstepPlanCommand, msg::FootstepPlanCommandPubSubType>(
           participant, out, topic::kFootstepPlan, QosClass::kPlan);
       out.code = k::COMMAND_FOOTSTEP_PLAN;
@@ -225,15 +369,9 @@ int main(int argc, char** argv) {
         to_msg(c, t, *m);
         w->write(m.get());
       };
-    } else if (what == "localization") {
-      if (nums.size() != 3 && nums.size() != 5) {
-        return usage("localization X Y YAW [SIGMA_XY SIGMA_YAW]");
-      }
-      stride::firmware::LocalizationPoseCommand c;
-      c.world_frame_pose = {nums[0], nums[1], nums[2]};
-      const double sxy = nums.size() == 5 ? nums[3] : 0.01,
-                   syaw = nums.size() == 5 ? nums[4] : 0.01;
-      c.covariance = {sxy * sxy, 0, 0, 0, sxy * sxy, 0, 0, 0, syaw * syaw};
+    } else {
+      stride::firmware::LocalizationPoseCommand c =
+          std::get<stride::firmware::LocalizationPoseCommand>(*request.command);
       auto [w, m] = make<msg::LocalizationPoseCommand, msg::LocalizationPoseCommandPubSubType>(
           participant, out, topic::kLocalizationPose, QosClass::kStream);
       out.code = k::COMMAND_LOCALIZATION_POSE;
@@ -242,8 +380,6 @@ int main(int argc, char** argv) {
         to_msg(c, *m);
         w->write(m.get());
       };
-    } else {
-      return usage(("unknown command '" + what + "'").c_str());
     }
 
     const auto timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
@@ -272,6 +408,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
 
+    // At most 1000 Hz for a day: fits an int.
     const int repeats =
         repeat_hz > 0.0 ? std::max(1, static_cast<int>(std::lround(repeat_hz * repeat_for_s))) : 1;
     int rc = 3;

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stride/control/footstep.hpp"
+
 namespace stride::control {
 namespace {
-
-double heading_of(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
 // R~ of the paper: the rotation with its vertical row replaced, so that z is kept.
 Eigen::Matrix3d height_keeping(const Eigen::Matrix3d& R) {

@@ -7,8 +7,6 @@
 namespace stride::control {
 namespace {
 
-double yaw_of(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
-
 Eigen::Matrix3d rot_z(double a) {
   return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
@@ -32,7 +30,7 @@ FootWrenchEstimator make_wrench(const RobotModel& m, const StateEstimatorParams&
 
 Pose2 EstimatedState::base_pose() const {
   return {world_T_pelvis.translation().x(), world_T_pelvis.translation().y(),
-          yaw_of(world_T_pelvis.linear())};
+          heading_of(world_T_pelvis.linear())};
 }
 
 StateEstimator::StateEstimator(const RobotModel& model, const StateEstimatorParams& params)
@@ -82,7 +80,7 @@ void StateEstimator::initialise(const std::array<Eigen::Isometry3d, 2>& pelvis_T
     FootEstimate& f = s_.feet[i];
     f.world_T_sole = s_.world_T_pelvis * pelvis_T_sole[i];
     f.anchor = {f.world_T_sole.translation().x(), f.world_T_sole.translation().y(),
-                yaw_of(f.world_T_sole.linear())};
+                heading_of(f.world_T_sole.linear())};
     f.anchor_z_m = f.world_T_sole.translation().z();
     f.anchored = !any || f.contact();
     f.settled = f.anchored;
@@ -218,7 +216,7 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
     for (int i = 0; i < 2; ++i) {
       const FootEstimate& f = s_.feet[i];
       if (f.weight <= 0.0) continue;
-      const double yaw_kin = yaw_of(world_R_pelvis_imu * pelvis_T_sole[i].linear());
+      const double yaw_kin = heading_of(world_R_pelvis_imu * pelvis_T_sole[i].linear());
       const double d = wrap_angle(f.anchor.yaw_rad - yaw_kin);
       sx += f.weight * std::cos(d);
       sy += f.weight * std::sin(d);
@@ -278,7 +276,7 @@ const EstimatedState& StateEstimator::update(const SensorInput& in) {
     }
     if (f.anchored && !f.settled) {
       f.anchor = {f.world_T_sole.translation().x(), f.world_T_sole.translation().y(),
-                  yaw_of(f.world_T_sole.linear())};
+                  heading_of(f.world_T_sole.linear())};
       f.anchor_z_m = f.world_T_sole.translation().z();
       // The only foot on the ground is the reference at once.
       f.settled = w_sum <= 0.0 || f.wrench.fz_N >= params_.settle_load_share * weight_N ||

@@ -44,7 +44,7 @@ Eigen::Isometry3d pose3(const Eigen::Vector3d& p, double yaw) {
 }
 
 Pose2 pose2_of(const Eigen::Isometry3d& T) {
-  return {T.translation().x(), T.translation().y(), std::atan2(T.linear()(1, 0), T.linear()(0, 0))};
+  return {T.translation().x(), T.translation().y(), heading_of(T.linear())};
 }
 
 double min_jerk(double x) {

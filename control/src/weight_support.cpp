@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "stride/control/footstep.hpp"
+
 namespace stride::control {
 
 WeightSupport::WeightSupport(const RobotModel& model,
@@ -141,9 +143,8 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
   // the measured loads: following those would feed a lean back into the torques that caused it.
   std::array<double, 2> share{};
   // The model's CoM error turns with the pelvis' heading.
-  const Eigen::Matrix3d world_R_pelvis = world_T_pelvis.linear();
-  const double heading = std::atan2(world_R_pelvis(1, 0), world_R_pelvis(0, 0));
-  const Eigen::Vector2d com_offset = Eigen::Rotation2Dd(heading) * com_offset_heading_m;
+  const Eigen::Vector2d com_offset =
+      Eigen::Rotation2Dd(heading_of(world_T_pelvis.linear())) * com_offset_heading_m;
   const Eigen::Vector2d c = out_.com_world_m.head<2>() + com_offset +
                             params_.com_velocity_gain / omega * out_.com_velocity_mps.head<2>();
   const Eigen::Vector2d p_l = model_.world_T_frame(sole_[0]).translation().head<2>();

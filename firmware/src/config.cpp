@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <stdexcept>
+
+#include "stride/control/robot_model.hpp"
 
 namespace stride::firmware {
 namespace {
@@ -37,6 +40,10 @@ BusConfig parse_bus(const YamlReader& r) {
   b.name = r.get<std::string>("name");
   if (b.name.empty()) throw r.error("name", "must not be empty");
   b.interface = r.get<std::string>("interface");
+  if (!valid_interface_name(b.interface)) {
+    throw r.error("interface", "must be a network interface name of 1 to 15 characters (got '" +
+                                   b.interface + "')");
+  }
   b.bitrate_bps = r.get<std::uint32_t>("bitrate_bps", in_range<std::uint32_t>(1, 1'000'000));
   b.host_id = r.get<std::uint32_t>("host_id", at_most<std::uint32_t>(0x7FF));
   return b;
@@ -45,17 +52,21 @@ BusConfig parse_bus(const YamlReader& r) {
 hal::MitRanges parse_ranges(const YamlReader& r) {
   // Every field required: the ranges are the drive firmware's, and a default that happens to
   // match one drive model silently mis-scales every other one.
+  // The codec scales them into 12- and 16-bit fields through float arithmetic: magnitudes beyond
+  // any drive's (and float's range) would turn every command into garbage.
+  const auto position = in_range(-1000.0, 1000.0);
+  const auto gain = in_range(0.0, 10'000.0);
   hal::MitRanges m;
-  m.p_min_rad = r.get<double>("p_min_rad");
-  m.p_max_rad = r.get<double>("p_max_rad");
-  m.v_min_radps = r.get<double>("v_min_radps");
-  m.v_max_radps = r.get<double>("v_max_radps");
-  m.kp_min = r.get<double>("kp_min");
-  m.kp_max = r.get<double>("kp_max");
-  m.kd_min = r.get<double>("kd_min");
-  m.kd_max = r.get<double>("kd_max");
-  m.tau_min_Nm = r.get<double>("tau_min_Nm");
-  m.tau_max_Nm = r.get<double>("tau_max_Nm");
+  m.p_min_rad = r.get<double>("p_min_rad", position);
+  m.p_max_rad = r.get<double>("p_max_rad", position);
+  m.v_min_radps = r.get<double>("v_min_radps", position);
+  m.v_max_radps = r.get<double>("v_max_radps", position);
+  m.kp_min = r.get<double>("kp_min", gain);
+  m.kp_max = r.get<double>("kp_max", gain);
+  m.kd_min = r.get<double>("kd_min", gain);
+  m.kd_max = r.get<double>("kd_max", gain);
+  m.tau_min_Nm = r.get<double>("tau_min_Nm", in_range(-10'000.0, 10'000.0));
+  m.tau_max_Nm = r.get<double>("tau_max_Nm", in_range(-10'000.0, 10'000.0));
   // Checked here (hal::validate() checks it again) so that the gains below are never compared with
   // a range that is itself wrong.
   auto ordered = [&r](const char* lo_key, double lo, const char* hi_key, double hi) {
@@ -176,30 +187,36 @@ SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const Ro
     s.damping_kd_Nm_s_per_rad.push_back(j.gains.kd_Nm_s_per_rad);
   s.lowered_posture_rad.assign(c.joints.size(), std::numeric_limits<double>::quiet_NaN());
   if (!r) return s;
-  const auto positive = greater_than(0.0);
-  const auto non_negative = at_least(0.0);
+  // Margins beyond half a radian would let any posture arm or none stand.
+  const auto margin = in_range(0.0, 0.5);
   const auto cycles = at_least<std::uint32_t>(1);
+  // Time-outs and windows up to a minute: beyond that they are a typo, and the supervisor's
+  // nanosecond clock arithmetic stays far from overflow.
+  const auto seconds = above_up_to(0.0, 60.0);
   s.ramp_time_s = r->get_or<double>("ramp_time_s", s.ramp_time_s, in_range(0.1, 60.0));
-  s.arm_probe_timeout_s = r->get_or<double>("arm_probe_timeout_s", s.arm_probe_timeout_s, positive);
+  s.arm_probe_timeout_s = r->get_or<double>("arm_probe_timeout_s", s.arm_probe_timeout_s, seconds);
   s.arm_position_margin_rad =
-      r->get_or<double>("arm_position_margin_rad", s.arm_position_margin_rad, non_negative);
+      r->get_or<double>("arm_position_margin_rad", s.arm_position_margin_rad, margin);
   s.position_limit_margin_rad =
-      r->get_or<double>("position_limit_margin_rad", s.position_limit_margin_rad, non_negative);
+      r->get_or<double>("position_limit_margin_rad", s.position_limit_margin_rad, margin);
   s.limit_violation_cycles =
       r->get_or<std::uint32_t>("limit_violation_cycles", s.limit_violation_cycles, cycles);
-  s.temperature_max_C = r->get_or<double>("temperature_max_C", s.temperature_max_C, positive);
+  s.temperature_max_C =
+      r->get_or<double>("temperature_max_C", s.temperature_max_C, above_up_to(0.0, 200.0));
   s.implausible_replies_max =
       r->get_or<std::uint32_t>("implausible_replies_max", s.implausible_replies_max, cycles);
   s.implausible_window_s =
-      r->get_or<double>("implausible_window_s", s.implausible_window_s, positive);
+      r->get_or<double>("implausible_window_s", s.implausible_window_s, seconds);
   s.tilt_max_rad = r->get_or<double>("tilt_max_rad", s.tilt_max_rad, in_range(0.05, 3.14));
-  s.command_timeout_s = r->get_or<double>("command_timeout_s", s.command_timeout_s, positive);
+  s.command_timeout_s = r->get_or<double>("command_timeout_s", s.command_timeout_s, seconds);
   s.still_velocity_radps =
-      r->get_or<double>("still_velocity_radps", s.still_velocity_radps, positive);
-  s.still_time_s = r->get_or<double>("still_time_s", s.still_time_s, non_negative);
-  s.shutdown_timeout_s = r->get_or<double>("shutdown_timeout_s", s.shutdown_timeout_s, positive);
+      r->get_or<double>("still_velocity_radps", s.still_velocity_radps, above_up_to(0.0, 10.0));
+  s.still_time_s = r->get_or<double>("still_time_s", s.still_time_s, in_range(0.0, 60.0));
+  s.shutdown_timeout_s = r->get_or<double>("shutdown_timeout_s", s.shutdown_timeout_s, seconds);
   s.black_box_s = r->get_or<double>("black_box_s", s.black_box_s, in_range(0.1, 60.0));
   s.lower_time_s = r->get_or<double>("lower_time_s", s.lower_time_s, in_range(0.1, 30.0));
+  s.lowering_tracking_per_s =
+      r->get_or<double>("lowering_tracking_per_s", s.lowering_tracking_per_s, in_range(0.0, 20.0));
   s.support_hold_s = r->get_or<double>("support_hold_s", s.support_hold_s, in_range(0.0, 30.0));
   s.support_fade_s = r->get_or<double>("support_fade_s", s.support_fade_s, in_range(0.0, 30.0));
   if (auto low = r->optional_map("lowered_posture")) {
@@ -225,6 +242,35 @@ SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const Ro
   return s;
 }
 
+// The URDF is the model every controller computes with: it must parse, and name every joint and
+// frame the config refers to, before anything reaches a drive.
+void check_against_urdf(const RobotConfig& c, const YamlReader& root) {
+  control::RobotModel model = [&] {
+    try {
+      return control::RobotModel::from_urdf_file(c.urdf.string());
+    } catch (const std::exception& e) {
+      throw root.error("urdf", c.urdf.string() + " is not a usable URDF: " + e.what());
+    }
+  }();
+  const YamlReader joints = root.seq("joints");
+  for (std::size_t i = 0; i < c.joints.size(); ++i) {
+    if (model.joint_index(c.joints[i].name) < 0) {
+      throw joints.at(i).error(
+          "name", "the URDF " + c.urdf.string() + " has no joint named '" + c.joints[i].name + "'");
+    }
+  }
+  if (!c.control) return;
+  const std::string& frame = c.control->walking.localization_frame;
+  if (model.frame_index(frame) < 0) {
+    const YamlReader control = root.map("control");
+    if (auto f = control.optional_map("trajectory_following")) {
+      throw f->error("frame", "the URDF has no frame (link) named '" + frame + "'");
+    }
+    throw control.error("trajectory_following", "the URDF has no frame (link) named '" + frame +
+                                                    "' (the default localization frame)");
+  }
+}
+
 RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   const YamlReader root = doc.root();
   RobotConfig c;
@@ -247,6 +293,12 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
         throw buses.at(i).error("name", "'" + c.buses[i].name + "' is already the name of buses[" +
                                             std::to_string(k) + "]");
       }
+      // Two logical buses on one wire would share its bandwidth while each passes the load budget.
+      if (c.buses[k].interface == c.buses[i].interface) {
+        throw buses.at(i).error("interface", "'" + c.buses[i].interface +
+                                                 "' is already the interface of buses[" +
+                                                 std::to_string(k) + "]");
+      }
     }
   }
 
@@ -259,6 +311,14 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
         throw joints.at(i).error(
             "name",
             "'" + c.joints[i].name + "' is already the name of joints[" + std::to_string(k) + "]");
+      }
+      // Unique on the whole robot: a drive plugged into the wrong bus then shows up as unknown
+      // frames instead of driving another joint. (One bus: hal::validate's id check says it.)
+      if (c.joints[k].bus != c.joints[i].bus && c.joints[k].drive_id == c.joints[i].drive_id) {
+        throw joints.at(i).error("drive_id", "id " + std::to_string(c.joints[i].drive_id) +
+                                                 " is already the drive_id of joints[" +
+                                                 std::to_string(k) + "] (" + c.joints[k].name +
+                                                 "); drive ids are unique on the whole robot");
       }
     }
   }
@@ -291,6 +351,15 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   c.supervisor = parse_supervisor(root.optional_map("supervisor"), c);
   if (auto control = root.optional_map("control")) {
     c.control = parse_control_config(*control, c.joints);
+    // A low-pass at or above the loop's Nyquist rate is no filter at all.
+    const double cutoff_hz = c.control->walking.estimator.com_velocity_cutoff_hz;
+    if (cutoff_hz >= 0.5 * c.loop_rate_hz) {
+      const std::string why = "must be below half the loop rate, " + num(0.5 * c.loop_rate_hz) +
+                              " Hz (got " + num(cutoff_hz) + ")";
+      if (auto e = control->optional_map("estimator"))
+        throw e->error("com_velocity_cutoff_hz", why);
+      throw control->error("estimator", "com_velocity_cutoff_hz (default) " + why);
+    }
   }
   c.dds = parse_dds_config(root.optional_map("dds"), c.loop_rate_hz);
 
@@ -299,6 +368,7 @@ RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {
   // CAN-level consistency: ids, ranges, limits vs the drive's range, bus load.
   const std::vector<hal::CanConfigIssue> issues = hal::validate(to_can_robot_config(c));
   if (!issues.empty()) throw doc.error_at(issues.front().path, issues.front().message);
+  if (options.require_urdf_file) check_against_urdf(c, root);
   return c;
 }
 

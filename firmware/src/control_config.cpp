@@ -1,6 +1,8 @@
 #include "stride/firmware/control_config.hpp"
 
+#include <algorithm>
 #include <array>
+#include <limits>
 #include <string>
 
 #include "stride/firmware/config.hpp"
@@ -47,8 +49,22 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
 
   w.com_height_m = r.get<double>("com_height_m", in_range(0.2, 1.5));
   c.startup_blend_s = r.get_or<double>("startup_blend_s", c.startup_blend_s, in_range(0.01, 10.0));
+  // Every drive gets this kd when the controller damps: it must be > 0 (kp is 0) and within what
+  // every drive honours (each clamps silently otherwise).
+  Bounds<double> damping{0.0, std::numeric_limits<double>::infinity(), true, false};
+  for (const JointConfig& j : joints) {
+    damping.min = std::max(*damping.min, j.ranges.kd_min);
+    damping.max = std::min(*damping.max, j.ranges.kd_max);
+  }
+  damping.min_exclusive = *damping.min <= 0.0;  // a drive's own kd_min > 0 is a value it takes
   c.damping_kd_Nm_s_per_rad =
-      r.get_or<double>("damping_kd_Nm_s_per_rad", c.damping_kd_Nm_s_per_rad, non_negative);
+      r.get_or<double>("damping_kd_Nm_s_per_rad", c.damping_kd_Nm_s_per_rad, damping);
+  // The default is not checked by get_or: a drive that cannot take it must be told another.
+  if (!r.has("damping_kd_Nm_s_per_rad") && !damping.contains(c.damping_kd_Nm_s_per_rad)) {
+    throw r.error("damping_kd_Nm_s_per_rad",
+                  "the default " + yaml_detail::format_number(c.damping_kd_Nm_s_per_rad) +
+                      " N m s/rad is outside the drives' kd range: set it");
+  }
   c.open_velocity_horizon_s =
       r.get_or<double>("open_velocity_horizon_s", c.open_velocity_horizon_s, in_range(0.5, 30.0));
   w.standing_recentre_s =
@@ -177,7 +193,8 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
     p.ankle_leak_time_s = a->get_or<double>("ankle_leak_time_s", p.ankle_leak_time_s, positive);
     p.max_ankle_offset_rad =
         a->get_or<double>("max_ankle_offset_rad", p.max_ankle_offset_rad, in_range(0.0, 0.5));
-    p.min_loaded_force_N = a->get_or<double>("min_loaded_force_N", p.min_loaded_force_N, positive);
+    p.min_loaded_force_N =
+        a->get_or<double>("min_loaded_force_N", p.min_loaded_force_N, above_up_to(0.0, 10'000.0));
     p.com_gain_per_s = a->get_or<double>("com_gain_per_s", p.com_gain_per_s, non_negative);
     p.com_leak_time_s = a->get_or<double>("com_leak_time_s", p.com_leak_time_s, positive);
     p.max_com_offset_m =

@@ -20,6 +20,7 @@
 
 #include <atomic>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -412,12 +413,30 @@ int run(const Options& o) {
                    o.buses.size(), config.buses.size());
       return 2;
     }
-    for (std::size_t b = 0; b < o.buses.size(); ++b) config.buses[b].interface = o.buses[b];
+    for (std::size_t b = 0; b < o.buses.size(); ++b) {
+      // The checks the config's own interfaces pass (config.cpp parse_bus).
+      const std::string& name = o.buses[b];
+      if (!valid_interface_name(name)) {
+        std::fprintf(stderr,
+                     "stride: --buses: '%s' is not an interface name of 1 to 15 characters\n",
+                     name.c_str());
+        return 2;
+      }
+      for (std::size_t k = 0; k < b; ++k) {
+        if (o.buses[k] == name) {
+          std::fprintf(stderr, "stride: --buses: '%s' is named twice: one interface per bus\n",
+                       name.c_str());
+          return 2;
+        }
+      }
+      config.buses[b].interface = name;
+    }
   }
   Script script;
   if (!o.script.empty()) {
     try {
-      script = load_script(o.script);
+      const CommandLimits limits = command_limits(config);
+      script = load_script(o.script, &limits);
     } catch (const ConfigError& e) {
       std::fprintf(stderr, "stride: %s\n", e.what());
       return 2;
@@ -620,7 +639,7 @@ int run(const Options& o) {
     // Next script command, or 20 ms for the stop conditions (signal, --duration).
     std::int64_t wake = now + 20'000'000;
     if (next < timeline.size()) {
-      const auto due = origin + static_cast<std::int64_t>(timeline[next].t_s * 1e9);
+      const auto due = origin + static_cast<std::int64_t>(std::llround(timeline[next].t_s * 1e9));
       if (due < wake) wake = due;
     }
     if (watchdog_ns > 0 && next_watchdog_ns < wake) wake = next_watchdog_ns;

@@ -1,9 +1,11 @@
 #include "stride/firmware/script.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "stride/firmware/command_buffer.hpp"
+#include "stride/firmware/command_validation.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 
 namespace stride::firmware {
@@ -12,6 +14,8 @@ namespace {
 // No script plausibly needs more submissions than this; a typo such as repeat_s: 0.0001 over an
 // hour must not eat the memory of the robot's computer.
 constexpr std::size_t kMaxSubmissions = 1'000'000;
+// A week: later than any run, and far from where the feeder's nanosecond deadlines overflow.
+constexpr double kMaxTime_s = 7.0 * 24.0 * 3600.0;
 
 Pose2d parse_pose(const YamlReader& r) {
   Pose2d p;
@@ -72,10 +76,10 @@ Command parse_localization(const YamlReader& a) {
   return l;
 }
 
-ScriptEntry parse_entry(const YamlReader& r) {
+ScriptEntry parse_entry(const YamlReader& r, const CommandLimits* limits) {
   ScriptEntry e;
   e.path = r.path();
-  e.t_s = r.get<double>("t_s", at_least(0.0));
+  e.t_s = r.get<double>("t_s", in_range(0.0, kMaxTime_s));
   e.name = r.get<std::string>("cmd");
   const std::optional<YamlReader> args = r.optional_map("args");
   auto no_args = [&]() {
@@ -118,18 +122,24 @@ ScriptEntry parse_entry(const YamlReader& r) {
     if (const char* why = validate_command(e.command)) {
       throw args ? r.error("args", why) : r.error("cmd", why);
     }
+    // And the robot's own limits, as a command from the network meets them: a plan it cannot
+    // walk is refused now, not minutes into the run.
+    std::array<char, 160> buf{};
+    if (const char* why = limits ? check_command(e.command, *limits, nullptr, buf) : nullptr) {
+      throw args ? r.error("args", why) : r.error("cmd", why);
+    }
   }
   if (r.has("repeat_s")) {
     if (e.shutdown) throw r.error("repeat_s", "shutdown cannot repeat");
     e.repeat_s = r.get<double>("repeat_s", greater_than(0.0));
-    e.until_s = r.get<double>("until_s", at_least(e.t_s));
+    e.until_s = r.get<double>("until_s", in_range(e.t_s, kMaxTime_s));
   } else if (r.has("until_s")) {
     throw r.error("until_s", "needs repeat_s");
   }
   return e;
 }
 
-Script parse(const YamlDocument& doc) {
+Script parse(const YamlDocument& doc, const CommandLimits* limits) {
   Script s;
   s.source = doc.source();
   const YamlReader root = doc.root();
@@ -137,19 +147,20 @@ Script parse(const YamlDocument& doc) {
   double last_t = 0.0;
   std::size_t submissions = 0;
   for (std::size_t i = 0; i < cmds.size(); ++i) {
-    ScriptEntry e = parse_entry(cmds.at(i));
+    ScriptEntry e = parse_entry(cmds.at(i), limits);
     if (e.t_s < last_t) {
       throw cmds.at(i).error("t_s", "must not be earlier than the previous command's (" +
                                         yaml_detail::format_number(last_t) + ")");
     }
     last_t = e.t_s;
-    submissions += e.repeat_s > 0.0
-                       ? static_cast<std::size_t>(std::floor((e.until_s - e.t_s) / e.repeat_s)) + 1
-                       : 1;
-    if (submissions > kMaxSubmissions) {
+    // Counted in double before any conversion: a tiny repeat_s must not wrap the count.
+    const double count =
+        e.repeat_s > 0.0 ? std::floor((e.until_s - e.t_s) / e.repeat_s) + 1.0 : 1.0;
+    if (!(count <= static_cast<double>(kMaxSubmissions - submissions))) {
       throw cmds.at(i).error("repeat_s", "the script would submit more than " +
                                              std::to_string(kMaxSubmissions) + " commands");
     }
+    submissions += static_cast<std::size_t>(count);
     s.entries.push_back(std::move(e));
   }
   doc.check_unknown_keys();
@@ -158,12 +169,12 @@ Script parse(const YamlDocument& doc) {
 
 }  // namespace
 
-Script load_script(const std::filesystem::path& file) {
-  return parse(YamlDocument::from_file(file));
+Script load_script(const std::filesystem::path& file, const CommandLimits* limits) {
+  return parse(YamlDocument::from_file(file), limits);
 }
 
-Script parse_script(std::string_view text, std::string source_name) {
-  return parse(YamlDocument::from_string(text, std::move(source_name)));
+Script parse_script(std::string_view text, std::string source_name, const CommandLimits* limits) {
+  return parse(YamlDocument::from_string(text, std::move(source_name)), limits);
 }
 
 std::vector<ScriptEvent> expand(const Script& script) {

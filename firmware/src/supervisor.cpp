@@ -7,6 +7,8 @@
 #include <span>
 #include <stdexcept>
 
+#include "stride/firmware/time_ns.hpp"
+
 namespace stride::firmware {
 namespace {
 
@@ -44,8 +46,6 @@ bool bus_failed(CanBusState s) {
   // down mean commands may not reach the drives.
   return s == CanBusState::kErrorPassive || s == CanBusState::kBusOff || s == CanBusState::kDown;
 }
-
-std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
 std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
   char buf[160];
@@ -323,8 +323,21 @@ bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
     }
     const double to = j < ss.lowered_posture_rad.size() ? ss.lowered_posture_rad[j]
                                                         : std::numeric_limits<double>::quiet_NaN();
-    if (rate > 0.0 && std::isfinite(to) && std::isfinite(lower_from_rad_[j])) {
-      jc.dq_radps = (to - lower_from_rad_[j]) * rate;
+    if (!support || !std::isfinite(to) || !std::isfinite(lower_from_rad_[j])) continue;
+    jc.dq_radps = (to - lower_from_rad_[j]) * rate;
+    // The path's velocity alone leaves what the model's statics got wrong as a posture error that
+    // nothing takes back. Closing on the path's position brings the joints to the lowered posture,
+    // whose joint stops hold the robot once the support has gone.
+    // Bounded, so that a joint held back (an obstacle, a leg caught) is not pushed harder and
+    // harder: at most kd x kMaxTracking_radps beyond the path's own velocity.
+    const hal::JointState& js = st.joints[j];
+    if (ss.lowering_tracking_per_s > 0.0 && js.valid && std::isfinite(js.q_rad)) {
+      constexpr double kMaxTracking_radps = 0.5;
+      const double progress = t_s < ss.lower_time_s ? lowering_.at(t_s).position : 1.0;
+      const double q_path = lower_from_rad_[j] + (to - lower_from_rad_[j]) * progress;
+      const double track = std::clamp(ss.lowering_tracking_per_s * (q_path - js.q_rad),
+                                      -kMaxTracking_radps, kMaxTracking_radps);
+      jc.dq_radps = std::clamp(jc.dq_radps + track, -limits_[j].dq_max, limits_[j].dq_max);
     }
   }
   return support;
@@ -519,8 +532,8 @@ bool Supervisor::check_faults(std::int64_t now_ns, const hal::RobotState& st, Fi
     }
   }
   f.joint = -1;
-  // A robot being lowered by an operator's damp command tilts as it sits down; only a robot that
-  // is meant to stand has fallen when it tilts.
+  // A robot being lowered by an operator's damp command tilts as it folds; only a robot that is
+  // meant to stand has fallen when it tilts.
   if (config_.imu && state_ != SupervisorState::kDamping) {
     const double tilt = tilt_rad(st);
     if (tilt > s.tilt_max_rad) {

@@ -1,5 +1,6 @@
 #include "stride/firmware/yaml_reader.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -7,7 +8,9 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string>
 #include <system_error>
+#include <vector>
 
 namespace stride::firmware {
 
@@ -170,8 +173,22 @@ YamlDocument YamlDocument::from_string(std::string_view text, std::string source
   auto state = std::make_shared<DocState>();
   state->source = std::move(source_name);
   state->base_dir = std::move(base_dir);
+  // yaml-cpp stops a scalar at a NUL byte without a word: a name would silently lose its tail.
+  if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    const auto line =
+        1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
+    throw ConfigError(state->source, "", static_cast<int>(line), "contains a NUL byte");
+  }
   try {
-    state->root = YAML::Load(std::string(text));
+    std::vector<YAML::Node> docs = YAML::LoadAll(std::string(text));
+    // A second document after `---` would be ignored: most likely two files pasted together.
+    // (A trailing '---' with nothing, or only comments, after it is an empty document: harmless.)
+    for (std::size_t i = 1; i < docs.size(); ++i) {
+      if (docs[i].IsNull()) continue;
+      throw ConfigError(state->source, "", docs[i].Mark().is_null() ? 0 : docs[i].Mark().line + 1,
+                        "more than one YAML document (a second '---'): one config per file");
+    }
+    if (!docs.empty()) state->root = docs.front();
   } catch (const YAML::Exception& e) {
     throw ConfigError(state->source, "", e.mark.is_null() ? 0 : e.mark.line + 1,
                       "YAML syntax error: " + e.msg);
@@ -180,14 +197,23 @@ YamlDocument YamlDocument::from_string(std::string_view text, std::string source
 }
 
 YamlDocument YamlDocument::from_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    throw ConfigError(file.string(), "", 0, "is a directory, not a file");
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file.string(), "", 0, "cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::error_code ec;
+  // Bounded: a device such as /dev/zero, or a wrong file, must not be read until memory runs out.
+  constexpr std::size_t kMaxBytes = 4u << 20;
+  std::string text(kMaxBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxBytes) {
+    throw ConfigError(file.string(), "", 0, "larger than 4 MiB: not a config or script");
+  }
   std::filesystem::path dir = std::filesystem::absolute(file, ec).parent_path();
   if (ec) dir = file.parent_path();
-  return from_string(text.str(), file.string(), dir);
+  return from_string(text, file.string(), dir);
 }
 
 YamlReader YamlDocument::root() const {

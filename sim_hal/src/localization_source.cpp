@@ -2,13 +2,15 @@
 
 #include <cmath>
 
+#include "stride/sim/sim_time.hpp"
+
 namespace stride::sim {
 
 LocalizationSource::LocalizationSource(const LocalizationSpec& spec, Rng rng)
     : spec_(spec),
       rng_(rng),
-      period_ns_(static_cast<std::int64_t>(std::llround(1e9 / spec.rate_hz))),
-      latency_ns_(static_cast<std::int64_t>(std::llround(spec.latency_s * 1e9))) {}
+      period_ns_(seconds_to_ns(1.0 / spec.rate_hz)),
+      latency_ns_(seconds_to_ns(spec.latency_s)) {}
 
 bool LocalizationSource::in_dropout(double t_s) const {
   for (const auto& d : spec_.dropouts) {

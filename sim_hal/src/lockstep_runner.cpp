@@ -10,6 +10,7 @@
 #include "stride/control/trajectory_correction.hpp"
 #include "stride/firmware/posture_hold.hpp"
 #include "stride/firmware/walking_controller_adapter.hpp"
+#include "stride/sim/sim_time.hpp"
 
 namespace stride::sim {
 
@@ -275,8 +276,7 @@ void LockstepRunner::deliver_commands(std::int64_t now_ns) {
       if (!loc_first_rejection_) loc_first_rejection_ = reason ? reason : "rejected";
     }
   }
-  if (walk_ && !walk_sent_ && sink_ &&
-      now_ns >= static_cast<std::int64_t>(scenario_.walk.start_s * 1e9)) {
+  if (walk_ && !walk_sent_ && sink_ && now_ns >= seconds_to_ns(scenario_.walk.start_s)) {
     walk_sent_ = true;
     const char* reason = nullptr;
     if (!sink_->submit(now_ns, *walk_, &reason)) {

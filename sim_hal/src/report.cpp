@@ -11,6 +11,7 @@ namespace stride::sim {
 void fill_from_simulator(const Simulator& sim, ScenarioReport& r) {
   const SimSummary& s = sim.summary();
   const GroundTruthSample& t = sim.truth();
+  r.error = s.diverged ? std::optional<std::string>(s.divergence) : std::nullopt;
   r.fell = s.fell;
   r.fell_at_s = s.fell ? std::optional<double>(s.fell_at_s) : std::nullopt;
   r.time_s = static_cast<double>(sim.now_ns()) * 1e-9;
@@ -80,6 +81,7 @@ std::string report_to_json(const ScenarioReport& r, bool with_timing) {
   w.key("scenario").value(r.scenario);
   w.key("mode").value(r.mode);
   w.key("seed").value(r.seed);
+  w.key("error").value(r.error);
   w.key("fell").value(r.fell);
   w.key("fell_at_s").value(r.fell_at_s);
   w.key("time_s").value(r.time_s);

@@ -1,6 +1,7 @@
 #include "stride/sim/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "sim_config_parse.hpp"
@@ -27,6 +28,34 @@ std::string default_robot_config_path() {
 
 namespace {
 
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", s);
+  return buf;
+}
+
+// When something happens during the run. One that would happen at or after the end never does,
+// and a scenario that asks for it is a mistake (a typo, a copied value), not a no-op.
+double event_time(const YamlReader& r, std::string_view key, double run_s) {
+  const double t = r.get<double>(key, at_least(0.0));
+  if (t >= run_s) {
+    throw r.error(key, seconds_text(t) + " s is at or after the end of the run (duration_s " +
+                           seconds_text(run_s) + ")");
+  }
+  return t;
+}
+
+// How long something lasts: > 0 and no longer than the run (it may still reach past the end,
+// where the simulator cuts it off), so that start + duration stays a small finite time.
+double event_duration(const YamlReader& r, std::string_view key, double run_s) {
+  const double d = r.get<double>(key, greater_than(0.0));
+  if (d > run_s) {
+    throw r.error(key, seconds_text(d) + " s is longer than the run (duration_s " +
+                           seconds_text(run_s) + ")");
+  }
+  return d;
+}
+
 firmware::Side parse_side(const YamlReader& r, std::string_view key) {
   const std::string s = r.get<std::string>(key);
   if (s == "left" || s == "l") return firmware::Side::kLeft;
@@ -34,7 +63,7 @@ firmware::Side parse_side(const YamlReader& r, std::string_view key) {
   throw r.error(key, "must be left or right (got '" + s + "')");
 }
 
-void parse_walk(const YamlReader& r, WalkSpec& w) {
+void parse_walk(const YamlReader& r, double run_s, WalkSpec& w) {
   int kinds = 0;
   if (auto fs = r.optional_seq("footsteps")) {
     ++kinds;
@@ -77,10 +106,10 @@ void parse_walk(const YamlReader& r, WalkSpec& w) {
   if (w.step_duration_s > 0.0 && w.double_support_s >= w.step_duration_s) {
     throw r.error("double_support_s", "must be shorter than step_duration_s");
   }
-  w.start_s = r.get_or("start_s", 0.0, at_least(0.0));
+  w.start_s = r.has("start_s") ? event_time(r, "start_s", run_s) : 0.0;
 }
 
-void parse_localization(const YamlReader& r, LocalizationSpec& l) {
+void parse_localization(const YamlReader& r, double run_s, LocalizationSpec& l) {
   l.enabled = true;
   l.frame = r.get_or<std::string>("frame", l.frame);
   l.rate_hz = r.get_or("rate_hz", l.rate_hz, in_range(0.1, 1000.0));
@@ -97,6 +126,10 @@ void parse_localization(const YamlReader& r, LocalizationSpec& l) {
       const double t0 = w.at(0).value<double>();
       const double t1 = w.at(1).value<double>();
       if (!(t1 > t0) || t0 < 0.0) throw w.error("must be [t0, t1] with 0 <= t0 < t1");
+      if (t1 > run_s) {
+        throw w.error("[" + seconds_text(t0) + ", " + seconds_text(t1) +
+                      "] ends after the end of the run (duration_s " + seconds_text(run_s) + ")");
+      }
       l.dropouts.push_back({t0, t1});
     }
   }
@@ -143,26 +176,30 @@ Scenario parse(const YamlDocument& doc) {
     throw root.error("start", "must be standing or gantry (got '" + start + "')");
   }
 
-  if (auto w = root.optional_map("walk")) parse_walk(*w, s.walk);
+  if (auto w = root.optional_map("walk")) parse_walk(*w, s.duration_s, s.walk);
 
   if (auto ps = root.optional_seq("pushes")) {
     for (std::size_t i = 0; i < ps->size(); ++i) {
       const YamlReader p = ps->at(i);
       PushSpec push;
-      push.t_s = p.get<double>("t_s", at_least(0.0));
+      push.t_s = event_time(p, "t_s", s.duration_s);
       push.body = p.get_or<std::string>("body", "pelvis");
       push.force_N = get_array<3>(p, "force_N", in_range(-5000.0, 5000.0));
-      push.duration_s = p.get<double>("duration_s", greater_than(0.0));
+      push.duration_s = event_duration(p, "duration_s", s.duration_s);
       s.pushes.push_back(push);
     }
   }
-  if (auto l = root.optional_map("localization")) parse_localization(*l, s.localization);
+  if (auto l = root.optional_map("localization"))
+    parse_localization(*l, s.duration_s, s.localization);
   if (auto d = root.optional_map("drift")) {
     s.drift.per_step_m = get_array_or<2>(*d, "per_step_m", s.drift.per_step_m, in_range(-0.5, 0.5));
     s.drift.per_step_rad = d->get_or("per_step_rad", 0.0, in_range(-0.5, 0.5));
   }
   if (auto t = root.optional_map("terrain")) {
-    s.terrain.friction = t->get_or("friction", s.terrain.friction, in_range(0.0, 5.0));
+    // MuJoCo's contact solver needs some friction: at 0 it diverges (NaN accelerations, a reset
+    // state) within the first second of a standing run.
+    s.terrain.friction =
+        t->get_or("friction", s.terrain.friction, in_range(kMinTerrainFriction, 5.0));
     s.terrain.softness = t->get_or("softness", s.terrain.softness, in_range(0.0, 1.0));
   }
   if (auto m = root.optional_map("mismatch")) parse_mismatch(*m, s.mismatch);
@@ -175,7 +212,7 @@ Scenario parse(const YamlDocument& doc) {
     s.gantry.release_on_command = g->get_or("release_on_command", false);
     // On command only, unless a time is given as well.
     if (s.gantry.release_on_command) s.gantry.release_s = s.duration_s + 1.0;
-    s.gantry.release_s = g->get_or("release_s", s.gantry.release_s, at_least(0.0));
+    if (g->has("release_s")) s.gantry.release_s = event_time(*g, "release_s", s.duration_s);
     if (g->has("catch_height_m")) {
       s.gantry.catch_height_m = g->get<double>("catch_height_m", in_range(0.05, 2.0));
     }
@@ -188,7 +225,7 @@ Scenario parse(const YamlDocument& doc) {
     for (std::size_t i = 0; i < fs->size(); ++i) {
       const YamlReader f = fs->at(i);
       FaultSpec fault;
-      fault.t_s = f.get<double>("t_s", at_least(0.0));
+      fault.t_s = event_time(f, "t_s", s.duration_s);
       const std::string kind = f.get<std::string>("kind");
       if (kind == "silent") {
         fault.kind = FaultKind::kSilent;

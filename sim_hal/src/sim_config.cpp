@@ -15,7 +15,9 @@ using yaml_util::get_array_or;
 
 DriveSimParams parse_drive_params(const YamlReader& r, const DriveSimParams& d) {
   DriveSimParams p;
-  p.timeout_s = r.get_or("timeout_s", d.timeout_s, greater_than(0.0));
+  // Bounded above so that it stays a meaningful time in the drive's integer nanoseconds.
+  p.timeout_s =
+      r.get_or("timeout_s", d.timeout_s, firmware::Bounds<double>{0.0, 3600.0, true, false});
   p.latency_steps = r.get_or("latency_steps", d.latency_steps, in_range(0, 1000));
   p.encoder_noise_rad = r.get_or("encoder_noise_rad", d.encoder_noise_rad, at_least(0.0));
   p.velocity_noise_radps = r.get_or("velocity_noise_radps", d.velocity_noise_radps, at_least(0.0));

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stride/sim/sim_time.hpp"
+
 namespace stride::sim {
 
 SimDrive::SimDrive(const hal::CanJointConfig& joint, std::uint32_t host_id, double torque_limit_Nm,
@@ -13,7 +15,7 @@ SimDrive::SimDrive(const hal::CanJointConfig& joint, std::uint32_t host_id, doub
       params_(params),
       thermal_(thermal),
       rng_(rng),
-      timeout_ns_(static_cast<std::int64_t>(std::llround(params.timeout_s * 1e9))),
+      timeout_ns_(seconds_to_ns(params.timeout_s)),
       temperature_C_(thermal.ambient_C) {}
 
 double SimDrive::drive_position(double q_rad) const {

@@ -2,16 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "stride/firmware/yaml_reader.hpp"
 #include "stride/hal/gantry_protocol.hpp"
+#include "stride/sim/sim_time.hpp"
 
 namespace stride::sim {
 namespace {
 
-std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+std::int64_t to_ns(double s) { return seconds_to_ns(s); }
 
 [[noreturn]] void scenario_error(const Scenario& s, const std::string& path,
                                  const std::string& message) {
@@ -188,7 +191,10 @@ Simulator::Simulator(const Scenario& scenario, const SimulatorSetup& setup,
       scenario_error(scenario, "pushes[" + std::to_string(i) + "].body",
                      "no body '" + p.body + "' in the model");
     }
-    pushes_.push_back(PushSlot{p, body, to_ns(p.t_s), to_ns(p.t_s + p.duration_s)});
+    // A push may reach past the end of the run (the parser bounds its duration by the run's):
+    // it ends with the run.
+    pushes_.push_back(
+        PushSlot{p, body, to_ns(p.t_s), std::min(to_ns(p.t_s + p.duration_s), duration_ns_)});
   }
   for (std::size_t i = 0; i < scenario.faults.size(); ++i) {
     const FaultSpec& f = scenario.faults[i];
@@ -342,6 +348,7 @@ void Simulator::settle_standing(double duration_s, const std::vector<double>& q_
       d->qfrc_applied[ds.dof_adr] = std::clamp(kp[i] * (q_ref[i] - q) - kd[i] * dq, -lim, lim);
     }
     mj_step2(m, d);
+    if (check_diverged(0.0, "while settling the standing start, before t = 0")) return;
   }
   mju_zero(d->qvel, m->nv);
   mju_zero(d->qacc_warmstart, m->nv);
@@ -377,11 +384,64 @@ void Simulator::step_period() {
                                                                          : DriveFault::kLimp);
     }
   }
-  for (int i = 0; i < steps_per_period_; ++i) physics_step(i == 0, i == steps_per_period_ - 1);
+  if (summary_.diverged) return;
+  for (int i = 0; i < steps_per_period_; ++i) {
+    // The state after a divergence is MuJoCo's reset, not the robot's: nothing of it may reach
+    // the ground truth, the sensors or the report.
+    if (!physics_step(i == 0, i == steps_per_period_ - 1)) return;
+  }
   after_period();
 }
 
-void Simulator::physics_step(bool first_of_period, bool last_of_period) {
+bool Simulator::check_diverged(double t_s, const char* when) {
+  // MuJoCo does not stop on an unstable step: mj_checkPos/Vel/Acc count a warning and reset mjData
+  // to the model's reference pose (the robot reappears in the air, a "min pelvis height" of 13 m)
+  // and the integration carries on. The warning counts are the only trace it leaves.
+  static constexpr std::pair<int, const char*> kBad[] = {
+      {mjWARN_BADQPOS, "QPOS"}, {mjWARN_BADQVEL, "QVEL"}, {mjWARN_BADQACC, "QACC"}};
+  const mjModel* m = model_->model();
+  const mjData* d = model_->data();
+  const char* what = nullptr;
+  int dof = -1;
+  for (const auto& [warning, name] : kBad) {
+    if (d->warning[warning].number > 0) {
+      what = name;
+      dof = d->warning[warning].lastinfo;
+      break;
+    }
+  }
+  // Belt and braces: a non-finite state MuJoCo did not flag (its checks only run inside
+  // mj_step1/2) is no better.
+  for (int i = 0; what == nullptr && i < m->nq; ++i) {
+    if (!std::isfinite(d->qpos[i])) {
+      what = "QPOS";
+      dof = i;
+    }
+  }
+  for (int i = 0; what == nullptr && i < m->nv; ++i) {
+    if (!std::isfinite(d->qvel[i])) {
+      what = "QVEL";
+      dof = i;
+    }
+  }
+  if (what == nullptr) return false;
+  summary_.diverged = true;
+  summary_.diverged_at_s = t_s;
+  char at[64];
+  if (when == nullptr) {
+    std::snprintf(at, sizeof at, "at t = %.4f s", t_s);
+    when = at;
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "the physics diverged %s (MuJoCo: NaN, Inf or huge value in %s at DOF %d); the "
+                "run ended there and its results are not valid",
+                when, what, dof);
+  summary_.divergence = buf;
+  return true;
+}
+
+bool Simulator::physics_step(bool first_of_period, bool last_of_period) {
   mjModel* m = model_->model();
   mjData* d = model_->data();
   const std::int64_t now = now_ns();
@@ -428,6 +488,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
   }
 
   mj_step2(m, d);
+  if (check_diverged(t_s, nullptr)) return false;
   // cacc and cfrc_int of this step's instant (mj_step2 integrated qpos/qvel but left the
   // kinematics, cvel and the constraint forces of the step's start in place).
   mj_rnePostConstraint(m, d);
@@ -474,6 +535,7 @@ void Simulator::physics_step(bool first_of_period, bool last_of_period) {
   }
   ++step_;
   ++summary_.physics_steps;
+  return true;
 }
 
 void Simulator::after_period() {

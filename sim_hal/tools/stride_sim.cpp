@@ -17,7 +17,9 @@
 //
 // The ground-truth CSV goes beside the report (OUT.ground_truth.csv) unless told otherwise.
 // Exit status: 0 done (the report says how the robot fared), 2 bad usage or a bad scenario/config
-// (the message names the key), 1 any other failure.
+// (the message names the key), 3 the controller rejected the scenario's walk command (`scenario`
+// mode; the reason is printed, the report is written), 4 the physics diverged (the report is
+// written, its `error` says where), 1 any other failure.
 #include <pthread.h>
 #include <sched.h>
 
@@ -45,6 +47,9 @@
 
 namespace {
 
+constexpr int kExitWalkRejected = 3;
+constexpr int kExitDiverged = 4;
+
 std::atomic<bool> g_stop{false};
 
 void on_signal(int) { g_stop.store(true); }
@@ -56,7 +61,9 @@ int usage(const char* why) {
       "usage: stride-sim scenario FILE.yaml --report OUT.json [--csv PATH | --no-csv]\n"
       "                  [--controller walking|posture-hold] [--trace PREFIX | --no-trace]\n"
       "       stride-sim vcan --scenario FILE.yaml --report OUT.json "
-      "[--buses vcan0,vcan1] [--csv PATH | --no-csv] [--dds]\n");
+      "[--buses vcan0,vcan1] [--csv PATH | --no-csv] [--dds]\n"
+      "exit status: 0 done, 1 failure, 2 bad usage or scenario/config, 3 walk command rejected,\n"
+      "             4 physics diverged\n");
   return 2;
 }
 
@@ -230,6 +237,18 @@ int main(int argc, char** argv) {
                  "stride-sim: %s: %.3f s simulated in %.3f s (real-time factor %.1f), fell: %s\n",
                  scenario.name.c_str(), report.time_s, report.wall_time_s, report.real_time_factor,
                  report.fell ? "yes" : "no");
+    // A run that looks finished but is not what the scenario asked for must not pass a script
+    // that only checks the exit status.
+    if (report.error) {
+      std::fprintf(stderr, "stride-sim: %s: error: %s\n", scenario.name.c_str(),
+                   report.error->c_str());
+      return kExitDiverged;
+    }
+    if (report.walk_command_rejected) {
+      std::fprintf(stderr, "stride-sim: %s: error: the controller rejected the walk command: %s\n",
+                   scenario.name.c_str(), report.walk_command_rejected->c_str());
+      return kExitWalkRejected;
+    }
     return 0;
   } catch (const stride::firmware::ConfigError& e) {
     std::fprintf(stderr, "stride-sim: %s\n", e.what());

@@ -52,6 +52,17 @@ add_test(NAME comms_msg_twins
           ${CMAKE_SOURCE_DIR}/comms/ros2/stride_msgs)
 set_tests_properties(comms_msg_twins PROPERTIES LABELS unit TIMEOUT 60)
 
+# stride-cmd's argument checks: the tool as a process, no robot (a line it lets through only looks
+# for one, on a domain of its own).
+add_executable(test_comms_stride_cmd_args stride_cmd_args_test.cpp)
+target_link_libraries(test_comms_stride_cmd_args PRIVATE GTest::gtest_main)
+target_compile_definitions(test_comms_stride_cmd_args PRIVATE STRIDE_CMD_EXE="$<TARGET_FILE:stride-cmd>")
+add_dependencies(test_comms_stride_cmd_args stride-cmd)
+stride_target(test_comms_stride_cmd_args)
+gtest_discover_tests(test_comms_stride_cmd_args
+  PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "${STRIDE_COMMS_TEST_ENV}"
+  RESOURCE_LOCK stride_dds_unit)
+
 # Processes: the stand-in robot, stride-record, stride-cmd, stride-echo on loopback.
 add_executable(test_comms_two_process two_process_test.cpp)
 target_link_libraries(test_comms_two_process PRIVATE GTest::gtest_main)

@@ -22,26 +22,13 @@
 #include <vector>
 
 #include "csv_rows.hpp"
+#include "shell_run.hpp"
 
 namespace {
 
-struct Proc {
-  int rc = -1;
-  std::string out;
-};
+using Proc = stride::test::ShellResult;
 
-// Runs a shell command, returns its exit status and what it printed (stdout and stderr).
-Proc run(const std::string& cmd) {
-  Proc r;
-  std::FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Proc run(const std::string& cmd) { return stride::test::run_shell(cmd); }
 
 // A process in the background, its output into a file; stop() sends SIGINT and waits.
 class Background {
@@ -135,8 +122,10 @@ TEST(TwoProcesses, RecordCommandAndEchoARobotOverLoopback) {
     const Proc stale = run(cmd + "--stamp-age 5 goal 1 0 0");
     EXPECT_EQ(stale.rc, 1) << stale.out;
     EXPECT_NE(stale.out.find("stale"), std::string::npos) << stale.out;
+    // Refused by stride-cmd itself (exit 2), before anything is sent: the robot below never
+    // sees it either way.
     const Proc nan = run(cmd + "walk_velocity nan 0 0 1");
-    EXPECT_EQ(nan.rc, 1) << nan.out;
+    EXPECT_EQ(nan.rc, 2) << nan.out;
     const Proc loc = run(cmd + "--repeat 20 --for 0.5 localization 0.5 0.2 0.1");
     EXPECT_EQ(loc.rc, 0) << loc.out;
   }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 namespace stride::firmware {
@@ -207,6 +208,35 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"trajectory following: CoM cubic not a boolean", "    pool_s: 0.8\n",
                 "    pool_s: 0.8\n    com_cubic: maybe\n", false,
                 "control.trajectory_following.com_cubic", "expected"},
+        BadCase{"a time-out past what the clock arithmetic can hold", "  command_timeout_s: 0.5",
+                "  command_timeout_s: 1e10", false, "supervisor.command_timeout_s",
+                "must be in (0, 60] (got 1e+10)"},
+        BadCase{"a lowering that closes on its path too hard", "  lowering_tracking_per_s: 3.0",
+                "  lowering_tracking_per_s: 50", false, "supervisor.lowering_tracking_per_s",
+                "must be in [0, 20] (got 50)"},
+        BadCase{"an arming margin that accepts any posture", "  arm_position_margin_rad: 0.05",
+                "  arm_position_margin_rad: 4", false, "supervisor.arm_position_margin_rad",
+                "must be in [0, 0.5] (got 4)"},
+        BadCase{"the controller's damping beyond the drives' kd", "  com_height_m: 0.50\n",
+                "  com_height_m: 0.50\n  damping_kd_Nm_s_per_rad: 50\n", false,
+                "control.damping_kd_Nm_s_per_rad", "must be in (0, 5] (got 50)"},
+        BadCase{"a CoM velocity filter above the Nyquist rate", "  com_height_m: 0.50\n",
+                "  com_height_m: 0.50\n  estimator: {com_velocity_cutoff_hz: 300}\n", false,
+                "control.estimator.com_velocity_cutoff_hz", "must be below half the loop rate"},
+        BadCase{"a drive range beyond float", "      p_min_rad: -12.5", "      p_min_rad: -1e300",
+                false, "joints[0].ranges.p_min_rad", "must be in [-1000, 1000]"},
+        BadCase{"two buses on one interface", "interface: can1", "interface: can0", false,
+                "buses[1].interface", "'can0' is already the interface of buses[0]"},
+        BadCase{"an interface name Linux cannot have", "interface: can1",
+                "interface: can1_with_a_long_name", false, "buses[1].interface",
+                "1 to 15 characters"},
+        BadCase{"a drive id used on another bus", "    drive_id: 4\n", "    drive_id: 1\n", false,
+                "joints[3].drive_id", "unique on the whole robot"},
+        BadCase{"a URDF that is not one", "urdf: robot.urdf", "urdf: robot.yaml", false, "urdf",
+                "is not a usable URDF"},
+        BadCase{"a localization frame the URDF does not have", "    frame: pelvis\n",
+                "    frame: moon\n", false, "control.trajectory_following.frame",
+                "no frame (link) named 'moon'"},
         // 500 Hz on two buses (every left joint and sensor on left_hip, every right one on
         // right_hip): 17 x 135 x 500 = 1 147 500 bit/s on left_hip = 114.75 %.
         BadCase{"bus over budget: left side on one bus", "bus: left_lower", "bus: left_hip", true,
@@ -290,6 +320,24 @@ TEST(RobotConfig, MissingFileAndSyntaxErrors) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("must be a map"), std::string::npos) << e.what();
   }
+}
+
+// Files that are not one config: each refused with what is wrong, nothing read without bound.
+TEST(RobotConfig, WhatIsNotOneConfigIsRefused) {
+  const std::string text = read_text(kRobotDir / "robot.yaml");
+  const auto refused = [](const std::function<void()>& load, const std::string& message) {
+    try {
+      load();
+      ADD_FAILURE() << "accepted; expected: " << message;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  refused([&] { parse_text(text + "---\nrobot: other\n"); }, "more than one YAML document");
+  EXPECT_NO_THROW(parse_text(text + "---\n# nothing after the end marker\n"));
+  refused([&] { parse_text(std::string("robot: a\0b\n", 11) + text); }, "contains a NUL byte");
+  refused([] { load_robot_config(kRobotDir); }, "is a directory");
+  refused([] { load_robot_config("/dev/zero"); }, "larger than 4 MiB");
 }
 
 TEST(RobotConfig, SummaryNamesBusesAndLoads) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -441,8 +442,8 @@ TEST(Determinism, WhatTheFirmwareSeesIsReproducibleAndDependsOnTheSeed) {
     }
     return seen;
   };
+  // The whole run: cut short, its push and fault would fall after the end (a scenario error).
   std::string yaml = kBusyScenario;
-  yaml.replace(yaml.find("duration_s: 3.0"), 15, "duration_s: 1.0");
   const auto a = run(yaml);
   EXPECT_TRUE(a == run(yaml));
   yaml.replace(yaml.find("seed: 11"), 8, "seed: 12");
@@ -493,7 +494,7 @@ TEST(Drift, TouchdownMovesTheRobotAboutTheStanceFootUnseenByTheImu) {
   const Scenario sc = test::scenario(R"(
 duration_s: 2.5
 start: standing
-gantry: {release_s: 100}
+gantry: {release_on_command: true}
 drift: {per_step_m: [0.02, 0.01], per_step_rad: 0.05}
 sensors: {imu: {gyro_bias_radps: [0, 0, 0], gyro_noise_radps: 0.0}}
 )");
@@ -575,9 +576,9 @@ localization: {rate_hz: 10, latency_s: 0.2, dropouts: [[1.0, 1.5]]}
 }
 
 TEST(Faults, SilentDriveStopsAnsweringAndGoesLimp) {
-  Lockstep l(
-      test::scenario("duration_s: 1.5\ngantry: {release_s: 100}\nfaults: [{t_s: 1.0, kind: silent, "
-                     "joint: r_knee}]\n"));
+  Lockstep l(test::scenario(
+      "duration_s: 1.5\ngantry: {release_on_command: true}\nfaults: [{t_s: 1.0, kind: silent, "
+      "joint: r_knee}]\n"));
   const std::size_t knee = *l.robot.joint_index("r_knee");
   while (l.runner->simulator().now_ns() < 990'000'000) l.runner->step();
   EXPECT_TRUE(l.runner->core().state().joints[knee].fresh);
@@ -625,6 +626,40 @@ TEST(Perturbations, PushMovesTheRobot) {
   double max_dx = 0.0;
   while (l.runner->step()) max_dx = std::max(max_dx, sim.truth().com_m[0] - x0);
   EXPECT_GT(max_dx, 0.005);
+}
+
+// MuJoCo answers a non-finite state by resetting it to the model's reference pose and carrying on;
+// the run must end at that step instead, with an error in the report, and nothing of the reset
+// state may reach the ground truth.
+TEST(Divergence, ANonFiniteStateEndsTheRunWithAnError) {
+  Lockstep l(test::scenario("duration_s: 2.0\n"));
+  Simulator& sim = l.runner->simulator();
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(l.runner->step());
+  EXPECT_FALSE(sim.summary().diverged);
+  const double z_before = sim.truth().base_pos_m[2];
+  const std::int64_t t_nan = sim.now_ns();
+  sim.model().data()->qvel[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(l.runner->step());  // the run is over
+  EXPECT_TRUE(sim.done());
+  EXPECT_EQ(sim.now_ns(), t_nan);  // the diverging step was not counted as simulated
+  const ScenarioReport r = l.runner->run();
+  ASSERT_TRUE(r.error.has_value());
+  EXPECT_NE(r.error->find("the physics diverged at t = 0.1000 s"), std::string::npos) << *r.error;
+  EXPECT_NE(r.error->find("QVEL"), std::string::npos) << *r.error;
+  EXPECT_NEAR(r.time_s, 0.1, 1e-9);
+  // Still the standing robot's height, not the reset pose's.
+  EXPECT_NEAR(r.min_pelvis_height_m, z_before, 0.01);
+  EXPECT_NE(report_to_json(r).find("\"error\": \"the physics diverged"), std::string::npos);
+}
+
+TEST(Divergence, AHealthyRunReportsNoError) {
+  // The least friction a scenario may ask for still simulates: standing, the feet do not need it.
+  Lockstep l(test::scenario("duration_s: 1.0\nterrain: {friction: 0.05}\n"));
+  const ScenarioReport r = l.runner->run();
+  EXPECT_FALSE(r.error.has_value()) << *r.error;
+  EXPECT_NEAR(r.time_s, 1.0, 1e-9);
+  EXPECT_FALSE(r.fell);
+  EXPECT_NE(report_to_json(r).find("\"error\": null"), std::string::npos);
 }
 
 TEST(Contacts, ShortWalkTouchesTheGroundWithTheSolesOnly) {

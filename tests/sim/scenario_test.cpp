@@ -1,18 +1,23 @@
-// Scenario files: every key parsed and validated, unknown keys and bad values named; the walk
-// section turned into controller commands; the stride-sim exit status for a bad file.
+// Scenario files: every key parsed and validated, unknown keys and bad values named, events within
+// the run; the walk section turned into controller commands; the stride-sim exit status for a bad
+// file and for a walk command the controller rejects.
 #include "stride/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
+#include <stdexcept>
 #include <string>
 #include <variant>
 
 #include "sim_test_util.hpp"
 #include "stride/firmware/yaml_reader.hpp"
+#include "stride/sim/sim_time.hpp"
 
 namespace stride::sim {
 namespace {
@@ -131,21 +136,22 @@ void expect_error_at(const std::string& yaml, const std::string& path) {
 TEST(Scenario, UnknownKeysAndBadValuesAreNamed) {
   expect_error_at("duration_s: 1\npushs: []\n", "pushs");
   expect_error_at(
-      "duration_s: 1\npushes: [{t_s: 1, forc_N: [0,0,0], force_N: [0,0,1], duration_s: 1}]\n",
+      "duration_s: 1\npushes: [{t_s: 0.5, forc_N: [0,0,0], force_N: [0,0,1], duration_s: 1}]\n",
       "pushes[0].forc_N");
   expect_error_at("duration_s: -1\n", "duration_s");
   expect_error_at("duration_s: 1\nstart: sitting\n", "start");
-  expect_error_at("duration_s: 1\npushes: [{t_s: 1, force_N: [0, 1], duration_s: 1}]\n",
+  expect_error_at("duration_s: 1\npushes: [{t_s: 0.5, force_N: [0, 1], duration_s: 1}]\n",
                   "pushes[0].force_N");
   expect_error_at("duration_s: 1\nlocalization: {rate_hz: 0}\n", "localization.rate_hz");
   expect_error_at("duration_s: 1\nlocalization: {outlier_rate: 1.5}\n",
                   "localization.outlier_rate");
-  expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: melted, joint: l_knee}]\n",
+  expect_error_at("duration_s: 1\nfaults: [{t_s: 0.5, kind: melted, joint: l_knee}]\n",
                   "faults[0].kind");
-  expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: silent, joint: l_knee, sensor: imu}]\n",
+  expect_error_at("duration_s: 1\nfaults: [{t_s: 0.5, kind: silent, joint: l_knee, sensor: imu}]\n",
                   "faults[0].joint");
-  expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: silent}]\n", "faults[0].joint");
-  expect_error_at("duration_s: 1\nfaults: [{t_s: 1, kind: limp, sensor: imu}]\n", "faults[0].kind");
+  expect_error_at("duration_s: 1\nfaults: [{t_s: 0.5, kind: silent}]\n", "faults[0].joint");
+  expect_error_at("duration_s: 1\nfaults: [{t_s: 0.5, kind: limp, sensor: imu}]\n",
+                  "faults[0].kind");
   expect_error_at("duration_s: 1\nterrain: {softness: 2}\n", "terrain.softness");
   expect_error_at("duration_s: 1\nwalk: {step_duration_s: 1}\n", "walk");
   expect_error_at("duration_s: 1\nwalk: {goal: {x: 1, y: 0}, velocity: {vx: 0.1, duration_s: 1}}\n",
@@ -158,8 +164,77 @@ TEST(Scenario, UnknownKeysAndBadValuesAreNamed) {
                   "sensors.imu.gyro_bias_radps");
   expect_error_at("duration_s: 1\nmismatch: {mass_scale: {torso: 0}}\n",
                   "mismatch.mass_scale.torso");
-  expect_error_at("duration_s: 1\ngantry: {release_s: 1, catch_height: 0.4}\n",
+  expect_error_at("duration_s: 1\ngantry: {release_s: 0.5, catch_height: 0.4}\n",
                   "gantry.catch_height");
+}
+
+// The error names the key and says why, in words a scenario author can act on.
+void expect_error_text(const std::string& yaml, const std::string& path, const std::string& text) {
+  try {
+    test::scenario(yaml);
+    ADD_FAILURE() << "no error for:\n" << yaml;
+  } catch (const firmware::ConfigError& e) {
+    EXPECT_EQ(e.path(), path) << e.what();
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+}
+
+TEST(Scenario, FrictionlessTerrainIsRefused) {
+  // MuJoCo diverges at friction 0 (NaN accelerations) and the run used to "pass" on garbage.
+  expect_error_text("duration_s: 1\nterrain: {friction: 0}\n", "terrain.friction",
+                    "must be in [0.05, 5]");
+  expect_error_at("duration_s: 1\nterrain: {friction: 0.04}\n", "terrain.friction");
+  EXPECT_DOUBLE_EQ(test::scenario("duration_s: 1\nterrain: {friction: 0.05}\n").terrain.friction,
+                   kMinTerrainFriction);
+}
+
+TEST(Scenario, EventsOutsideTheRunAreNamed) {
+  const std::string run = "duration_s: 7\n";
+  expect_error_text(run + "pushes: [{t_s: 9, force_N: [1, 0, 0], duration_s: 0.1}]\n",
+                    "pushes[0].t_s", "9 s is at or after the end of the run (duration_s 7)");
+  expect_error_at(run + "pushes: [{t_s: 7, force_N: [1, 0, 0], duration_s: 0.1}]\n",
+                  "pushes[0].t_s");
+  expect_error_at(run + "pushes: [{t_s: 1e300, force_N: [1, 0, 0], duration_s: 0.1}]\n",
+                  "pushes[0].t_s");
+  // 1e10 s overflowed the nanosecond conversion and the push was silently dropped.
+  expect_error_text(run + "pushes: [{t_s: 0.2, force_N: [1, 0, 0], duration_s: 1e10}]\n",
+                    "pushes[0].duration_s", "is longer than the run (duration_s 7)");
+  expect_error_at(run + "faults: [{t_s: 100, kind: limp, joint: l_knee}]\n", "faults[0].t_s");
+  expect_error_at(run + "walk: {goal: {x: 1, y: 0}, start_s: 7}\n", "walk.start_s");
+  expect_error_at(run + "gantry: {release_s: 100}\n", "gantry.release_s");
+  expect_error_at(run + "start: gantry\ngantry: {release_s: 7.5}\n", "gantry.release_s");
+  expect_error_text(run + "localization: {dropouts: [[1, 2], [6, 8]]}\n",
+                    "localization.dropouts[1]", "ends after the end of the run (duration_s 7)");
+  expect_error_at(run + "drives: {default: {timeout_s: 1e300}}\n", "drives.default.timeout_s");
+}
+
+TEST(Scenario, EventsJustInsideTheRunAreAccepted) {
+  const Scenario s = test::scenario(R"(
+duration_s: 7
+walk: {goal: {x: 1, y: 0}, start_s: 6.99}
+pushes: [{t_s: 6.99, force_N: [1, 0, 0], duration_s: 7}]
+faults: [{t_s: 0, kind: limp, joint: l_knee}]
+gantry: {release_s: 6.5}
+localization: {dropouts: [[0, 7]]}
+)");
+  EXPECT_DOUBLE_EQ(s.walk.start_s, 6.99);
+  EXPECT_DOUBLE_EQ(s.pushes[0].duration_s, 7.0);
+  EXPECT_DOUBLE_EQ(s.gantry.release_s, 6.5);
+  EXPECT_DOUBLE_EQ(s.localization.dropouts[0][1], 7.0);
+  // Without release_s a gantry start never lets go on its own (an internal time past the end).
+  EXPECT_GT(test::scenario("duration_s: 7\nstart: gantry\n").gantry.release_s, 7.0);
+}
+
+TEST(SecondsToNs, SaturatesInsteadOfOverflowing) {
+  EXPECT_EQ(seconds_to_ns(1.5), 1'500'000'000);
+  EXPECT_EQ(seconds_to_ns(-0.25), -250'000'000);
+  EXPECT_EQ(seconds_to_ns(1e10), std::numeric_limits<std::int64_t>::max());  // 1e19 ns
+  EXPECT_EQ(seconds_to_ns(1e300), std::numeric_limits<std::int64_t>::max());
+  EXPECT_EQ(seconds_to_ns(std::numeric_limits<double>::infinity()),
+            std::numeric_limits<std::int64_t>::max());
+  EXPECT_EQ(seconds_to_ns(-1e300), std::numeric_limits<std::int64_t>::min());
+  EXPECT_EQ(seconds_to_ns(9.2e9), 9'200'000'000'000'000'000);  // still in range: exact
+  EXPECT_THROW(seconds_to_ns(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {
@@ -195,6 +270,36 @@ TEST(Scenario, CommandLineExitsTwoNamingTheKey) {
   expect_cli_error("duration_s: 1\nmismatch: {mass_scale: {tosro: 1.1}}\n",
                    "mismatch.mass_scale.tosro");
   expect_cli_error("duration_s: 1\nlocalization: {frame: nowhere}\n", "localization.frame");
+  expect_cli_error("duration_s: 1\nterrain: {friction: 0}\n", "terrain.friction");
+  expect_cli_error("duration_s: 2\npushes: [{t_s: 0.2, force_N: [300, 0, 0], duration_s: 1e10}]\n",
+                   "pushes[0].duration_s");
+}
+
+// A walk command the walking controller refuses: the run happens (the report says so), but the
+// exit status is 3 and stderr says why, so a script checking only the status does not pass it.
+void expect_cli_walk_rejected(const std::string& yaml, const std::string& reason) {
+  const std::string scen = write_temp("stride_sim_walk.yaml", yaml);
+  const std::string err = std::string(::testing::TempDir()) + "stride_sim_walk.err";
+  const std::string report = std::string(::testing::TempDir()) + "walk.json";
+  std::remove(report.c_str());
+  const std::string cmd = std::string(STRIDE_SIM_EXE) + " scenario " + scen + " --report " +
+                          report + " --no-csv --no-trace 2>" + err;
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 3) << yaml;
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("the controller rejected the walk command: " + reason), std::string::npos)
+      << text;
+  std::ifstream rep(report);
+  const std::string json((std::istreambuf_iterator<char>(rep)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"walk_command_rejected\": \"" + reason), std::string::npos) << json;
+}
+
+TEST(Scenario, CommandLineExitsThreeWhenTheWalkCommandIsRejected) {
+  expect_cli_walk_rejected("duration_s: 0.2\nwalk: {goal: {x: 1e300, y: 0}}\n", "goal:");
+  expect_cli_walk_rejected("duration_s: 0.2\nwalk: {footsteps: [{side: left, x: 10, y: 0.1}]}\n",
+                           "infeasible plan");
 }
 
 }  // namespace

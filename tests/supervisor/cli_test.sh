@@ -25,14 +25,14 @@ sed 's/^  arm_probe_timeout_s: 0.2$/  arm_probe_timeout_s: -0.2/' "$base" >"$wor
 sed 's/^    l_knee: 5.0$/    l_knee: 9.0/' "$base" >"$work/bad_kd.yaml"
 sed 's/^  tilt_max_rad: 0.8$/  tilt_max_rad: 0.8\n  tilt_mx_rad: 0.8/' "$base" >"$work/bad_key.yaml"
 sed 's/^loop_rate_hz: 500$/loop_rate_hz: 2000/' "$base" >"$work/bad_load.yaml"
-sed 's/l_knee: 2.15,/l_knee: 2.6,/' "$base" >"$work/bad_lowered.yaml"
-sed 's/l_knee: 2.15,/l_kne: 2.15,/' "$base" >"$work/bad_lowered_joint.yaml"
+sed 's/l_knee: 2.18,/l_knee: 2.6,/' "$base" >"$work/bad_lowered.yaml"
+sed 's/l_knee: 2.18,/l_kne: 2.15,/' "$base" >"$work/bad_lowered_joint.yaml"
 sed 's/^  support_fade_s: 6.0$/  support_fade_s: -1/' "$base" >"$work/bad_fade.yaml"
 { cat "$base"; echo "gantry: {bus: left_hip, id: 0x001}"; } >"$work/bad_gantry_id.yaml"
 { cat "$base"; echo "gantry: {bus: ceiling, id: 0x060}"; } >"$work/bad_gantry_bus.yaml"
 printf 'commands:\n  - {t_s: 1, cmd: arm}\n  - {t_s: 2, cmd: walk_velocity, args: {vx_mps: fast}}\n' >"$work/bad_script.yaml"
 
-expect 2 "bad_probe\.yaml:[0-9]+: supervisor\.arm_probe_timeout_s: must be > 0" -- --config "$work/bad_probe.yaml"
+expect 2 "bad_probe\.yaml:[0-9]+: supervisor\.arm_probe_timeout_s: must be in \(0, 60\]" -- --config "$work/bad_probe.yaml"
 expect 2 "supervisor\.damping_kd\.l_knee: must be in \(0, 5\]" -- --config "$work/bad_kd.yaml"
 expect 2 "supervisor\.tilt_mx_rad" -- --config "$work/bad_key.yaml"
 expect 2 "supervisor\.lowered_posture\.l_knee: must be in \[0, 2\.2\]" -- --config "$work/bad_lowered.yaml"
@@ -58,4 +58,9 @@ expect 0 "controller walking, takes walking commands, reports falls" -- \
 # No such interface here (a kernel without CAN, or no can0..3): a run-time failure, exit 1.
 expect 1 "stride: bus left_hip: SocketCanBus: nocan0" -- --config "$base" \
   --buses nocan0,nocan1,nocan2,nocan3
+# An override is held to the config's own rules: one interface per bus, a name Linux can have.
+expect 2 "stride: --buses: 'nocan0' is named twice" -- --config "$base" \
+  --buses nocan0,nocan0,nocan2,nocan3
+expect 2 "stride: --buses: 'can_with_a_long_name' is not an interface name" -- --config "$base" \
+  --buses can_with_a_long_name,nocan1,nocan2,nocan3
 exit $fail

@@ -5,18 +5,23 @@
 //
 // What carries it: damping (kp 0) with the walking controller's weight support as feed-forward
 // (control/weight_support.hpp: the measured posture's statics, the CoP on the DCM), the damping's
-// velocity reference folding the legs into robot.yaml's lowered_posture, then the support fading
-// out; the robot ends sitting on the ground. Measured (robot.yaml, seed 5), max pelvis descent:
+// velocity reference folding the legs into robot.yaml's lowered_posture and closing on that path's
+// position (lowering_tracking_per_s), then the support fading out. The fold ends with hip pitch,
+// knee and ankle pitch just inside their stops and the CoM over the feet: gravity presses each
+// joint into its stop, so a standing robot rests folded on its feet with no support at all; the
+// knees spread apart (hip roll) so that the legs do not sway sideways together. A robot e-stopped
+// mid-step (feet staggered) mostly ends tipped forward onto its knees. Measured (robot.yaml, seed
+// 5), max pelvis descent:
 //
-//   case                                         damping alone   with the lowering
-//   standing: e-stop at 8 times in 5.2-7.5 s     0.86-1.03 m/s   0.90-0.92 m/s
-//   walking: e-stop at 10 phases of 2 strides    0.86-1.27 m/s   0.70-0.90 m/s
-//   IMU or F/T silent, standing and 8 phases     -               0.76-0.92 m/s
-//   torso CoM 2-3 cm off the model's, 5 cases    -               0.49-0.90 m/s (1.27 m/s when
-//                                                                the offset is not learnt)
+//   case                                         damping alone   upright crouch   folded (now)
+//   standing: e-stop, damp, shutdown, IMU/F-T    0.86-1.03 m/s   0.90-0.92 m/s    0.51 m/s
+//   walking: e-stop at 10 phases of 2 strides    0.86-1.27 m/s   0.70-0.90 m/s    0.51-0.81 m/s
+//   IMU or F/T silent at 8 walking phases        -               0.73-0.89 m/s    0.51-0.91 m/s
+//   torso CoM 2-4 cm off / torso 20 % heavier    -               0.49-1.07 m/s    0.47-0.53 m/s
+//   (standing; walking 0.76-0.86)
 //   dead drive, limp or silent: 6 joints x 3 t   0.81-1.01 m/s   (damping alone)
 //   bus down (4 buses; 3 drives limp)            0.83-1.11 m/s   (damping alone)
-//   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s
+//   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s      2.0-2.5 m/s
 //
 // (damping kd 5 N*m*s/rad on every joint, the drives' largest.)
 //
@@ -38,6 +43,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -108,7 +114,7 @@ struct StandingCase {
 
 class OpenGroundStanding : public ::testing::TestWithParam<StandingCase> {};
 
-TEST_P(OpenGroundStanding, TheRobotCrouchesThenSitsDownNotDropped) {
+TEST_P(OpenGroundStanding, TheRobotFoldsOntoItsFeetNotDropped) {
   const StandingCase& c = GetParam();
   SupervisedRun r(test::scenario(open_ground(kDuration_s, c.fault_yaml)), "walking");
   arm_and_stand(r);
@@ -137,6 +143,9 @@ TEST_P(OpenGroundStanding, TheRobotCrouchesThenSitsDownNotDropped) {
   });
   EXPECT_TRUE(seen);
   EXPECT_LE(max_descent(r, c.name), 1.0);
+  // Folded on its feet with no support left (standing, folded: 0.33 m; tipped over: < 0.25 m).
+  EXPECT_GT(r.runner.simulator().truth().base_pos_m[2], 0.28);
+  EXPECT_FALSE(r.runner.report().fell);
   EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
   if (c.command == 3) {
     EXPECT_TRUE(r.supervisor.finished());
@@ -349,19 +358,53 @@ INSTANTIATE_TEST_SUITE_P(
                        0.0},
         ModelErrorCase{"torso_3cm_back", "mismatch: {com_offset_m: {torso: [-0.03, 0, 0]}}\n", 0.0},
         ModelErrorCase{"torso_3cm_left", "mismatch: {com_offset_m: {torso: [0, 0.03, 0]}}\n", 0.0},
+        ModelErrorCase{"torso_4cm_forward", "mismatch: {com_offset_m: {torso: [0.04, 0, 0]}}\n",
+                       0.0},
+        ModelErrorCase{"torso_20pct_heavier", "mismatch: {mass_scale: {torso: 1.2}}\n", 0.0},
         ModelErrorCase{"torso_2cm_forward_walking",
                        "mismatch: {com_offset_m: {torso: [0.02, 0, 0]}}\n", 1.4},
         ModelErrorCase{"torso_2cm_forward_2cm_right_walking",
                        "mismatch: {com_offset_m: {torso: [0.02, -0.02, 0]}}\n", 2.0}),
     [](const ::testing::TestParamInfo<ModelErrorCase>& i) { return std::string(i.param.name); });
 
-// It earns its place: without the learnt offset the robot with the torso CoM 2 cm forward of the
-// model's drifts forward while being lowered and topples (measured 1.27 m/s).
+// It earns its place: without the learnt offset the robot with the torso CoM 4 cm forward of the
+// model's drifts forward while being lowered and topples (measured 1.17 m/s; 0.49 m/s with it).
 TEST(OpenGroundModelError, WithoutTheLearntOffsetTheRobotTopples) {
   EXPECT_GT(
       estop_with_model_error(
-          {"torso_2cm_forward", "mismatch: {com_offset_m: {torso: [0.02, 0, 0]}}\n", 0.0}, false),
+          {"torso_4cm_forward", "mismatch: {com_offset_m: {torso: [0.04, 0, 0]}}\n", 0.0}, false),
       1.0);
+}
+
+// Each part of the fold earns its place, standing, e-stopped: without closing on the path's
+// position the joints stop short of their stops and the robot topples forward once the support
+// has gone (measured 0.91 m/s, ending at 0.23 m, against resting folded at 0.33 m); with the
+// knees not spread, a torso CoM 3 cm to the left tips it over sideways (1.12 m/s, against 0.47).
+TEST(OpenGroundFold, WithoutTrackingTheRobotTopples) {
+  SupervisedRun r(test::scenario(open_ground(kDuration_s)), "walking",
+                  [](RobotConfig& c) { c.supervisor.lowering_tracking_per_s = 0.0; });
+  arm_and_stand(r);
+  r.run_until(6.0);
+  ASSERT_TRUE(r.submit(EStopCommand{}));
+  run_to_end(r);
+  EXPECT_GT(max_descent(r, "e-stop standing, no position tracking"), 0.8);
+  EXPECT_LT(r.runner.simulator().truth().base_pos_m[2], 0.25);
+}
+
+TEST(OpenGroundFold, WithoutSpreadKneesTheRobotTipsSideways) {
+  SupervisedRun r(
+      test::scenario(open_ground(kDuration_s, "mismatch: {com_offset_m: {torso: [0, 0.03, 0]}}\n")),
+      "walking", [](RobotConfig& c) {
+        for (const char* j : {"l_hip_roll", "r_hip_roll"}) {
+          c.supervisor.lowered_posture_rad[*c.joint_index(j)] =
+              std::numeric_limits<double>::quiet_NaN();
+        }
+      });
+  arm_and_stand(r);
+  r.run_until(6.0);
+  ASSERT_TRUE(r.submit(EStopCommand{}));
+  run_to_end(r);
+  EXPECT_GT(max_descent(r, "e-stop standing, torso 3 cm left, knees not spread"), 1.0);
 }
 
 // The mechanism earns its place: with damping alone (support_fade_s 0) an e-stop 1.4 s into the
@@ -380,8 +423,8 @@ TEST(OpenGroundWalkingEStop, DampingAloneDropsTheWalkingRobot) {
 }
 
 // The same lowering at the HIL rig's 250 Hz (robot_hil.yaml) and at 1 kHz on eight buses
-// (robot_1khz.yaml): an e-stop standing and one 1.8 s into the walk (measured 0.91 / 0.89 m/s at
-// 250 Hz, 0.92 / 0.91 m/s at 1 kHz).
+// (robot_1khz.yaml): an e-stop standing and one 1.8 s into the walk (measured 0.51 / 0.51 m/s at
+// 250 Hz, 0.51 / 0.66 m/s at 1 kHz).
 class OpenGroundRates : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(OpenGroundRates, EStopsStandingAndWalkingAreLoweredNotDropped) {

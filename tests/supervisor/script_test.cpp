@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <string>
 
+#include "stride/firmware/command_validation.hpp"
+#include "stride/firmware/config.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 
 namespace stride::firmware {
@@ -20,6 +23,41 @@ TEST(Script, ShippedExamplesLoad) {
     ++n;
   }
   EXPECT_GE(n, 3);
+}
+
+// With the robot's limits (as `stride --script` loads it), a command the robot would refuse from
+// the network is refused at load, naming it: the same values pass without them.
+TEST(Script, CommandsMeetTheRobotsLimitsAtLoad) {
+  const RobotConfig robot =
+      load_robot_config(std::filesystem::path(STRIDE_ROBOTS_DIR) / "stride_biped/robot.yaml");
+  const CommandLimits limits = command_limits(robot);
+  struct Case {
+    const char* text;
+    const char* message;
+  };
+  for (const Case& c : {
+           Case{"commands:\n  - {t_s: 1, cmd: footsteps, args: {steps: [{side: left, x_m: 0.1, "
+                "y_m: 0.1, yaw_rad: 0}, {side: right, x_m: 5.0, y_m: -0.1, yaw_rad: 0}]}}\n",
+                "commands[0].args: footsteps: step 1: too far forward"},
+           Case{"commands:\n  - {t_s: 1, cmd: walk_velocity, args: {vx_mps: 3.0}}\n",
+                "commands[0].args: walk_velocity: |vx|, |vy| must be <="},
+           Case{"commands:\n  - {t_s: 1, cmd: goal, args: {x_m: 1e9, y_m: 0, yaw_rad: 0}}\n",
+                "commands[0].args: goal: must be within"},
+       }) {
+    SCOPED_TRACE(c.text);
+    EXPECT_NO_THROW(parse_script(c.text, "s.yaml"));
+    try {
+      parse_script(c.text, "s.yaml", &limits);
+      ADD_FAILURE() << "accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    }
+  }
+  for (const auto& e : std::filesystem::directory_iterator(STRIDE_SCRIPTS_DIR)) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW(load_script(e.path(), &limits));
+  }
 }
 
 TEST(Script, ParsesEveryCommand) {
@@ -73,7 +111,12 @@ INSTANTIATE_TEST_SUITE_P(
     Script, ScriptErrors,
     ::testing::Values(
         Bad{"commands:\n  - {t_s: 1, cmd: jump}\n", "commands[0].cmd: unknown command 'jump'"},
-        Bad{"commands:\n  - {t_s: -1, cmd: arm}\n", "commands[0].t_s: must be >= 0"},
+        Bad{"commands:\n  - {t_s: -1, cmd: arm}\n", "commands[0].t_s: must be in [0, 604800]"},
+        Bad{"commands:\n  - {t_s: 1e300, cmd: arm}\n", "commands[0].t_s: must be in [0, 604800]"},
+        Bad{"commands:\n  - {t_s: 0, cmd: stand, repeat_s: 1e-300, until_s: 600000}\n",
+            "commands[0].repeat_s: the script would submit more than"},
+        Bad{"commands:\n  - {t_s: 0, cmd: stand, repeat_s: 0.001, until_s: 1e17}\n",
+            "commands[0].until_s: must be in [0, 604800]"},
         Bad{"commands:\n  - {t_s: 2, cmd: arm}\n  - {t_s: 1, cmd: stand}\n",
             "commands[1].t_s: must not be earlier"},
         Bad{"commands:\n  - {t_s: 1, cmd: arm, args: {x: 1}}\n", "commands[0].args: 'arm' takes"},

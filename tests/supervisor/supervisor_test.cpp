@@ -3,10 +3,12 @@
 // what faults and how fast, the command watchdog, and the shutdown sequence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "alloc_counter.hpp"
+#include "stride/control/minimum_jerk.hpp"
 #include "stride/hal/mit_protocol.hpp"
 #include "supervisor_rig.hpp"
 
@@ -514,7 +516,11 @@ TEST(Supervisor, EStopDampsAtOnceAndDampIsNotAFault) {
 // to the lowered posture and during the hold, then fading to nothing; joints with no lowered
 // posture get no velocity reference.
 TEST(Supervisor, DampingCarriesTheWeightAlongTheLoweringPathThenLetsGo) {
-  SupervisorRig rig(true);
+  // The path's own velocity (the rig's joints do not move: closing on the path's position would
+  // add to it; that is the next test's).
+  firmware::RobotConfig robot = test::shipped_robot();
+  robot.supervisor.lowering_tracking_per_s = 0.0;
+  SupervisorRig rig(std::move(robot), true);
   const SupervisorSettings& s = rig.robot.supervisor;
   ASSERT_GT(s.support_fade_s, 0.0);
   const std::size_t knee = rig.joint("l_knee"), yaw = rig.joint("l_hip_yaw");
@@ -560,6 +566,47 @@ TEST(Supervisor, DampingCarriesTheWeightAlongTheLoweringPathThenLetsGo) {
   EXPECT_EQ(rig.command().joints[yaw].tau_ff_Nm, 0.0);
   EXPECT_NEAR(path_rad, s.lowered_posture_rad[knee] - knee_from, 0.01);
   EXPECT_GT(rig.supervisor->counters().supported_damping_cycles, 0u);
+}
+
+// While the weight is carried, the velocity reference also closes on the lowering path's position:
+// a joint left behind the path (here it does not move at all) is asked for the path's velocity
+// plus lowering_tracking_per_s times its lag, that term bounded to 0.5 rad/s so that a joint held
+// back is not pushed ever harder, within its velocity limit; a joint with no lowered
+// posture gets none, and once the support has faded the reference is 0 (damping alone).
+TEST(Supervisor, TheLoweringClosesOnThePathsPositionWhileTheWeightIsCarried) {
+  SupervisorRig rig(true);
+  const SupervisorSettings& s = rig.robot.supervisor;
+  ASSERT_GT(s.lowering_tracking_per_s, 0.0);
+  const std::size_t knee = rig.joint("l_knee"), yaw = rig.joint("l_hip_yaw");
+  rig.scripted->support = true;
+  ASSERT_TRUE(rig.arm());
+  const double from = rig.state().joints[knee].q_rad;
+  const double to = s.lowered_posture_rad[knee];
+  const double dq_max = rig.robot.joints[knee].limits.velocity_max_radps;
+  const control::Quintic path = control::Quintic::rest_to_rest(0.0, 1.0, s.lower_time_s);
+  rig.submit(EStopCommand{});
+  rig.cycle();
+  const double t0 = rig.t_s() - 1e-9 * static_cast<double>(rig.robot.period_ns());
+  bool clamped = false;
+  while (rig.t_s() - t0 < s.lower_time_s + s.support_hold_s + s.support_fade_s + 0.5) {
+    const double t = rig.t_s() - t0;
+    rig.cycle();
+    const hal::JointCommand& k = rig.command().joints[knee];
+    EXPECT_EQ(rig.command().joints[yaw].dq_radps, 0.0) << "t " << t;
+    const double q = rig.state().joints[knee].q_rad;
+    if (t < s.lower_time_s + s.support_hold_s) {
+      const control::ScalarState p = path.at(std::min(t, s.lower_time_s));
+      const double lag_rad = from + (to - from) * p.position - q;
+      const double rate = t < s.lower_time_s ? p.velocity : 0.0;
+      const double track = std::clamp(s.lowering_tracking_per_s * lag_rad, -0.5, 0.5);
+      const double want = std::clamp((to - from) * rate + track, -dq_max, dq_max);
+      EXPECT_NEAR(k.dq_radps, want, 0.05) << "t " << t;
+      clamped = clamped || std::abs(track) >= 0.5;
+    } else if (t > s.lower_time_s + s.support_hold_s + s.support_fade_s + 0.1) {
+      EXPECT_EQ(k.dq_radps, 0.0) << "t " << t;
+    }
+  }
+  EXPECT_TRUE(clamped);  // the stuck joint's lag grew past the tracking term's bound
 }
 
 // The support is computed from the measured posture, attitude and loads and asks every drive for

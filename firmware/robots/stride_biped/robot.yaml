@@ -10,9 +10,10 @@
 #   urdf                  path, relative to this file
 #   loop_rate_hz          control cycle rate, (0, 10000]
 #   bus_load_budget       (optional, 0.70) worst-case load allowed on every bus, (0, 1]
-#   buses[]               name (referenced below), interface (can0...), bitrate_bps (<= 1000000),
+#   buses[]               name (referenced below), interface (can0..., one per bus, <= 15 chars),
+#                         bitrate_bps (<= 1000000),
 #                         host_id (11-bit id every drive on the bus replies on)
-#   joints[]              name (URDF joint), bus (a bus name), drive_id (1..255; byte 0 of its
+#   joints[]              name (URDF joint), bus (a bus name), drive_id (1..255, unique; byte 0 of its
 #                         replies), direction (+1/-1), zero_offset_rad (drive reading at joint
 #                         zero: q = direction * (p_drive - zero_offset_rad)),
 #                         reply_bytes (optional, 8: 6..8),
@@ -43,15 +44,18 @@
 #                         command_timeout_s [0.5] open-ended walk_velocity not renewed: stand;
 #                         still_velocity_radps [0.1], still_time_s [0.3], shutdown_timeout_s [5]:
 #                         shutdown damps until every joint is that still, then exits motor mode;
-#                         black_box_s [5] seconds of cycle data kept;
+#                         black_box_s [5] seconds of cycle data kept; time-outs and windows are
+#                         in (0, 60] s, still_time_s in [0, 60], margins in [0, 0.5] rad,
+#                         temperature_max_C in (0, 200], still_velocity_radps in (0, 10];
 #                         damping_kd {<joint>: kd} (N m s/rad, > 0, within the drive's kd range;
 #                         default joints[].gains.kd): the damping every fault switches to, kp = 0;
 #                         lowering on damping (with the walking controller, which computes the
 #                         weight support): lowered_posture {<joint>: q_rad, within its limits;
 #                         joints left out get no velocity reference} reached over lower_time_s
 #                         [2] by the damping's velocity reference while the weight is carried,
-#                         support_hold_s [0.5] more, then the support fades over support_fade_s
-#                         [3] (0: damping alone, no support)
+#                         which also closes on the path's position at lowering_tracking_per_s
+#                         [0; 1/s, <= 20], support_hold_s [0.5] more, then the support fades over
+#                         support_fade_s [3] (0: damping alone, no support)
 #
 # Bus budget (every frame counted worst case with bit stuffing, Davis et al. 2007: 135 bits for
 # 8 data bytes; see hal/include/stride/hal/bus_load.hpp). Per joint per cycle one command and one
@@ -239,7 +243,7 @@ realtime:
   cpu: 1
 
 # The supervisor. Damping on a fault is kp = 0 with these kd, plus the weight support and the
-# lowering path below: the robot crouches and sits down instead of dropping (pelvis descent <= 1 m/s,
+# lowering path below: the robot folds onto its feet instead of dropping (pelvis descent <= 1 m/s,
 # checked in simulation by tests/supervisor, on the gantry and on open ground). Every joint gets the
 # drives' largest kd: damping alone is all a fault with a dead drive or a stale sensor gets.
 supervisor:
@@ -258,11 +262,16 @@ supervisor:
   shutdown_timeout_s: 5.0
   black_box_s: 5.0
   # Lowering (a fault, damp or shutdown on the ground): the weight is carried while the damping's
-  # velocity reference folds the legs into this crouch (pelvis upright over the feet, knees just
-  # inside their stop), held, then let go; tests/supervisor/open_ground_fault_test.cpp.
-  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.15, l_ankle_pitch: -0.95,
-                    r_hip_pitch: -1.2, r_knee: 2.15, r_ankle_pitch: -0.95}
+  # velocity reference folds the legs into this crouch, held, then let go. Hip pitch, knee and
+  # ankle pitch end just inside their stops (-1.8, 2.2, -1.0 rad), torso leaning 0.6 rad forward,
+  # the CoM ~9 cm ahead of the ankles and inside the feet, so gravity presses each joint into its
+  # stop and the folded robot rests on its feet once the support has gone; the knees spread
+  # (hip roll 0.15 rad) so that both legs do not sway sideways together.
+  # tests/supervisor/open_ground_fault_test.cpp.
+  lowered_posture: {l_hip_pitch: -1.78, l_knee: 2.18, l_ankle_pitch: -0.98, l_hip_roll: 0.15,
+                    r_hip_pitch: -1.78, r_knee: 2.18, r_ankle_pitch: -0.98, r_hip_roll: -0.15}
   lower_time_s: 2.0
+  lowering_tracking_per_s: 3.0
   support_hold_s: 0.5
   support_fade_s: 6.0
   damping_kd:

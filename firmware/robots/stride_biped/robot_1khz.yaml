@@ -188,11 +188,16 @@ realtime:
 # The supervisor: robot.yaml's defaults, and its lowering on damping.
 supervisor:
   # Lowering (a fault, damp or shutdown on the ground): the weight is carried while the damping's
-  # velocity reference folds the legs into this crouch (pelvis upright over the feet, knees just
-  # inside their stop), held, then let go; tests/supervisor/open_ground_fault_test.cpp.
-  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.15, l_ankle_pitch: -0.95,
-                    r_hip_pitch: -1.2, r_knee: 2.15, r_ankle_pitch: -0.95}
+  # velocity reference folds the legs into this crouch, held, then let go. Hip pitch, knee and
+  # ankle pitch end just inside their stops (-1.8, 2.2, -1.0 rad), torso leaning 0.6 rad forward,
+  # the CoM ~9 cm ahead of the ankles and inside the feet, so gravity presses each joint into its
+  # stop and the folded robot rests on its feet once the support has gone; the knees spread
+  # (hip roll 0.15 rad) so that both legs do not sway sideways together.
+  # tests/supervisor/open_ground_fault_test.cpp.
+  lowered_posture: {l_hip_pitch: -1.78, l_knee: 2.18, l_ankle_pitch: -0.98, l_hip_roll: 0.15,
+                    r_hip_pitch: -1.78, r_knee: 2.18, r_ankle_pitch: -0.98, r_hip_roll: -0.15}
   lower_time_s: 2.0
+  lowering_tracking_per_s: 3.0
   support_hold_s: 0.5
   support_fade_s: 6.0
   damping_kd:

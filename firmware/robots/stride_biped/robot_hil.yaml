@@ -195,7 +195,7 @@ realtime:
   cpu: 0
 
 # The supervisor. Damping on a fault is kp = 0 with these kd, plus the weight support and the
-# lowering path: the robot crouches and sits down instead of dropping (pelvis descent <= 1 m/s,
+# lowering path: the robot folds onto its feet instead of dropping (pelvis descent <= 1 m/s,
 # checked in simulation by tests/supervisor). Every joint gets
 # the drives' largest kd: damping alone is all a fault with a dead drive or a stale sensor gets.
 supervisor:
@@ -214,11 +214,16 @@ supervisor:
   shutdown_timeout_s: 5.0
   black_box_s: 5.0
   # Lowering (a fault, damp or shutdown on the ground): the weight is carried while the damping's
-  # velocity reference folds the legs into this crouch (pelvis upright over the feet, knees just
-  # inside their stop), held, then let go; tests/supervisor/open_ground_fault_test.cpp.
-  lowered_posture: {l_hip_pitch: -1.2, l_knee: 2.15, l_ankle_pitch: -0.95,
-                    r_hip_pitch: -1.2, r_knee: 2.15, r_ankle_pitch: -0.95}
+  # velocity reference folds the legs into this crouch, held, then let go. Hip pitch, knee and
+  # ankle pitch end just inside their stops (-1.8, 2.2, -1.0 rad), torso leaning 0.6 rad forward,
+  # the CoM ~9 cm ahead of the ankles and inside the feet, so gravity presses each joint into its
+  # stop and the folded robot rests on its feet once the support has gone; the knees spread
+  # (hip roll 0.15 rad) so that both legs do not sway sideways together.
+  # tests/supervisor/open_ground_fault_test.cpp.
+  lowered_posture: {l_hip_pitch: -1.78, l_knee: 2.18, l_ankle_pitch: -0.98, l_hip_roll: 0.15,
+                    r_hip_pitch: -1.78, r_knee: 2.18, r_ankle_pitch: -0.98, r_hip_roll: -0.15}
   lower_time_s: 2.0
+  lowering_tracking_per_s: 3.0
   support_hold_s: 0.5
   support_fade_s: 6.0
   damping_kd:

@@ -45,6 +45,12 @@ inline double wrap_angle(double a_rad) {
   return w - std::numbers::pi;
 }
 
+// The heading of a 3D rotation: the yaw of its x axis seen from above, the angle a Pose2 keeps of
+// a pose (ZYX convention, so pitch and roll do not leak into it below 90 degrees of pitch).
+inline double heading_of(const Eigen::Matrix3d& world_R_frame) {
+  return std::atan2(world_R_frame(1, 0), world_R_frame(0, 0));
+}
+
 // a_T_c = a_T_b * b_T_c.
 inline Pose2 compose(const Pose2& a_T_b, const Pose2& b_T_c) {
   const double c = std::cos(a_T_b.yaw_rad);

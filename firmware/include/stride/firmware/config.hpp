@@ -35,6 +35,12 @@ struct BusConfig {
   std::uint32_t host_id = 0;
 };
 
+// Whether `name` can be a Linux network interface: 1 to IFNAMSIZ - 1 = 15 characters (a longer one
+// never opens). The config's buses and `stride --buses` are held to it.
+inline bool valid_interface_name(std::string_view name) {
+  return !name.empty() && name.size() <= 15;
+}
+
 struct JointLimits {
   double position_min_rad = 0.0;
   double position_max_rad = 0.0;
@@ -127,7 +133,11 @@ struct SupervisorSettings {
   // it holds the support for support_hold_s more, then fades it out over support_fade_s.
   // support_fade_s 0: damping alone. lowered_posture_rad: per joint, NaN = no velocity reference
   // (the map `lowered_posture` names the joints that have one).
+  // While the support lasts, the velocity reference also closes on the path's position at
+  // lowering_tracking_per_s (1/s; the drive's kd times it is the stiffness that takes back a
+  // posture error; that term is bounded to 0.5 rad/s); 0: the path's velocity alone.
   std::vector<double> lowered_posture_rad;
+  double lowering_tracking_per_s = 0.0;
   double lower_time_s = 2.0;
   double support_hold_s = 0.5;
   double support_fade_s = 3.0;

@@ -52,9 +52,15 @@ struct ScriptEvent {
   std::size_t index = 0;
 };
 
-// Throw ConfigError naming the key of the first problem.
-Script load_script(const std::filesystem::path& file);
-Script parse_script(std::string_view text, std::string source_name = "<script>");
+struct CommandLimits;
+
+// Throw ConfigError naming the key of the first problem. With `limits` (the robot's, from
+// command_limits()), every command must also pass check_command(): speeds, distances, durations
+// and each footstep plan's feasibility (its first steps are checked in the cycle, against the feet
+// the robot has then).
+Script load_script(const std::filesystem::path& file, const CommandLimits* limits = nullptr);
+Script parse_script(std::string_view text, std::string source_name = "<script>",
+                    const CommandLimits* limits = nullptr);
 
 // Every submission in time order (stable: same time keeps file order).
 std::vector<ScriptEvent> expand(const Script& script);

@@ -25,7 +25,8 @@
 //               from active or ramping, the robot is let down: the inner controller's
 //               weight_support() rides on the damping as feed-forward while the damping's
 //               velocity reference follows a minimum-jerk path to supervisor.lowered_posture
-//               (lower_time_s), is held (support_hold_s), then fades out (support_fade_s).
+//               (lower_time_s) and closes on its position (lowering_tracking_per_s, bounded),
+//               is held (support_hold_s), then fades out (support_fade_s).
 //               Damping alone after a fault whose drive cannot deliver, after a failed arm
 //               attempt, or once the support could not be computed (a joint's measurement
 //               missing or corrupt, neither IMU nor F/T trusted). A stale or corrupt IMU or F/T

@@ -57,6 +57,12 @@ struct Bounds {
   std::optional<T> min, max;
   bool min_exclusive = false;
   bool max_exclusive = false;
+
+  bool contains(T v) const {
+    const bool low = min && (min_exclusive ? !(v > *min) : !(v >= *min));
+    const bool high = max && (max_exclusive ? !(v < *max) : !(v <= *max));
+    return !low && !high;
+  }
 };
 template <class T>
 Bounds<T> at_least(T lo) {
@@ -73,6 +79,10 @@ Bounds<T> at_most(T hi) {
 template <class T>
 Bounds<T> in_range(T lo, T hi) {  // closed interval [lo, hi]
   return {lo, hi, false, false};
+}
+template <class T>
+Bounds<T> above_up_to(T lo, T hi) {  // (lo, hi]
+  return {lo, hi, true, false};
 }
 
 namespace yaml_detail {
@@ -229,9 +239,7 @@ void YamlReader::check_bounds(T v, const Bounds<T>& b, const std::string& path, 
       return yaml_detail::format_number(static_cast<std::uint64_t>(x));
     }
   };
-  const bool low = b.min && (b.min_exclusive ? !(v > *b.min) : !(v >= *b.min));
-  const bool high = b.max && (b.max_exclusive ? !(v < *b.max) : !(v <= *b.max));
-  if (!low && !high) return;
+  if (b.contains(v)) return;
   std::string want;
   if (b.min && b.max) {
     want = std::string("must be in ") + (b.min_exclusive ? "(" : "[") + fmt(*b.min) + ", " +

@@ -23,6 +23,10 @@ struct ScenarioReport {
   std::string mode;  // lockstep | vcan
   std::uint64_t seed = 0;
 
+  // Why the run's results are not valid (null when they are): the physics diverged (the run
+  // ended at time_s). stride-sim exits 4 with it.
+  std::optional<std::string> error;
+
   // Ground truth.
   bool fell = false;
   std::optional<double> fell_at_s;

@@ -75,6 +75,10 @@ struct FaultSpec {
   std::string sensor;
 };
 
+// The least terrain.friction a scenario may ask for: below it MuJoCo's contact solve is close to
+// frictionless, and at 0 it diverges in a standing run (README, "Scenario").
+inline constexpr double kMinTerrainFriction = 0.05;
+
 struct Scenario {
   std::string source_path;
   std::string name;
@@ -98,7 +102,8 @@ struct Scenario {
 };
 
 // Loads a scenario file and the sim.yaml it runs on (key `sim`, default: sim.yaml beside the
-// robot config). Throws firmware::ConfigError naming the offending key.
+// robot config). Throws firmware::ConfigError naming the offending key. Every event (push, fault,
+// walk start, gantry release, localization dropout) lies within [0, duration_s).
 Scenario load_scenario(const std::string& path);
 // The same from text (tests); relative paths resolve against `base_dir`.
 Scenario load_scenario_text(const std::string& text, const std::string& source_name,

@@ -69,6 +69,11 @@ struct SimSummary {
   std::uint64_t drive_replies_sent = 0;
   std::uint64_t sensor_frames_sent = 0;
   std::uint64_t frames_not_for_us = 0;  // heard on a bus, addressed to no simulated drive
+  // MuJoCo's integration blew up (NaN, Inf or a huge value in the state): the run ended there and
+  // nothing after `diverged_at_s` was simulated. `divergence` says what MuJoCo found.
+  bool diverged = false;
+  double diverged_at_s = -1.0;
+  std::string divergence;
 };
 
 class Simulator {
@@ -87,9 +92,10 @@ class Simulator {
   int steps_per_period() const { return steps_per_period_; }
   // Simulated time of the next step (start of the next period when called between periods).
   std::int64_t now_ns() const { return step_ * timestep_ns_; }
-  bool done() const { return now_ns() >= duration_ns_; }
+  // The end of the run, or physics that diverged (summary().diverged): no period follows.
+  bool done() const { return summary_.diverged || now_ns() >= duration_ns_; }
 
-  // Advances one control period.
+  // Advances one control period; stops at the physics step that diverges.
   void step_period();
 
   // Ground-truth CSV beside the report; every `decimation`-th period.
@@ -168,7 +174,10 @@ class Simulator {
   void set_initial_state(const Scenario& scenario, const SimulatorSetup& setup);
   void settle_standing(double duration_s, const std::vector<double>& q_ref,
                        const std::vector<double>& kp, const std::vector<double>& kd);
-  void physics_step(bool first_of_period, bool last_of_period);
+  // False when the step diverged (summary_.diverged is then set).
+  bool physics_step(bool first_of_period, bool last_of_period);
+  // `when`: the phase for the message, nullptr for "at t = t_s".
+  bool check_diverged(double t_s, const char* when);
   void after_period();
   void apply_drift(const FootTruth& stance);
   int sensor_every_steps(double rate_hz) const;
