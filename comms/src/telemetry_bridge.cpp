@@ -377,6 +377,22 @@ bool TelemetryBridge::wait_idle(std::chrono::milliseconds timeout) {
   return false;
 }
 
+bool TelemetryBridge::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+  if (!wait_idle(timeout)) return false;
+  const auto ms = timeout.count();
+  const eprosima::fastrtps::Duration_t wait(static_cast<std::int32_t>(ms / 1000),
+                                            static_cast<std::uint32_t>(ms % 1000) * 1'000'000);
+  Impl& m = *impl_;
+  for (Impl::Writer* w :
+       {&m.robot_info, &m.joint_states, &m.imu, &m.estimator, &m.controller, &m.footsteps,
+        &m.corrections, &m.cycle_timing, &m.faults, &m.supervisor, &m.comms_status}) {
+    if (w->writer->wait_for_acknowledgments(wait) != ReturnCode_t::RETCODE_OK) {
+      return false;
+    }
+  }
+  return true;
+}
+
 BridgeStats TelemetryBridge::stats() const { return impl_->stats(); }
 
 std::size_t TelemetryBridge::backlog() const noexcept {

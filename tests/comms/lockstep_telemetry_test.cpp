@@ -122,6 +122,8 @@ TEST(LockstepTelemetry, ASeparateProcessRecordsAWalkCompletelyAndCorrectly) {
   TelemetrySnapshot s;
   std::uint64_t cycle = 0, paced = 0;
   const std::size_t half = robot.dds.ring_capacity / 2;
+  const auto acked_every = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(0.5 * robot.dds.history_s * robot.loop_rate_hz));
   while (runner->step()) {
     firmware::CycleReport report;  // lockstep: CycleCore's per-cycle report is not exposed
     fill_cycle(cycle, runner->core().state(), runner->core().command(), report,
@@ -134,6 +136,12 @@ TEST(LockstepTelemetry, ASeparateProcessRecordsAWalkCompletelyAndCorrectly) {
     while (bridge.backlog() > half) {
       ++paced;
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    // Nor ahead of the recorder by more than half the writers' history (a loaded machine may
+    // starve it): what the writers replace unacknowledged is lost to it.
+    if (cycle % acked_every == 0) {
+      ASSERT_TRUE(bridge.wait_for_acknowledgments(std::chrono::seconds(30)))
+          << "the recorder stopped acknowledging at cycle " << cycle;
     }
   }
   runner.reset();  // closes the ground-truth CSV

@@ -98,6 +98,11 @@ class TelemetryBridge {
   void stop();
   // True once everything pushed so far has been written (tests).
   bool wait_idle(std::chrono::milliseconds timeout);
+  // Everything pushed so far written and acknowledged by every reliable reader (a recorder), or
+  // false at the timeout. A lockstep producer that runs faster than real time paces itself on it
+  // so that it never gets a writer's history ahead of a slow reader (keep-last writers replace
+  // their oldest sample when full; the real-time loop never waits for a reader).
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout);
   // Snapshots in the ring not yet published (any thread; a lockstep producer that runs faster
   // than real time may pace itself on it).
   std::size_t backlog() const noexcept;
