@@ -25,13 +25,26 @@ WeightSupport::WeightSupport(const RobotModel& model,
   if (!(params_.com_velocity_gain >= 0.0 && params_.com_velocity_gain <= 2.0)) {
     throw std::invalid_argument("weight support: com_velocity_gain must be in [0, 2]");
   }
+  if (!(params_.friction_coefficient > 0.0)) {
+    throw std::invalid_argument("weight support: friction_coefficient must be > 0");
+  }
   for (int i = 0; i < 2; ++i) sole_[i] = model_.require_frame(sole_frames[i]);
   imu_ = model_.require_frame(imu_frame);
   const int n = model_.num_joints();
+  // A joint is in a leg when the link it moves is the sole's or one of its ancestors.
+  for (int i = 0; i < 2; ++i) {
+    for (int f = sole_[i]; f > 0; f = model_.parent_frame(f)) {
+      for (int j = 0; j < n; ++j) {
+        if (model_.joint_child_frame(j) == f) leg_[i] |= joint_bit(j);
+      }
+    }
+    J_sole_[i].setZero(6, model_.num_dofs());
+  }
   g_.setZero(model_.num_dofs());
   J_.setZero(6, model_.num_dofs());
   J_com_.setZero(3, model_.num_dofs());
   nu_.setZero(model_.num_dofs());
+  q_fit_.setZero(n);
   // The IMU sits on the pelvis (a fixed mount): its attitude relative to the pelvis does not
   // depend on the legs, so the zero posture gives it.
   model_.update(Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(n));
@@ -101,7 +114,7 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
     const Eigen::Ref<const Eigen::VectorXd>& q_rad,
     const Eigen::Ref<const Eigen::VectorXd>& dq_radps, const Eigen::Quaterniond& world_q_imu,
     const SoleContacts& contacts, const Eigen::Vector2d& com_offset_heading_m,
-    Eigen::Ref<Eigen::VectorXd> tau_Nm) {
+    Eigen::Ref<Eigen::VectorXd> tau_Nm, JointSet lost) {
   out_ = WeightSupportResult{};
   tau_Nm.setZero();
   const int n = model_.num_joints();
@@ -124,7 +137,11 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
 
   // The CoM velocity with a loaded sole still: its twist J_b nu_b + J_q dq = 0 gives the base's
   // twist nu_b (J_b, the base columns, is invertible: [I -[r]x; 0 I]).
-  const int preferred = contacts.still == 1 ? 1 : 0;
+  // A lost joint's velocity may be unknown: the leg without one is held still where it can be.
+  int preferred = contacts.still == 1 ? 1 : 0;
+  if ((lost & leg_[preferred]) != 0 && loaded[1 - preferred] && (lost & leg_[1 - preferred]) == 0) {
+    preferred = 1 - preferred;
+  }
   const int still = loaded[preferred] ? preferred : 1 - preferred;
   model_.frame_jacobian(sole_[still], J_);
   const Eigen::Matrix<double, 6, 6> J_base = J_.leftCols<6>();
@@ -159,6 +176,7 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
   }
   const Eigen::Vector2d mean = share[0] * p_l + share[1] * p_r;
   const Eigen::Vector2d offset = c - mean;
+  std::array<Eigen::Matrix<double, 6, 1>, 2> wrench{};
   for (int i = 0; i < 2; ++i) {
     if (!loaded[i]) continue;
     const Eigen::Isometry3d& world_T_sole = model_.world_T_frame(sole_[i]);
@@ -173,13 +191,142 @@ const WeightSupportResult& WeightSupport::compute_with_contacts(
     out_.cop_clamp_m = std::max(out_.cop_clamp_m, (wanted - d.head<2>()).norm());
     const Eigen::Vector3d cop = p_sole + world_T_sole.linear() * d;
     const Eigen::Vector3d f = share[i] * weight_N;
-    Eigen::Matrix<double, 6, 1> wrench;
-    wrench.head<3>() = f;
-    wrench.tail<3>() = (cop - p_sole).cross(f);
-    model_.frame_jacobian(sole_[i], J_);
-    tau_Nm.noalias() -= J_.rightCols(n).transpose() * wrench;
+    wrench[i].head<3>() = f;
+    wrench[i].tail<3>() = (cop - p_sole).cross(f);
+    model_.frame_jacobian(sole_[i], J_sole_[i]);
+  }
+  // Lost joints matter where a loaded leg holds them and the other foot can take the difference.
+  const JointSet held = lost & ((loaded[0] ? leg_[0] : 0) | (loaded[1] ? leg_[1] : 0));
+  if (held != 0 && out_.loaded_feet == 2) out_.redistribution = redistribute(held, wrench);
+  for (int i = 0; i < 2; ++i) {
+    if (loaded[i]) tau_Nm.noalias() -= J_sole_[i].rightCols(n).transpose() * wrench[i];
+  }
+  for (int j = 0; j < n; ++j) {
+    if (lost & joint_bit(j))
+      out_.lost_torque_Nm = std::max(out_.lost_torque_Nm, std::abs(tau_Nm[j]));
   }
   return out_;
+}
+
+double WeightSupport::redistribute(JointSet lost,
+                                   std::array<Eigen::Matrix<double, 6, 1>, 2>& wrench) {
+  using Vec12 = Eigen::Matrix<double, 12, 1>;
+  using Mat12 = Eigen::Matrix<double, 12, 12>;
+  const int n = model_.num_joints();
+  // Cost of a unit change per foot [f; m] (N, N m): a moment through a 0.1 m lever costs as much
+  // as a load change, horizontal forces (friction) four times as much. Load shifts 25 times as
+  // dear were measured and not kept: better for a knee limp mid-stride, worse at other phases
+  // (the worst of 20 walking cases 1.23 m/s against 1.16). The constraints are penalties far
+  // stiffer than these costs; the total wrench's the stiffest, so that it is kept when both cannot
+  // hold.
+  constexpr double kMomentCost = 100.0;
+  constexpr double kHorizontalCost = 4.0;
+  constexpr double kLoadCost = 1.0;
+  constexpr double kBalanceWeight = 1e8;
+  constexpr double kLostWeight = 1e6;
+  Vec12 cost;
+  for (int i = 0; i < 2; ++i) {
+    cost.segment<6>(6 * i) << kHorizontalCost, kHorizontalCost, kLoadCost, kMomentCost, kMomentCost,
+        kMomentCost;
+  }
+  Mat12 normal = cost.asDiagonal();
+  Vec12 rhs = Vec12::Zero();
+  // The total wrench on the base is kept: sum_i J_i,base^T dw_i = 0.
+  Eigen::Matrix<double, 6, 12> balance;
+  for (int i = 0; i < 2; ++i) balance.middleCols<6>(6 * i) = J_sole_[i].leftCols<6>().transpose();
+  normal.noalias() += kBalanceWeight * balance.transpose() * balance;
+  for (int j = 0; j < n; ++j) {
+    if ((lost & joint_bit(j)) == 0) continue;
+    // tau_j = g_j - sum_i J_i,j^T w_i; zero after the change: row . dw = tau_j.
+    Vec12 row;
+    double tau_j = g_[6 + j];
+    for (int i = 0; i < 2; ++i) {
+      row.segment<6>(6 * i) = J_sole_[i].col(6 + j);
+      tau_j -= J_sole_[i].col(6 + j).dot(wrench[i]);
+    }
+    normal.noalias() += kLostWeight * row * row.transpose();
+    rhs += kLostWeight * tau_j * row;
+  }
+  const Vec12 dw = normal.ldlt().solve(rhs);
+  if (!dw.allFinite()) return 0.0;
+  // As far as the contacts allow: every condition is linear in the share a (load a fz >= 0 and
+  // |m| <= k fz), so the largest a in [0, 1] comes from the first one to bind. Friction is the
+  // square pyramid inside the cone.
+  double a = 1.0;
+  const double mu = params_.friction_coefficient / std::sqrt(2.0);
+  const double hl = 0.5 * params_.foot_length_m;
+  const double hw = 0.5 * params_.foot_width_m;
+  auto bound = [&a](double c0, double c1) {  // c0 + a c1 >= 0
+    if (c1 < 0.0) a = std::min(a, std::max(c0, 0.0) / -c1);
+  };
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3d R = model_.world_T_frame(sole_[i]).linear();
+    const Eigen::Vector3d f0 = R.transpose() * wrench[i].head<3>();
+    const Eigen::Vector3d m0 = R.transpose() * wrench[i].tail<3>();
+    const Eigen::Vector3d f1 = R.transpose() * dw.segment<3>(6 * i);
+    const Eigen::Vector3d m1 = R.transpose() * dw.segment<3>(6 * i + 3);
+    bound(f0.z(), f1.z());
+    for (const double s : {-1.0, 1.0}) {
+      bound(hl * f0.z() + s * m0.y(), hl * f1.z() + s * m1.y());  // CoP x = -m_y / f_z
+      bound(hw * f0.z() + s * m0.x(), hw * f1.z() + s * m1.x());  // CoP y = m_x / f_z
+      bound(mu * f0.z() + s * f0.x(), mu * f1.z() + s * f1.x());
+      bound(mu * f0.z() + s * f0.y(), mu * f1.z() + s * f1.y());
+    }
+  }
+  for (int i = 0; i < 2; ++i) wrench[i] += a * dw.segment<6>(6 * i);
+  return a;
+}
+
+Eigen::Isometry3d WeightSupport::left_T_right_sole(const Eigen::Ref<const Eigen::VectorXd>& q_rad) {
+  if (q_rad.size() != model_.num_joints() || !q_rad.allFinite())
+    return Eigen::Isometry3d::Identity();
+  model_.update(Eigen::Isometry3d::Identity(), q_rad);
+  return model_.world_T_frame(sole_[0]).inverse() * model_.world_T_frame(sole_[1]);
+}
+
+bool WeightSupport::fit_unknown_by_closure(Eigen::Ref<Eigen::VectorXd> q_rad,
+                                           const Eigen::Isometry3d& left_T_right,
+                                           JointSet unknown) {
+  const int n = model_.num_joints();
+  if (q_rad.size() != n || !q_rad.allFinite() || !left_T_right.matrix().allFinite()) return false;
+  const bool in_left = (unknown & leg_[0]) != 0;
+  const bool in_right = (unknown & leg_[1]) != 0;
+  if (in_left == in_right) return false;
+  const int fitted = in_left ? 0 : 1;
+  const JointSet fit = unknown & leg_[fitted];
+  const Eigen::Isometry3d held_T_fitted = in_left ? left_T_right.inverse() : left_T_right;
+  q_fit_ = q_rad;
+  constexpr int kIterations = 6;
+  constexpr double kRegularization = 1e-8;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  for (int it = 0; it < kIterations; ++it) {
+    // The pelvis as the world: the held sole's pose follows from its measured leg.
+    model_.update(Eigen::Isometry3d::Identity(), q_fit_);
+    const Eigen::Isometry3d target = model_.world_T_frame(sole_[1 - fitted]) * held_T_fitted;
+    const Eigen::Isometry3d& now = model_.world_T_frame(sole_[fitted]);
+    const Eigen::AngleAxisd turn(target.linear() * now.linear().transpose());
+    Vec6 e;
+    e.head<3>() = target.translation() - now.translation();
+    e.tail<3>() = turn.angle() * turn.axis();
+    if (e.norm() < 1e-10) break;
+    model_.frame_jacobian(sole_[fitted], J_sole_[fitted]);
+    // Least change of the fitted joints: dq = C^T (C C^T + r I)^-1 e, C their Jacobian columns.
+    Mat6 cct = kRegularization * Mat6::Identity();
+    for (int j = 0; j < n; ++j) {
+      if (fit & joint_bit(j)) {
+        const Vec6 col = J_sole_[fitted].col(6 + j);
+        cct.noalias() += col * col.transpose();
+      }
+    }
+    const Vec6 y = cct.ldlt().solve(e);
+    for (int j = 0; j < n; ++j) {
+      if (fit & joint_bit(j)) q_fit_[j] += J_sole_[fitted].col(6 + j).dot(y);
+    }
+  }
+  if (!q_fit_.allFinite()) return false;
+  q_rad = q_fit_;
+  return true;
 }
 
 }  // namespace stride::control

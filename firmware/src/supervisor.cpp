@@ -272,6 +272,8 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
     // Only a robot the firmware was holding up is let down; damping that resumes after an arm
     // attempt (probing, enabling) finds it already down and stays damping alone.
     support_allowed_ = state_ == SupervisorState::kActive || state_ == SupervisorState::kRamping;
+    lost_joints_ = 0;
+    support_held_s_ = 0.0;
     lower_from_pending_ = true;
   } else if (!damping) {
     damping_since_ns_ = -1;
@@ -287,7 +289,14 @@ bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
   // Into damping: the lowering's time and the support's, which starts fading after it and the hold.
   const double t_s =
       damping_since_ns_ >= 0 ? 1e-9 * static_cast<double>(now_ns - damping_since_ns_) : 0.0;
-  const double fade_t_s = t_s - ss.lower_time_s - ss.support_hold_s;
+  double fade_t_s = t_s - ss.lower_time_s - ss.support_hold_s - support_held_s_;
+  // Without one of its drives the folded robot need not rest on its joint stops (a dead hip lets
+  // it fold on once the support has gone, faster than damping alone lets it down): the support
+  // is held while the fault lasts, and a shutdown fades it.
+  if (lost_joints_ != 0 && state_ == SupervisorState::kFault && fade_t_s > 0.0) {
+    support_held_s_ += fade_t_s;
+    fade_t_s = 0.0;
+  }
   // Exactly 0 once faded (the polynomial's end value need not be): shutdown waits for it.
   const double share = supported && support_allowed_ && hooks_ && damping_since_ns_ >= 0 &&
                                fade_t_s < ss.support_fade_s
@@ -318,7 +327,8 @@ bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
     // kp is 0, so q only matters to a drive that ignores kp: send where the joint is.
     jc.q_rad = st.joints[j].valid && std::isfinite(st.joints[j].q_rad) ? st.joints[j].q_rad : 0.0;
     jc.kd_Nm_s_per_rad = limits_[j].damping_kd;
-    if (support && std::isfinite(support_tau_Nm_[j])) {
+    const bool lost = j < 64 && (lost_joints_ & (std::uint64_t{1} << j)) != 0;
+    if (support && !lost && std::isfinite(support_tau_Nm_[j])) {
       jc.tau_ff_Nm = std::clamp(share * support_tau_Nm_[j], -effort_max_[j], effort_max_[j]);
     }
     const double to = j < ss.lowered_posture_rad.size() ? ss.lowered_posture_rad[j]
@@ -442,6 +452,7 @@ SupervisedController::SensorTrust Supervisor::trusted_sensors(const hal::RobotSt
   const Thresholds& th = config_.thresholds;
   SupervisedController::SensorTrust t;
   t.imu = config_.imu && imu_fresh(st.imu, th) && imu_finite(st.imu);
+  t.lost_joints = lost_joints_;
   const std::size_t nft = std::min(st.num_ft, hal::kMaxFtSensors);
   for (std::size_t i = 0; i < nft; ++i) {
     if (!ft_fresh(st.ft[i], th) || !ft_finite(st.ft[i])) t.ft = false;
@@ -709,17 +720,22 @@ void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
   e.finding = r;
   emit(e);
   set_state(now_ns, SupervisorState::kFault);
-  // The weight support asks every joint for its share: not after a fault that says a drive cannot
-  // deliver (silent, in error, overheating, out of reach on its bus). A stale or corrupt sensor
-  // is left out of it each cycle instead (trusted_sensors()), and a joint's corrupt measurement
-  // makes the support refuse.
+  // A drive that cannot deliver (silent, in error, overheating, out of reach on its bus) is spared
+  // by the weight support: the other joints and the ground forces take its share. A stale or
+  // corrupt sensor is left out of it each cycle instead (trusted_sensors()), and a working joint's
+  // corrupt measurement makes the support refuse.
   switch (r.issue) {
     case Issue::kJointSilent:
     case Issue::kDriveError:
     case Issue::kOverTemperature:
+      if (r.joint >= 0 && r.joint < 64) lost_joints_ |= std::uint64_t{1} << r.joint;
+      break;
     case Issue::kBusError:  // the drives on that bus are out of reach
     case Issue::kTxDropped:
-      support_allowed_ = false;
+      for (std::size_t j = 0; j < n_ && j < 64; ++j) {
+        if (static_cast<int>(config_.joints[j].bus) == r.device)
+          lost_joints_ |= std::uint64_t{1} << j;
+      }
       break;
     default:
       break;

@@ -208,6 +208,7 @@ bool WalkingControllerAdapter::submit(std::int64_t /*now_ns*/, const Command& co
         return false;
       }
       estop_latched_ = false;
+      left_T_right_valid_ = false;  // the feet may stand elsewhere by now
       recovery_.restart_ramp();
       hold_ = &recovery_;
       walking_->restart();
@@ -296,8 +297,17 @@ void WalkingControllerAdapter::fill_input(std::int64_t now_ns, const hal::RobotS
   }
 }
 
+void WalkingControllerAdapter::record_feet(bool both_down, bool all_fresh) {
+  // A foot that leaves the ground takes the record with it: it lands elsewhere.
+  if (!both_down) left_T_right_valid_ = false;
+  if (!both_down || !all_fresh || !support_ || !input_.joints_valid) return;
+  left_T_right_sole_ = support_->left_T_right_sole(input_.q_rad);
+  left_T_right_valid_ = true;
+}
+
 bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool imu_trusted,
-                                              bool ft_trusted, std::span<double> tau_Nm) {
+                                              bool ft_trusted, std::uint64_t lost,
+                                              std::span<double> tau_Nm) {
   if (tau_Nm.size() < n_) return false;
   // The walking controller's own sensor input (it does not step while the supervisor damps).
   fill_input(state.stamp_ns, state);
@@ -305,22 +315,40 @@ bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool
   const bool ft_ok = ft_trusted && input_.ft[0].valid && input_.ft[1].valid;
   // The kinematics stand in for one sensor, using the other.
   if (!input_.joints_valid || (!imu_ok && !ft_ok)) return false;
+  control::JointSet unknown = 0;
   for (std::size_t i = 0; i < n_; ++i) {
     // A joint whose replies stopped: its position is old and its drive is about to go limp.
-    if (state.joints[i].missed_reads > kSupportMissedReadsMax) return false;
+    if (state.joints[i].missed_reads <= kSupportMissedReadsMax) continue;
+    const control::JointSet bit = control::joint_bit(static_cast<int>(i));
+    if ((lost & bit) == 0 || bit == 0) return false;
+    unknown |= bit;
+    input_.dq_radps[static_cast<Eigen::Index>(i)] = 0.0;
   }
   Eigen::Map<Eigen::VectorXd> tau(tau_Nm.data(), static_cast<Eigen::Index>(n_));
   control::SoleContacts contacts;
   Eigen::Quaterniond world_q_imu = input_.imu.world_q_imu;
   if (ft_ok) {
     contacts = support_->contacts_from_loads({input_.ft[0].force_N.z(), input_.ft[1].force_N.z()});
-    if (!imu_ok) world_q_imu = support_->attitude_with_sole_level(input_.q_rad, contacts.still);
   } else {
     contacts = support_->contacts_from_kinematics(input_.q_rad, world_q_imu);
   }
+  const bool both_down = contacts.loaded[0] && contacts.loaded[1];
+  record_feet(both_down, unknown == 0);
+  if (unknown != 0) {
+    // Positions that stopped coming: from the closed chain through the ground while both feet
+    // stay where they were since every joint last answered. Otherwise they are not known well
+    // enough to carry the robot by: the sole lying level (the IMU's attitude) was measured as a
+    // stand-in and dropped robots walking on one foot faster than damping alone (1.71 m/s against
+    // 1.19, a silent ankle pitch mid-step).
+    if (!both_down || !left_T_right_valid_ ||
+        !support_->fit_unknown_by_closure(input_.q_rad, left_T_right_sole_, unknown)) {
+      return false;
+    }
+  }
+  if (!imu_ok) world_q_imu = support_->attitude_with_sole_level(input_.q_rad, contacts.still);
   return support_
       ->compute_with_contacts(input_.q_rad, input_.dq_radps, world_q_imu, contacts,
-                              com_offset_.offset_heading_m(), tau)
+                              com_offset_.offset_heading_m(), tau, lost)
       .ok;
 }
 
@@ -395,6 +423,11 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
   hold_->step(now_ns, state, hold_command_);
   const control::WalkingOutput& out = walking_->step(input_);
   learn_com_offset(now_ns, out.state == control::WalkingState::kStanding);
+  // Where the feet stand from each other, for a position that may stop coming (weight_support).
+  bool all_fresh = true;
+  for (std::size_t i = 0; i < n_; ++i) all_fresh = all_fresh && state.joints[i].missed_reads == 0;
+  const control::EstimatedState& e = walking_->estimate();
+  record_feet(e.valid && e.feet[0].contact() && e.feet[1].contact(), all_fresh);
   if (out.damping) {
     ++damping_entries_;
     mode_ = Mode::kDamping;

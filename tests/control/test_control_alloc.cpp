@@ -152,6 +152,7 @@ TEST(ControlAllocations, WeightSupportAllocatesNothing) {
   double sink = 0.0;
   int ok = 0;
   long allocations = 0;
+  const Eigen::Isometry3d left_T_right = support.left_T_right_sole(q);
   {
     AllocationCounter counter;
     for (int cycle = 0; cycle < 10; ++cycle) {
@@ -167,11 +168,19 @@ TEST(ControlAllocations, WeightSupportAllocatesNothing) {
                 ? 1
                 : 0;
       sink += tau.sum();
+      // A lost drive: spared, its position fitted from the closed chain.
+      const JointSet lost = joint_bit(cycle % 12);
+      const SoleContacts both{{true, true}, 0};
+      ok += support.fit_unknown_by_closure(q, left_T_right, lost) ? 1 : 0;
+      ok += support.compute_with_contacts(q, dq, imu, both, offset.offset_heading_m(), tau, lost).ok
+                ? 1
+                : 0;
+      sink += tau.sum();
     }
     allocations = counter.count();
   }
   EXPECT_EQ(allocations, 0);
-  EXPECT_EQ(ok, 20);
+  EXPECT_EQ(ok, 40);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

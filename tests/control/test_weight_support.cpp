@@ -339,6 +339,105 @@ TEST(WeightSupport, NonFiniteOrMissizedInputsGiveNothing) {
   EXPECT_TRUE(ws.compute(q, dq, level, {150.0, 150.0}, tau).ok);
 }
 
+// A joint whose drive delivers nothing is spared: the feet's ground forces change until it needs
+// no torque, the robot still at rest on pushes inside its soles and within friction.
+TEST(WeightSupport, ALostJointNeedsNoTorqueWhileTheOtherFootTakesTheDifference) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  const SoleContacts both{{true, true}, 0};
+  const double weight_N = b.model.total_mass() * RobotModel::kStandardGravity_m_s2;
+  int checked = 0;
+  for (const Eigen::VectorXd& q : {standing(1.2, 0.1), standing(1.6, -0.05, 0.04)}) {
+    for (const char* name : {"l_ankle_pitch", "l_knee", "l_hip_pitch", "r_ankle_roll", "r_hip_roll",
+                             "r_ankle_pitch"}) {
+      const int j = b.model.require_joint(name);
+      Eigen::VectorXd nominal(kJoints);
+      ASSERT_TRUE(ws.compute_with_contacts(q, dq, b.imu(Eigen::Matrix3d::Identity()), both,
+                                           Eigen::Vector2d::Zero(), nominal)
+                      .ok);
+      Eigen::VectorXd tau(kJoints);
+      const WeightSupportResult& r =
+          ws.compute_with_contacts(q, dq, b.imu(Eigen::Matrix3d::Identity()), both,
+                                   Eigen::Vector2d::Zero(), tau, joint_bit(j));
+      ASSERT_TRUE(r.ok);
+      if (std::abs(nominal[j]) < 0.2) continue;  // nothing to spare at this posture
+      ++checked;
+      EXPECT_DOUBLE_EQ(r.redistribution, 1.0) << name;
+      EXPECT_LT(std::abs(tau[j]), 1e-2) << name << " still needs " << tau[j];
+      EXPECT_LT(r.lost_torque_Nm, 1e-2) << name;
+      const auto w = b.implied_wrenches(q, Eigen::Matrix3d::Identity(), tau);
+      EXPECT_LT(b.base_imbalance(w).norm(), 1e-2) << "not at rest without " << name;
+      EXPECT_NEAR(w[0](2) + w[1](2), weight_N, 1e-2);
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_GT(w[i](2), 0.0) << name;
+        const Eigen::Vector2d c = b.cop_sole(i, w[i]);
+        EXPECT_LE(std::abs(c.x()), 0.11 + 1e-6) << name;
+        EXPECT_LE(std::abs(c.y()), 0.055 + 1e-6) << name;
+        EXPECT_LE(w[i].head<2>().norm(), 0.5 * w[i](2) + 1e-6) << name;
+      }
+    }
+  }
+  EXPECT_GE(checked, 6);  // the postures load the joints
+}
+
+// On one foot a lost joint of the stance leg has no static alternative, and one of the lifted leg
+// carries only its own links: nothing is redistributed, the torques are the nominal ones.
+TEST(WeightSupport, OnOneFootALostJointChangesNothing) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const Eigen::VectorXd q = standing(1.2, 0.1);
+  const Eigen::VectorXd dq = Eigen::VectorXd::Zero(kJoints);
+  const SoleContacts left{{true, false}, 0};
+  Eigen::VectorXd nominal(kJoints);
+  Eigen::VectorXd tau(kJoints);
+  ASSERT_TRUE(ws.compute_with_contacts(q, dq, b.imu(Eigen::Matrix3d::Identity()), left,
+                                       Eigen::Vector2d::Zero(), nominal)
+                  .ok);
+  for (const char* name : {"l_ankle_pitch", "r_knee"}) {
+    const int j = b.model.require_joint(name);
+    const WeightSupportResult& r =
+        ws.compute_with_contacts(q, dq, b.imu(Eigen::Matrix3d::Identity()), left,
+                                 Eigen::Vector2d::Zero(), tau, joint_bit(j));
+    ASSERT_TRUE(r.ok);
+    EXPECT_EQ(r.redistribution, 0.0) << name;
+    EXPECT_LT((tau - nominal).norm(), 1e-12) << name;
+    EXPECT_NEAR(r.lost_torque_Nm, std::abs(nominal[j]), 1e-12) << name;
+  }
+}
+
+// Positions that stopped coming, found again from the closed chain through the ground: the feet
+// stay where they were, so the other leg's measured joints fix the sole the lost joints carry;
+// exact for half a leg out of reach at once (knee and both ankle joints), with no IMU.
+TEST(WeightSupport, UnknownPositionsComeBackFromTheClosedChain) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const int l_knee = b.model.require_joint("l_knee");
+  const int l_ankle_pitch = b.model.require_joint("l_ankle_pitch");
+  const int l_ankle_roll = b.model.require_joint("l_ankle_roll");
+  const int r_hip_roll = b.model.require_joint("r_hip_roll");
+  const JointSet lower_left =
+      joint_bit(l_knee) | joint_bit(l_ankle_pitch) | joint_bit(l_ankle_roll);
+  // Recorded while every joint answered; the lost joints' last replies are then 0.15 rad off.
+  const Eigen::VectorXd truth = standing(0.8, 0.1, 0.03);
+  const Eigen::Isometry3d left_T_right = ws.left_T_right_sole(truth);
+  for (const JointSet unknown : {lower_left, joint_bit(r_hip_roll)}) {
+    Eigen::VectorXd q = truth;
+    for (int j = 0; j < kJoints; ++j) {
+      if (unknown & joint_bit(j)) q[j] += 0.15;  // the last replies, since moved on
+    }
+    ASSERT_TRUE(ws.fit_unknown_by_closure(q, left_T_right, unknown));
+    EXPECT_LT((q - truth).norm(), 1e-6);
+  }
+  // Unknown joints in both legs (nothing measured to hold the chain), or none: no fit.
+  Eigen::VectorXd q = truth;
+  EXPECT_FALSE(ws.fit_unknown_by_closure(q, left_T_right, lower_left | joint_bit(r_hip_roll)));
+  EXPECT_FALSE(ws.fit_unknown_by_closure(q, left_T_right, 0));
+  EXPECT_EQ(q, truth);
+  q[l_knee] = std::nan("");
+  EXPECT_FALSE(ws.fit_unknown_by_closure(q, left_T_right, lower_left));
+}
+
 TEST(WeightSupport, RejectsBadParametersAndUnknownFrames) {
   Bench b;
   WeightSupportParams p;
@@ -346,6 +445,9 @@ TEST(WeightSupport, RejectsBadParametersAndUnknownFrames) {
   EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
   p = {};
   p.com_velocity_gain = -1.0;
+  EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
+  p = {};
+  p.friction_coefficient = 0.0;
   EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
   EXPECT_THROW(WeightSupport(b.model, {"l_sole", "no_sole"}, "imu_link", {}), std::runtime_error);
 }

@@ -19,8 +19,12 @@
 //   IMU or F/T silent at 8 walking phases        -               0.73-0.89 m/s    0.51-0.91 m/s
 //   torso CoM 2-4 cm off / torso 20 % heavier    -               0.49-1.07 m/s    0.47-0.53 m/s
 //   (standing; walking 0.76-0.86)
-//   dead drive, limp or silent: 6 joints x 3 t   0.81-1.01 m/s   (damping alone)
-//   bus down (4 buses; 3 drives limp)            0.83-1.11 m/s   (damping alone)
+//   dead drive standing, limp or silent          0.81-1.01 m/s   (damping alone)  0.51-0.87 m/s
+//   (7 joints; the support spares it, held)
+//   hip bus down (3 drives limp, with the IMU)   0.83 m/s        (damping alone)  0.51 m/s
+//   lower-leg bus down (3 drives, the foot F/T)  1.11 m/s        (damping alone)  1.08-1.09 m/s
+//   limp while walking (5 joints x 4 phases)     0.78-1.32 m/s   (damping alone)  0.51-1.16 m/s
+//   silent while walking (5 joints x 4 phases)   0.80-1.32 m/s   (damping alone)  0.51-1.45 m/s
 //   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s      2.0-2.5 m/s
 //
 // (damping kd 5 N*m*s/rad on every joint, the drives' largest.)
@@ -28,15 +32,20 @@
 // A silent IMU or F/T sensor is left out of the support: the attitude that puts the loaded sole
 // level stands in for the IMU, the soles' heights for the foot loads (weight_support.hpp).
 //
-// Known limits, printed and not held to 1 m/s: a drive that falls silent, reports an error or
-// overheats does not deliver its share of the statics (and a silent one's last position makes them
-// wrong), so its fault gets damping alone: worst 1.01 m/s standing, a dead ankle pitch; 0.84-1.28
-// m/s limp while walking (4 joints x 4 phases). Sparing the dead joint was measured twice and not
-// kept: ground forces chosen so that it needs no torque (0.64 m/s for a limp hip pitch but 1.68
-// m/s for a silent one), and each foot's CoP moved onto the line where its leg needs none from
-// the dead joint (standing 0.64-1.04 m/s, walking 0.64-1.78 m/s). A push far beyond recovery has
-// the robot falling at well over 1 m/s before the fall is detected, and damping does not stop a
-// fall in progress (that needs a falling strategy).
+// A drive that falls silent, reports an error or overheats is spared by the support: the feet's
+// ground forces change until its joint needs no torque (weight_support.hpp), a silent one's
+// position comes back from the closed chain through the ground, and the support is held while the
+// fault lasts: with a dead hip drive the fold does not rest on its stops once the support has
+// gone (measured: 1.06-1.09 m/s when it faded, the dead joint the only one free and undamped).
+// A silent joint's position is trusted only from the closed chain (both feet down since it last
+// answered); otherwise, and when sparing it unloads its foot (a silent knee standing), the
+// support refuses and the robot gets damping alone.
+// Known limits, printed and not held to 1 m/s: a drive dying while walking (limp: 3 of 20
+// joint/phase cases over 1 m/s, worst 1.16; silent: 5 of 20, worst 1.45 m/s, a hip pitch in
+// double support), a lower-leg bus down (1.08-1.09 m/s), a shutdown after a dead hip drive
+// (1.08 m/s, the support then fades). A push far beyond recovery has the robot falling at well
+// over 1 m/s before the fall is detected, and damping does not stop a fall in progress (that needs
+// a falling strategy).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -94,6 +103,20 @@ double max_descent(SupervisedRun& r, const char* what) {
       r.runner.simulator().truth().base_pos_m[2],
       static_cast<unsigned long long>(r.supervisor.counters().supported_damping_cycles));
   return rep.max_pelvis_descent_speed_mps;
+}
+
+// Every drive damped (kp 0, kd > 0) and still carrying the weight: a fault that lost a drive
+// holds the support while it lasts.
+void expect_damped_and_held(SupervisedRun& r) {
+  EXPECT_EQ(r.supervisor.state(), SupervisorState::kFault);
+  double ff = 0.0;
+  for (const hal::JointCommand& jc : r.runner.core().command().joints) {
+    if (jc.request == hal::DriveRequest::kNone) continue;
+    EXPECT_EQ(jc.kp_Nm_per_rad, 0.0);
+    EXPECT_GT(jc.kd_Nm_s_per_rad, 0.0);
+    ff = std::max(ff, std::abs(jc.tau_ff_Nm));
+  }
+  EXPECT_GT(ff, 1.0);
 }
 
 // Every drive damped at the end, kp 0, the support gone.
@@ -162,46 +185,81 @@ INSTANTIATE_TEST_SUITE_P(
         StandingCase{"ft_silent", "faults: [{t_s: 6.0, kind: silent, sensor: l_foot}]\n", 0}),
     [](const ::testing::TestParamInfo<StandingCase>& i) { return std::string(i.param.name); });
 
-// Known limit: a drive that fell silent, reports an error or overheats does not deliver its share
-// of the statics, so its fault gets damping alone; the leg it belongs to folds.
-class OpenGroundDeadDrive : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};
+// A drive that falls silent or reports an error delivers nothing: the weight support spares it
+// (the other joints and the ground forces take its share; a silent one's position comes from the
+// closed chain through the ground), and the robot is lowered onto its feet like any other. A
+// silent knee is the exception measured: sparing it unloads its foot, the closed chain is then
+// not trusted, and it gets damping alone.
+struct DeadDriveCase {
+  const char* kind;
+  const char* joint;
+  bool held;  // the support carries it to the end; false: damping alone
+};
 
-TEST_P(OpenGroundDeadDrive, GetsDampingAlone) {
-  const auto [kind, joint] = GetParam();
+class OpenGroundDeadDrive : public ::testing::TestWithParam<DeadDriveCase> {};
+
+TEST_P(OpenGroundDeadDrive, IsSparedAndTheRobotLoweredNotDropped) {
+  const auto [kind, joint, held] = GetParam();
   const std::string fault =
       std::string("faults: [{t_s: 6.0, kind: ") + kind + ", joint: " + joint + "}]\n";
-  SupervisedRun r(test::scenario(open_ground(14.0, fault)), "walking");
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, fault)), "walking");
   arm_and_stand(r);
   run_to_end(r);
   ASSERT_FALSE(r.supervisor.fault_history().empty());
   const Issue issue = r.supervisor.fault_history().front().issue;
   EXPECT_TRUE(issue == Issue::kJointSilent || issue == Issue::kDriveError) << to_string(issue);
-  EXPECT_EQ(r.supervisor.counters().supported_damping_cycles, 0u);
-  const double v = max_descent(r, (std::string(kind) + " " + joint).c_str());
-  EXPECT_LT(v, std::sqrt(2.0 * 9.81 * 0.54));  // slower than a free fall from its height
-  expect_damped(r);
+  EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
+  EXPECT_LT(max_descent(r, (std::string(kind) + " " + joint).c_str()), 1.0);
+  if (held) {
+    expect_damped_and_held(r);
+  } else {
+    expect_damped(r);
+  }
+}
+
+// Known limit: a shutdown then fades the support, and a robot without a hip drive does not rest
+// on its joint stops: it folds on (measured 1.08 m/s, a silent hip roll).
+TEST(OpenGroundDeadDrive, AShutdownThenFadesTheSupportAndEndsOff) {
+  SupervisedRun r(
+      test::scenario(open_ground(30.0, "faults: [{t_s: 6.0, kind: silent, joint: l_hip_roll}]\n")),
+      "walking");
+  arm_and_stand(r);
+  r.run_until(16.0);
+  expect_damped_and_held(r);
+  r.supervisor.request_shutdown();
+  run_to_end(r);
+  EXPECT_EQ(r.supervisor.state(), SupervisorState::kOff);
+  EXPECT_LT(max_descent(r, "silent l_hip_roll, then shutdown"), std::sqrt(2.0 * 9.81 * 0.54));
 }
 
 INSTANTIATE_TEST_SUITE_P(Drives, OpenGroundDeadDrive,
-                         ::testing::Values(std::pair{"silent", "l_knee"},
-                                           std::pair{"limp", "r_hip_pitch"},
-                                           std::pair{"limp", "l_ankle_pitch"}));
+                         ::testing::Values(DeadDriveCase{"silent", "l_knee", false},
+                                           DeadDriveCase{"limp", "r_hip_pitch", true},
+                                           DeadDriveCase{"limp", "l_ankle_pitch", true},
+                                           DeadDriveCase{"silent", "r_ankle_pitch", true},
+                                           DeadDriveCase{"silent", "l_hip_roll", true},
+                                           DeadDriveCase{"limp", "r_knee", true},
+                                           DeadDriveCase{"silent", "r_ankle_roll", true}),
+                         [](const ::testing::TestParamInfo<DeadDriveCase>& i) {
+                           return std::string(i.param.kind) + "_" + i.param.joint;
+                         });
 
-// Known limit: a bus that goes down takes its drives out of reach (and a sensor with them); they
-// go limp by their own watchdog (hal/PROTOCOLS.md), half a leg, and the other drives get damping
-// alone.
+// A bus that goes down takes its drives out of reach (and a sensor with them); they go limp by
+// their own watchdog (hal/PROTOCOLS.md), half a leg, which the support spares: a hip's three
+// drives, held (0.51 m/s). Known limit: a lower leg's, whose foot unloads as they are spared; the
+// closed chain is then not trusted and the robot gets damping alone (1.08-1.09 m/s).
 class OpenGroundBusDown : public ::testing::TestWithParam<int> {};
 
-TEST_P(OpenGroundBusDown, GetsDampingAlone) {
+TEST_P(OpenGroundBusDown, HalfALegIsSpared) {
   const auto bus = static_cast<std::size_t>(GetParam());
-  SupervisedRun r(test::scenario(open_ground(14.0)), "walking");
+  SupervisedRun r(test::scenario(open_ground(kDuration_s)), "walking");
   arm_and_stand(r);
   r.run_until(6.0);
   r.runner.wire(bus).set_down(true);
   run_to_end(r);
   ASSERT_FALSE(r.supervisor.fault_history().empty());
   EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kBusError);
-  EXPECT_EQ(r.supervisor.counters().supported_damping_cycles, 0u);
+  EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
   const double v = max_descent(r, ("bus " + r.robot.buses[bus].name + " down").c_str());
   EXPECT_LT(v, std::sqrt(2.0 * 9.81 * 0.54));  // slower than a free fall from its height
   EXPECT_EQ(r.supervisor.state(), SupervisorState::kFault);
@@ -290,12 +348,12 @@ INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingSensorSilent,
                                            std::pair{"l_foot", 1.0}, std::pair{"l_foot", 1.4},
                                            std::pair{"r_foot", 1.8}, std::pair{"r_foot", 2.2}));
 
-// Known limit: a drive going limp while walking (damping alone), at the phases where it is worst
-// (measured 0.84-1.28 m/s over 4 joints x 4 phases).
+// Known limit: a drive going limp while walking, spared by the support, at the phases where it
+// was worst with damping alone (1.24-1.28 m/s then).
 class OpenGroundWalkingDeadDrive : public ::testing::TestWithParam<std::pair<const char*, double>> {
 };
 
-TEST_P(OpenGroundWalkingDeadDrive, GetsDampingAlone) {
+TEST_P(OpenGroundWalkingDeadDrive, IsSpared) {
   const auto [joint, walk_s] = GetParam();
   SupervisedRun r(
       test::scenario(open_ground(kDuration_s,
@@ -304,11 +362,11 @@ TEST_P(OpenGroundWalkingDeadDrive, GetsDampingAlone) {
   walk_to_end(r);
   ASSERT_FALSE(r.supervisor.fault_history().empty());
   EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kDriveError);
-  EXPECT_EQ(r.supervisor.counters().supported_damping_cycles, 0u);
+  EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
   char what[64];
   std::snprintf(what, sizeof what, "limp %s %.1f s into the walk", joint, walk_s);
   EXPECT_LT(max_descent(r, what), std::sqrt(2.0 * 9.81 * 0.54));
-  expect_damped(r);
+  expect_damped_and_held(r);
 }
 
 INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingDeadDrive,

@@ -656,14 +656,24 @@ TEST(Supervisor, NoWeightSupportForUnreachableDrivesOrAfterAFailedArm) {
     expect_damping(rig);
   }
   {
-    // A bus going down takes its drives out of reach: damping alone.
+    // A bus going down takes its drives out of reach: the support is asked to spare them, and
+    // they get no share of it.
     SupervisorRig rig(true);
     arm_with_support(rig);
     rig.wires[1]->set_down(true);
     rig.cycles(5);
     ASSERT_EQ(last_fault(rig).issue, Issue::kBusError);
-    expect_damping(rig);
-    EXPECT_EQ(rig.supervisor->counters().supported_damping_cycles, 0u);
+    std::uint64_t on_bus = 0;
+    for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) {
+      const bool lost = rig.robot.joints[j].bus == 1;
+      if (lost) on_bus |= std::uint64_t{1} << j;
+      EXPECT_DOUBLE_EQ(rig.command().joints[j].tau_ff_Nm, lost ? 0.0 : 5.0)
+          << rig.robot.joints[j].name;
+      EXPECT_EQ(rig.command().joints[j].kp_Nm_per_rad, 0.0);
+    }
+    ASSERT_NE(on_bus, 0u);
+    EXPECT_EQ(rig.scripted->last_trust.lost_joints, on_bus);
+    EXPECT_GT(rig.supervisor->counters().supported_damping_cycles, 0u);
   }
   {
     // Support that could not be computed once is not taken up again in the same episode.
@@ -680,6 +690,37 @@ TEST(Supervisor, NoWeightSupportForUnreachableDrivesOrAfterAFailedArm) {
     expect_damping(rig);
     EXPECT_EQ(rig.scripted->support_calls, calls);
   }
+}
+
+// A drive that falls silent is spared by the support (it is named to it, its share is not
+// commanded), and the support is held, not faded, while the fault lasts: the robot without it
+// need not rest on its joint stops. A shutdown then fades it and ends off; re-arming clears it.
+TEST(Supervisor, ADeadDriveIsSparedAndTheSupportHeldUntilShutdown) {
+  SupervisorRig rig(true);
+  arm_with_support(rig);
+  const std::size_t knee = rig.joint("l_knee");
+  rig.drive(knee).respond = false;
+  rig.cycles(10);
+  ASSERT_EQ(last_fault(rig).issue, Issue::kJointSilent);
+  EXPECT_EQ(rig.scripted->last_trust.lost_joints, std::uint64_t{1} << knee);
+  const SupervisorSettings& s = rig.robot.supervisor;
+  const double t0 = rig.t_s();
+  while (rig.t_s() - t0 < s.lower_time_s + s.support_hold_s + s.support_fade_s + 1.0) rig.cycle();
+  ASSERT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  for (std::size_t j = 0; j < rig.robot.joints.size(); ++j) {
+    EXPECT_DOUBLE_EQ(rig.command().joints[j].tau_ff_Nm, j == knee ? 0.0 : 5.0)
+        << rig.robot.joints[j].name;
+    EXPECT_EQ(rig.command().joints[j].kp_Nm_per_rad, 0.0);
+  }
+  rig.supervisor->request_shutdown();
+  bool faded = false;
+  for (int i = 0; i < 20000 && rig.supervisor->state() != SupervisorState::kOff; ++i) {
+    rig.cycle();
+    const double tau = rig.command().joints[0].tau_ff_Nm;
+    if (rig.supervisor->state() == SupervisorState::kShutdownDamping && tau < 5.0) faded = true;
+  }
+  EXPECT_TRUE(faded);
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kOff);
 }
 
 // While the support lets the robot down, shutdown waits: drives leave motor mode only after the

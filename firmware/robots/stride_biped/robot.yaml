@@ -55,7 +55,8 @@
 #                         [2] by the damping's velocity reference while the weight is carried,
 #                         which also closes on the path's position at lowering_tracking_per_s
 #                         [0; 1/s, <= 20], support_hold_s [0.5] more, then the support fades over
-#                         support_fade_s [3] (0: damping alone, no support)
+#                         support_fade_s [3] (0: damping alone, no support); after a fault that
+#                         lost a drive the support is held until shutdown or re-arm
 #
 # Bus budget (every frame counted worst case with bit stuffing, Davis et al. 2007: 135 bits for
 # 8 data bytes; see hal/include/stride/hal/bus_load.hpp). Per joint per cycle one command and one
@@ -245,7 +246,7 @@ realtime:
 # The supervisor. Damping on a fault is kp = 0 with these kd, plus the weight support and the
 # lowering path below: the robot folds onto its feet instead of dropping (pelvis descent <= 1 m/s,
 # checked in simulation by tests/supervisor, on the gantry and on open ground). Every joint gets the
-# drives' largest kd: damping alone is all a fault with a dead drive or a stale sensor gets.
+# drives' largest kd: it is all that slows a robot the support cannot carry.
 supervisor:
   ramp_time_s: 2.0
   arm_probe_timeout_s: 0.2

@@ -197,7 +197,7 @@ realtime:
 # The supervisor. Damping on a fault is kp = 0 with these kd, plus the weight support and the
 # lowering path: the robot folds onto its feet instead of dropping (pelvis descent <= 1 m/s,
 # checked in simulation by tests/supervisor). Every joint gets
-# the drives' largest kd: damping alone is all a fault with a dead drive or a stale sensor gets.
+# the drives' largest kd: it is all that slows a robot the support cannot carry.
 supervisor:
   ramp_time_s: 2.0
   arm_probe_timeout_s: 0.2

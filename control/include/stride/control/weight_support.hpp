@@ -35,6 +35,16 @@
 // the one that puts the most loaded sole level; the feet on the ground are those whose soles lie
 // within contact_height_tol_m of the lowest, at the IMU's attitude (the flat-ground contact
 // assumption of kinematic contact detection: the heights are exact where the sole is flat).
+// Without one of its drives (a drive that fell silent, reports an error, overheats or sits on a
+// bus that went down): that joint delivers no torque, so the ground forces are changed until it
+// needs none, where the other foot can take the difference. The change is the smallest (weighted:
+// moments, i.e. CoP shifts, before load shifts before horizontal forces) that keeps the total
+// wrench on the robot and zeroes the lost joints' torques: an equality-constrained least-squares
+// problem, solved by its normal equations with the constraints as stiff penalties. It is applied as
+// far as the contacts allow (each foot's load positive, its CoP in its sole, its friction within
+// a cone). A lost joint's position, when its replies stopped, is found again from the closed chain
+// through the ground: the feet where they were when it last answered, the other leg's joints
+// measured (a Gauss-Newton fit of least change).
 // Real-time contract: compute() and the contact and attitude functions are allocation free and do
 // not throw.
 #pragma once
@@ -42,10 +52,15 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cstdint>
 
 #include "stride/control/robot_model.hpp"
 
 namespace stride::control {
+
+// Joints whose drives deliver no torque: bit j for the model's joint j (the first 64 joints).
+using JointSet = std::uint64_t;
+constexpr JointSet joint_bit(int j) { return j >= 0 && j < 64 ? JointSet{1} << j : 0; }
 
 struct WeightSupportParams {
   double foot_length_m = 0.22;  // the sole rectangle the CoP is clamped into
@@ -53,6 +68,7 @@ struct WeightSupportParams {
   double contact_min_N = 20.0;         // a foot carries weight above this normal load
   double com_velocity_gain = 1.0;      // 0: CoP under the CoM; 1: on the DCM
   double contact_height_tol_m = 0.01;  // kinematic contacts: this close to the lowest sole
+  double friction_coefficient = 0.5;   // the cone the lost joints' redistribution stays in
 };
 
 // The feet that carry weight, and the one held still to measure the CoM's velocity (the most
@@ -69,6 +85,11 @@ struct WeightSupportResult {
   Eigen::Vector3d com_velocity_mps = Eigen::Vector3d::Zero();  // the loaded sole held still
   // Where the CoM's ground projection had to be moved to lie in the soles (0: it lies in them).
   double cop_clamp_m = 0.0;
+  // Lost joints: the share of the redistribution the contacts allowed (1: all, the lost joints
+  // need no torque; 0: none, or no lost joint in a loaded leg while the other foot is loaded), and
+  // the largest torque a lost joint would still have needed.
+  double redistribution = 0.0;
+  double lost_torque_Nm = 0.0;
 };
 
 class WeightSupport {
@@ -90,11 +111,26 @@ class WeightSupport {
   // The same with the feet on the ground given (e.g. from contacts_from_kinematics()), and the
   // model CoM's error (true minus model, in the pelvis heading frame: com_offset_estimator.hpp)
   // added to the CoM the CoP is placed by.
+  // `lost`: joints that deliver no torque; their tau_Nm entries are the torque they would still
+  // have needed (0 once the redistribution is complete) and are not to be commanded.
   const WeightSupportResult& compute_with_contacts(
       const Eigen::Ref<const Eigen::VectorXd>& q_rad,
       const Eigen::Ref<const Eigen::VectorXd>& dq_radps, const Eigen::Quaterniond& world_q_imu,
       const SoleContacts& contacts, const Eigen::Vector2d& com_offset_heading_m,
-      Eigen::Ref<Eigen::VectorXd> tau_Nm);
+      Eigen::Ref<Eigen::VectorXd> tau_Nm, JointSet lost = 0);
+
+  // The right sole's pose in the left sole's frame at the posture (identity for non-finite or
+  // missized joints): recorded while every joint answers, so that a position that stops coming
+  // can be found again from the other leg while both feet stay where they were.
+  Eigen::Isometry3d left_T_right_sole(const Eigen::Ref<const Eigen::VectorXd>& q_rad);
+  // The positions of the joints in `unknown`, all in one leg, that put the soles at
+  // `left_T_right` from each other (the closed chain through the ground: exact for up to six
+  // joints of the leg), starting from and written into q_rad. False (q_rad unchanged) when the
+  // unknown joints are in both legs or none, or for non-finite inputs or results.
+  bool fit_unknown_by_closure(Eigen::Ref<Eigen::VectorXd> q_rad,
+                              const Eigen::Isometry3d& left_T_right, JointSet unknown);
+  // The joints between the pelvis and sole `side` (0 left, 1 right).
+  JointSet leg_joints(int side) const { return side == 0 || side == 1 ? leg_[side] : 0; }
 
   // Feet above contact_min_N of normal load (non-finite loads: not loaded).
   SoleContacts contacts_from_loads(const std::array<double, 2>& fz_N) const;
@@ -117,13 +153,20 @@ class WeightSupport {
 
   RobotModel model_;
   WeightSupportParams params_;
+  // The lost joints' torques zeroed by changing the feet's wrenches (both loaded), as far as the
+  // contacts allow; returns the share applied.
+  double redistribute(JointSet lost, std::array<Eigen::Matrix<double, 6, 1>, 2>& wrench);
+
   std::array<int, 2> sole_{-1, -1};
+  std::array<JointSet, 2> leg_{};
+  std::array<Eigen::MatrixXd, 2> J_sole_;
   int imu_ = -1;
   Eigen::Matrix3d pelvis_R_imu_ = Eigen::Matrix3d::Identity();
   Eigen::VectorXd g_;
   Eigen::MatrixXd J_;
   Eigen::MatrixXd J_com_;
   Eigen::VectorXd nu_;
+  Eigen::VectorXd q_fit_;
   WeightSupportResult out_;
 };
 

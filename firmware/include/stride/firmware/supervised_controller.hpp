@@ -26,9 +26,12 @@ class SupervisedController {
   virtual bool estimate_finite() const { return true; }
 
   // Which of the robot's sensors the supervisor still trusts this cycle (fresh and finite).
+  // And which joints' drives deliver nothing (bit j: the config's joint j): silent, in error,
+  // overheated or on a bus out of reach. The support spares them (control/weight_support.hpp).
   struct SensorTrust {
     bool imu = true;
     bool ft = true;  // every F/T sensor
+    std::uint64_t lost_joints = 0;
   };
 
   // Joint torques (the config's joint order) that carry the robot's weight at the posture `state`

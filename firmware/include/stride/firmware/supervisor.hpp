@@ -27,10 +27,13 @@
 //               velocity reference follows a minimum-jerk path to supervisor.lowered_posture
 //               (lower_time_s) and closes on its position (lowering_tracking_per_s, bounded),
 //               is held (support_hold_s), then fades out (support_fade_s).
-//               Damping alone after a fault whose drive cannot deliver, after a failed arm
-//               attempt, or once the support could not be computed (a joint's measurement
-//               missing or corrupt, neither IMU nor F/T trusted). A stale or corrupt IMU or F/T
-//               sensor is left out of the support (the leg kinematics stand in for it).
+//               A drive that cannot deliver (a fault: silent, in error, overheated, on a bus
+//               out of reach) is named to the support, which spares it (SensorTrust::
+//               lost_joints), and gets no share of it; the support is then held rather than
+//               faded while the fault lasts. Damping alone after a failed arm attempt, or once
+//               the support could not be computed (a working joint's measurement missing or
+//               corrupt, neither IMU nor F/T trusted). A stale or corrupt IMU or F/T sensor is
+//               left out of the support (the leg kinematics stand in for it).
 //   fault       the same damping (and lowering), latched, with the reason recorded. An arm
 //               command clears it by arming again (probing re-checks everything, e.g. that a bus
 //               is back).
@@ -296,6 +299,8 @@ class Supervisor final : public Controller {
   // fault allows it, and the torques of this cycle.
   std::int64_t damping_since_ns_ = -1;
   bool support_allowed_ = true;
+  std::uint64_t lost_joints_ = 0;  // drives that cannot deliver, this damping episode (bit: joint)
+  double support_held_s_ = 0.0;    // how long the fade was put off for them
   std::array<double, hal::kMaxJoints> support_tau_Nm_{};
   std::array<double, hal::kMaxJoints> lower_from_rad_{};  // NaN: no velocity reference
   bool lower_from_pending_ = false;                       // taken at the first damping cycle

@@ -69,10 +69,12 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   const control::SensorInput& sensor_input() const { return input_; }
   std::uint64_t late_rejections() const { return late_rejections_; }
   // SupervisedController::weight_support: the torques that carry the weight at the measured
-  // posture (control::WeightSupport). Cycle's thread; allocation free.
+  // posture (control::WeightSupport), sparing the `lost` joints (bit j: joint j). Cycle's thread;
+  // allocation free.
   bool weight_support(const hal::RobotState& state, bool imu_trusted, bool ft_trusted,
-                      std::span<double> tau_Nm);
-  // weight_support() refuses once a joint has missed more replies in a row than this.
+                      std::uint64_t lost, std::span<double> tau_Nm);
+  // weight_support() refuses once a joint not in `lost` has missed more replies in a row than
+  // this; a lost one's position is then fitted (its sole level at the IMU's attitude).
   static constexpr std::uint32_t kSupportMissedReadsMax = 2;
 
  private:
@@ -100,6 +102,11 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   // support places its CoP by the corrected CoM.
   control::ComOffsetEstimator com_offset_;
   std::int64_t com_offset_last_ns_ = -1;
+  // The right sole in the left sole's frame, recorded while both feet are down and every joint
+  // answers; forgotten when a foot leaves the ground.
+  void record_feet(bool both_down, bool all_fresh);
+  Eigen::Isometry3d left_T_right_sole_ = Eigen::Isometry3d::Identity();
+  bool left_T_right_valid_ = false;
   PostureHold startup_;
   PostureHold recovery_;
   PostureHold* hold_;  // the one running in kStartup
