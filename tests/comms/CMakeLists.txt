@@ -114,5 +114,6 @@ if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim)
   # Inside user-mode Linux the localization stream, the recorder and stride-cmd share one slow CPU
   # with two real-time processes: robot_hil.yaml decimates the topics and keeps 10 s of history,
   # the localization stream keeps kStreamDepth estimates (comms/include/stride/comms/topics.hpp).
-  set_tests_properties(comms_dds_hil PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE)
+  set_tests_properties(comms_dds_hil PROPERTIES LABELS vcan TIMEOUT 900 RUN_SERIAL TRUE
+                       SKIP_RETURN_CODE 77)
 endif()

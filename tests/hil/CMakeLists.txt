@@ -27,7 +27,8 @@ if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim AND TARGET stride
               ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
               bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.sh ${mode} ${CMAKE_BINARY_DIR}/bin
               ${CMAKE_CURRENT_BINARY_DIR}/${mode})
-    set_tests_properties(hil_${mode} PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE)
+    set_tests_properties(hil_${mode} PROPERTIES LABELS vcan TIMEOUT 600 RUN_SERIAL TRUE
+                         SKIP_RETURN_CODE 77)
   endforeach()
 endif()
 

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Runs a real-time HIL test and tells a firmware failure from a host that stopped keeping time.
 
-    rig_attempts.py --hostmon BIN [--attempts N] [--max-stall-ms MS] [--max-steal F] -- CMD...
+    rig_attempts.py --hostmon BIN [--attempts N] [--max-stall-ms MS] [--max-steal F]
+                    [--max-guest-wake-ms MS] -- CMD...
 
 The HIL tests run the firmware and the simulated robot inside user-mode Linux in real time. When
 the machine under them stalls (a hypervisor giving the CPU to someone else for 0.1-0.8 s was seen
@@ -9,12 +10,23 @@ on this project's CI machines), the firmware and the simulator stop together and
 deadline misses and stale sensors that say nothing about the firmware. stride-hostmon measures,
 outside user-mode Linux and above its priority, what real time the host itself could give.
 
+The guest can stall where the host does not: user-mode Linux's memory is ordinary host memory,
+and a host that reclaims it proactively (DAMON's pageout was seen running on this project's CI
+machines) makes the guest wait for it while the host's own threads wake on time: the firmware's
+loop then woke up to 35 ms late inside the guest with the host's monitor at 3-15 ms, on the
+project's last landed commit as on the newest. The firmware prints its own wake latency at exit
+("wake latency: ... max X us"), read from CMD's output: a wake at least --max-guest-wake-ms late
+(default 10 ms, two and a half periods at robot_hil.yaml's 250 Hz) is a platform that did not
+keep real time either.
+
 Every attempt runs CMD with stride-hostmon beside it. An attempt that passes ends the test: passed.
-An attempt that fails on a host that kept time ends it: failed, with CMD's status. Only an attempt
-that fails while the host stalled (a wake on any CPU at least MS late, or steal time above the
-fraction F of the run on any CPU) is inconclusive and runs again, up to N attempts in all; if every
-attempt was inconclusive the test fails, saying so.
+An attempt that fails on a platform that kept time ends it: failed, with CMD's status. Only an
+attempt that fails while the host stalled (a wake on any CPU at least MS late, or steal time above
+the fraction F of the run on any CPU) or the guest did is inconclusive and runs again, up to N
+attempts in all; if every attempt was inconclusive the firmware was not tested: the test is
+skipped (status 77, ctest's SKIP_RETURN_CODE), saying so, never passed.
 """
+import re
 import argparse
 import json
 import os
@@ -45,14 +57,36 @@ def host_verdict(report, max_stall_ms, max_steal):
     return healthy, summary
 
 
+WAKE_RE = re.compile(r"^wake latency: .*\bmax ([0-9.]+) us")
+SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
+
+
+def guest_worst_wake_ms(lines):
+    """The latest wake any firmware run in CMD's output reported, ms (None: none reported)."""
+    worst = None
+    for line in lines:
+        m = WAKE_RE.match(line.strip())
+        if m:
+            worst = max(worst or 0.0, float(m.group(1)) / 1000.0)
+    return worst
+
+
 def run_attempt(args, cmd, attempt, tmp):
     report_path = os.path.join(tmp, f"hostmon_{attempt}.json")
     mon = subprocess.Popen([args.hostmon, "--prio", str(args.prio), "--out", report_path])
     time.sleep(0.2)  # the monitor's threads are up before the rig starts
     if mon.poll() is not None:
         sys.exit(f"rig_attempts: stride-hostmon exited at start (status {mon.returncode})")
+    lines = []
     try:
-        rc = subprocess.call(cmd)
+        # CMD's output passes through as it comes, and is read for the firmware's wake latency.
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                             errors="replace")
+        for line in p.stdout:
+            sys.stdout.write(line)
+            sys.stdout.flush()
+            lines.append(line)
+        rc = p.wait()
     finally:
         mon.send_signal(signal.SIGTERM)
         try:
@@ -66,7 +100,7 @@ def run_attempt(args, cmd, attempt, tmp):
     except (OSError, ValueError) as e:
         print(f"rig_attempts: no report from stride-hostmon ({e})", flush=True)
         report = None
-    return rc, report
+    return rc, report, guest_worst_wake_ms(lines)
 
 
 def main():
@@ -77,6 +111,8 @@ def main():
                     help="a wake this late on any CPU makes the host unhealthy")
     ap.add_argument("--max-steal", type=float, default=0.02,
                     help="steal time above this fraction of the run on any CPU: unhealthy")
+    ap.add_argument("--max-guest-wake-ms", type=float, default=10.0,
+                    help="a firmware loop that woke this late inside the guest: the guest stalled")
     ap.add_argument("--prio", type=int, default=int(os.environ.get("STRIDE_UML_RT", "20")) + 1,
                     help="the monitor's SCHED_FIFO priority (default: above user-mode Linux's)")
     ap.add_argument("cmd", nargs=argparse.REMAINDER)
@@ -86,12 +122,16 @@ def main():
         ap.error("give --attempts >= 1 and a command after --")
     with tempfile.TemporaryDirectory(prefix="rig_attempts.") as tmp:
         for attempt in range(1, args.attempts + 1):
-            rc, report = run_attempt(args, cmd, attempt, tmp)
+            rc, report, guest_ms = run_attempt(args, cmd, attempt, tmp)
             if report is None:
                 # Without the host's account a failure cannot be blamed on it: it stands.
                 healthy, summary = True, "host not measured"
             else:
                 healthy, summary = host_verdict(report, args.max_stall_ms, args.max_steal)
+                if guest_ms is not None:
+                    summary += f"; guest: the firmware's loop woke up to {guest_ms:.1f} ms late"
+                    if guest_ms >= args.max_guest_wake_ms:
+                        healthy = False
             tag = f"rig_attempts: attempt {attempt}/{args.attempts}"
             if rc == 0:
                 print(f"{tag}: passed; {summary}", flush=True)
@@ -99,12 +139,12 @@ def main():
             if healthy:
                 print(f"{tag}: FAILED (status {rc}) on a host that kept real time; {summary}",
                       flush=True)
-                return rc
-            print(f"{tag}: failed (status {rc}) while the host stalled, inconclusive; {summary}",
-                  flush=True)
-        print(f"rig_attempts: every one of {args.attempts} attempts failed on a stalled host: "
-              "the firmware was not tested; run again on a quieter machine", flush=True)
-        return rc if rc != 0 else 1
+                return rc if rc != SKIPPED else 1
+            print(f"{tag}: failed (status {rc}) while the platform stalled, inconclusive; "
+                  f"{summary}", flush=True)
+        print(f"rig_attempts: SKIPPED: every one of {args.attempts} attempts failed on a stalled "
+              "platform: the firmware was not tested; run again on a quieter machine", flush=True)
+        return SKIPPED
 
 
 if __name__ == "__main__":

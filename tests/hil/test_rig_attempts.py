@@ -68,11 +68,14 @@ class Attempts(unittest.TestCase):
     def tearDown(self):
         self.tmp.cleanup()
 
-    def run_with(self, stall_ms, pass_on_attempt):
-        """rig_attempts over a command that fails until attempt pass_on_attempt (0: never)."""
+    def run_with(self, stall_ms, pass_on_attempt, guest_wake_us=None):
+        """rig_attempts over a command that fails until attempt pass_on_attempt (0: never),
+        printing the firmware's wake latency line with guest_wake_us as its max (None: no line)."""
         with open(self.mon + ".stall", "w") as f:
             f.write(str(stall_ms))
-        cmd = ('n=$(( $(cat %s 2>/dev/null || echo 0) + 1 )); echo $n > %s; '
+        wake = ("echo 'wake latency: n=100 mean 1.0 us, p50 1.0 us, p99 2.0 us, max %.1f us'; "
+                % guest_wake_us) if guest_wake_us is not None else ""
+        cmd = (wake + 'n=$(( $(cat %s 2>/dev/null || echo 0) + 1 )); echo $n > %s; '
                '[ %d -ne 0 ] && [ $n -ge %d ]') % (self.count, self.count, pass_on_attempt,
                                                    max(pass_on_attempt, 1))
         p = subprocess.run([sys.executable, os.path.join(HERE, "rig_attempts.py"), "--hostmon",
@@ -102,11 +105,31 @@ class Attempts(unittest.TestCase):
         self.assertEqual(n, 1, out)
         self.assertIn("host not measured", out)
 
-    def test_every_attempt_stalled_fails_saying_so(self):
+    def test_every_attempt_stalled_is_skipped_saying_so(self):
         rc, n, out = self.run_with(50.0, 0)
-        self.assertNotEqual(rc, 0)
+        self.assertEqual(rc, rig_attempts.SKIPPED)
         self.assertEqual(n, 3)
         self.assertIn("the firmware was not tested", out)
+
+    def test_a_failure_while_the_guest_stalled_is_repeated(self):
+        # The host woke on time, the firmware's loop inside the guest 25 ms late.
+        rc, n, out = self.run_with(2.0, 2, guest_wake_us=25000.0)
+        self.assertEqual((rc, n), (0, 2), out)
+        self.assertIn("woke up to 25.0 ms late", out)
+        self.assertIn("inconclusive", out)
+
+    def test_a_failure_with_the_guest_on_time_stands(self):
+        rc, n, out = self.run_with(2.0, 0, guest_wake_us=900.0)
+        self.assertNotEqual(rc, 0)
+        self.assertNotEqual(rc, rig_attempts.SKIPPED)
+        self.assertEqual(n, 1, out)
+        self.assertIn("on a host that kept real time", out)
+
+    def test_the_latest_wake_of_every_firmware_run_counts(self):
+        lines = ["x\n", "wake latency: n=5 mean 1 us, p50 1 us, p99 2 us, max 1200.0 us\n",
+                 "  wake latency: n=5 mean 1 us, p50 1 us, p99 2 us, max 31000.5 us\n"]
+        self.assertAlmostEqual(rig_attempts.guest_worst_wake_ms(lines), 31.0005)
+        self.assertIsNone(rig_attempts.guest_worst_wake_ms(["no such line\n"]))
 
 
 if __name__ == "__main__":
