@@ -107,7 +107,7 @@ if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim)
   # localization arrives over DDS, an e-stop damps it; recorded and drawn (tests/comms/hil).
   add_test(NAME comms_dds_hil
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/hil/rig_attempts.py
-            --hostmon $<TARGET_FILE:stride-hostmon> --
+            --hostmon $<TARGET_FILE:stride-hostmon> --attempts 2 --
             ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
             bash ${CMAKE_CURRENT_SOURCE_DIR}/hil/dds_hil_test.sh ${CMAKE_BINARY_DIR}/bin
             ${CMAKE_CURRENT_BINARY_DIR}/dds_hil)

@@ -8,7 +8,9 @@
 #               re-arm), a drive falling silent (damping within 10 ms of the threshold), not dropped
 # Each runs alone: it runs in real time, and a busy CPU next to user-mode Linux makes it fall behind.
 # Each runs under rig_attempts.py: a failure while stride-hostmon saw the host itself stall (a
-# virtual machine's steal time, 0.1-0.8 s stalls on this project's CI machines) is run again.
+# virtual machine's steal time, 0.1-0.8 s stalls on this project's CI machines), or while the
+# firmware's loop woke 10 ms late inside the guest, is run again, once (two attempts: on a machine
+# that never keeps time the three HIL tests take 12 min of CI to be skipped with three).
 # The rig's bus recorder: candump's -L format at a fraction of candump's system calls.
 add_executable(stride-canlog tools/stride_canlog.cpp)
 target_link_libraries(stride-canlog PRIVATE stride_hal)
@@ -23,7 +25,7 @@ if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim AND TARGET stride
   foreach(mode walk drills)
     add_test(NAME hil_${mode}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/rig_attempts.py
-              --hostmon $<TARGET_FILE:stride-hostmon> --
+              --hostmon $<TARGET_FILE:stride-hostmon> --attempts 2 --
               ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 2 --
               bash ${CMAKE_CURRENT_SOURCE_DIR}/hil_test.sh ${mode} ${CMAKE_BINARY_DIR}/bin
               ${CMAKE_CURRENT_BINARY_DIR}/${mode})
