@@ -49,6 +49,7 @@ CycleReport CycleCore::run_once(std::int64_t now_ns) {
   const std::int64_t end_ns = monotonic_now_ns();
 
   report.timing.compute_ns = end_ns - start_ns;
+  report.timing.scheduled_ns = now_ns;
   if (options_.time_source == TimeSource::kMonotonic) {
     report.timing.wake_latency_ns = start_ns - now_ns;
     report.timing.deadline_missed = end_ns - now_ns > options_.deadline_ns;

@@ -56,6 +56,9 @@ void CycleTiming::record(const CycleSample& s) noexcept {
   if (s.deadline_missed) {
     if (misses_ == 0) first_miss_ = cycles_ - 1;
     last_miss_ = cycles_ - 1;
+    if (logged_ < kMissLog) {
+      miss_log_[logged_++] = {cycles_ - 1, s.scheduled_ns, s.wake_latency_ns, s.compute_ns};
+    }
     ++misses_;
     ++consecutive_;
     max_consecutive_ = std::max(max_consecutive_, consecutive_);

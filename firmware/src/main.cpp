@@ -257,6 +257,19 @@ std::string run_report(const RunContext& c) {
     j.value("first_miss_cycle", timing.first_miss_cycle());
     j.value("last_miss_cycle", timing.last_miss_cycle());
   }
+  // The first misses one by one, their times on CLOCK_MONOTONIC (what a rig's latency monitor
+  // stamps with): the HIL verdict lays them beside the platform's own stalls.
+  j.begin_array("misses");
+  for (std::size_t k = 0; k < timing.logged_misses(); ++k) {
+    const DeadlineMiss& m = timing.logged_miss(k);
+    j.begin_object();
+    j.value("cycle", m.cycle);
+    j.value("scheduled_monotonic_s", 1e-9 * static_cast<double>(m.scheduled_ns));
+    j.value("wake_latency_us", 1e-3 * static_cast<double>(m.wake_latency_ns));
+    j.value("compute_us", 1e-3 * static_cast<double>(m.compute_ns));
+    j.end_object();
+  }
+  j.end_array();
   j.value("skipped_periods", ls.skipped_periods);
   timing_json(j, "wake_latency_us", timing.wake_latency_stats());
   timing_json(j, "compute_us", timing.compute_stats());

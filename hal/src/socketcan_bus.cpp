@@ -220,7 +220,7 @@ std::size_t SocketCanBus::send(std::span<const CanFrame> frames) {
       canfd_frame& k = b.tx_frames[n];
       k.can_id = f.id | (f.extended ? CAN_EFF_FLAG : 0u) | (f.remote ? CAN_RTR_FLAG : 0u);
       k.len = f.len;
-      k.flags = 0;
+      k.flags = f.fd ? static_cast<std::uint8_t>(f.fd_flags & (CANFD_BRS | CANFD_ESI)) : 0;
       k.__res0 = 0;
       k.__res1 = 0;
       // Bytes past len go to local receivers too (vcan copies the whole struct): zero them.
@@ -369,6 +369,7 @@ std::size_t SocketCanBus::receive(std::span<CanFrame> out) {
       f.id = k.can_id & (f.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
       f.remote = (k.can_id & CAN_RTR_FLAG) != 0;
       f.fd = is_fd;
+      f.fd_flags = is_fd ? static_cast<std::uint8_t>(k.flags & 0x0F) : 0;
       f.len = std::min<std::uint8_t>(k.len, is_fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN);
       const std::size_t used = f.remote ? 0 : f.len;
       std::memcpy(f.data.data(), k.data, used);

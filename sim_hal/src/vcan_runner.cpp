@@ -1,5 +1,7 @@
 #include "stride/sim/vcan_runner.hpp"
 
+#include <sched.h>
+
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -67,7 +69,15 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
   std::int64_t k = 0;
   while (!sim.done() && !(options.stop && options.stop->load())) {
     const std::int64_t wake = t0 + k * period;
-    firmware::sleep_until_ns(wake);
+    if (firmware::monotonic_now_ns() >= wake) {
+      // Behind (the platform stalled): the periods are made up back to back, but each one after
+      // whatever else is ready at this priority. The simulated drives are hardware on a robot;
+      // catching up at equal SCHED_FIFO priority on user-mode Linux's one CPU, they held the
+      // firmware off its deadline for as long as the catching up took.
+      sched_yield();
+    } else {
+      firmware::sleep_until_ns(wake);
+    }
     sim.step_period();
     while (std::optional<firmware::LocalizationPoseCommand> est = sim.poll_localization()) {
       if (options.localization) {

@@ -73,5 +73,27 @@ TEST(CycleTiming, CountsMissesAndStreaks) {
   EXPECT_EQ(t.cycles(), 0u);
 }
 
+TEST(CycleTiming, KeepsTheFirstMissesWithTheirTimes) {
+  CycleTiming t;
+  const std::int64_t period = 4'000'000;
+  for (std::int64_t c = 0; c < 1000; ++c) {
+    const bool missed = c % 10 == 3;  // 100 misses, more than the log keeps
+    t.record({missed ? 4'500'000 : 300'000, missed ? 700'000 + c : 50'000, missed,
+              1'000'000'000 + c * period});
+  }
+  EXPECT_EQ(t.deadline_misses(), 100u);
+  ASSERT_EQ(t.logged_misses(), CycleTiming::kMissLog);
+  for (std::size_t k = 0; k < t.logged_misses(); ++k) {
+    const DeadlineMiss& m = t.logged_miss(k);
+    const auto c = static_cast<std::int64_t>(10 * k + 3);
+    EXPECT_EQ(m.cycle, static_cast<std::uint64_t>(c));
+    EXPECT_EQ(m.scheduled_ns, 1'000'000'000 + c * period);
+    EXPECT_EQ(m.wake_latency_ns, 700'000 + c);
+    EXPECT_EQ(m.compute_ns, 4'500'000);
+  }
+  t.reset();
+  EXPECT_EQ(t.logged_misses(), 0u);
+}
+
 }  // namespace
 }  // namespace stride::firmware

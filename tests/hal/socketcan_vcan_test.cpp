@@ -504,6 +504,7 @@ TEST_F(Vcan, CanFdFramesWhenEnabled) {
   CanFrame classic;
   classic.id = 0x322;
   classic.len = 2;
+  fd_frame.fd_flags = 0x1;  // bit rate switch
   CanFrame bad_fd = fd_frame;
   bad_fd.len = 13;  // no DLC for 13 bytes
   const CanFrame out[] = {fd_frame, classic, bad_fd};
@@ -514,7 +515,9 @@ TEST_F(Vcan, CanFdFramesWhenEnabled) {
   EXPECT_TRUE(in[0].fd);
   EXPECT_EQ(in[0].len, 12);
   EXPECT_EQ(in[0].data[11], 0xAB);
+  EXPECT_EQ(in[0].fd_flags & 0x3, 0x1);  // BRS as sent (the kernel adds FDF, 0x4, on receipt)
   EXPECT_FALSE(in[1].fd);
+  EXPECT_EQ(in[1].fd_flags, 0);
   EXPECT_EQ(in[1].id, 0x322u);
   // A classic-only socket is never handed FD frames by the kernel.
   ASSERT_EQ(receive_for(classic_only, in, 2, 300), 1u);

@@ -1,7 +1,8 @@
 # Hardware-in-the-loop on virtual CAN (label vcan; release builds only: sanitizer runtimes abort
 # inside user-mode Linux). `stride-sim vcan` and `stride --script` run as separate processes on
-# vcan0/vcan1 (robot_hil.yaml: 250 Hz, two buses) with candump recording every frame; hil_check.py
-# judges the run from the simulator's ground truth, the firmware's report and the candump log.
+# vcan0/vcan1 (robot_hil.yaml: 250 Hz, two buses) with stride-canlog recording every frame in
+# candump's -L format; hil_check.py judges the run from the simulator's ground truth, the
+# firmware's report and that log.
 #   hil_walk    from the gantry: arm, ramp, stand, six steps with the walking controller, stand,
 #               shut down; never falls; every drive commanded once per cycle (within 2 % of 250 Hz)
 #   hil_drills  garbage frames (counted, ignored, a burst faulted), vcan1 down and up (fault, clean
@@ -10,8 +11,13 @@
 # Each runs under rig_attempts.py: a failure while stride-hostmon saw the host itself stall (a
 # virtual machine's steal time, 0.1-0.8 s stalls on this project's CI machines), or while the
 # firmware's loop woke 10 ms late inside the guest, is run again, once (two attempts: on a machine
-# that never keeps time the three HIL tests take 12 min of CI to be skipped with three).
-# The rig's bus recorder: candump's -L format at a fraction of candump's system calls.
+# that never keeps time the three HIL tests take 12 min of CI to be skipped with three). Within a
+# run, a deadline missed while the guest itself stalled (hil_run.sh's monitor inside it) is not
+# held against the firmware.
+# The rig's bus recorder: candump's -L format at a fraction of candump's system calls. candump reads
+# one frame per system call; at ~60 us per call inside user-mode Linux on this project's CI machine
+# it kept 111-195 of the 250 commands per second per drive in a HIL walk (70000 frames dropped),
+# while stride-canlog's batched reads kept all of them.
 add_executable(stride-canlog tools/stride_canlog.cpp)
 target_link_libraries(stride-canlog PRIVATE stride_hal)
 stride_target(stride-canlog)
@@ -33,6 +39,19 @@ if(NOT STRIDE_SANITIZE AND TARGET stride AND TARGET stride-sim AND TARGET stride
                          SKIP_RETURN_CODE 77)
   endforeach()
 endif()
+
+# The HIL tests' bus recorder writes what candump writes: same frames, same text, same stamps.
+if(NOT STRIDE_SANITIZE AND TARGET stride-canlog)
+  add_test(NAME hil_canlog_matches_candump
+    COMMAND ${STRIDE_TOOLCHAIN_DIR}/vcan-run -n 1 --
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/canlog_matches_candump.sh ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(hil_canlog_matches_candump PROPERTIES LABELS vcan TIMEOUT 180)
+endif()
+
+# hil_check.py's deadline verdict: misses during the guest's own stalls against the others.
+add_test(NAME hil_check_deadline_verdict
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_hil_check.py)
+set_tests_properties(hil_check_deadline_verdict PROPERTIES LABELS unit TIMEOUT 120)
 
 # rig_attempts.py's verdicts (a stand-in monitor; no vcan, no real time).
 add_test(NAME rig_attempts_verdicts

@@ -167,6 +167,41 @@ def ground_truth_error(path, t_s, plan):
     return ((best[1] - plan["x"]) ** 2 + (best[2] - plan["y"]) ** 2) ** 0.5
 
 
+def guest_stalls(run):
+    """The moments the rig's guest could run nothing, from the monitor hil_run.sh runs inside it
+    at the top priority (stride-hostmon, guestmon.json): (start_s, end_s) on CLOCK_MONOTONIC,
+    widened by one monitor period at the start (the monitor only notices a stall at its next
+    wake). None when the run has no monitor report."""
+    try:
+        with open(os.path.join(run, "guestmon.json")) as f:
+            mon = json.load(f)
+    except (OSError, ValueError):
+        return None
+    period_s = mon["period_us"] * 1e-6
+    out = []
+    for cpu in mon["cpus"]:
+        for w in cpu.get("late", []):
+            end = w["woke_monotonic_s"]
+            out.append((end - w["late_ms"] * 1e-3 - period_s, end))
+    return sorted(out)
+
+
+def split_misses(fw, stalls, period_s):
+    """The firmware's missed deadlines in two: those whose cycle (from its scheduled wake to the
+    end of its computation) overlapped a stall of the guest itself, and the others. Misses beyond
+    the firmware's log of them are counted with the others: nothing excuses them."""
+    t = fw["timing"]
+    logged = t.get("misses", [])
+    excused = 0
+    for m in logged:
+        start = m["scheduled_monotonic_s"]
+        end = start + max(m["wake_latency_us"], 0.0) * 1e-6 + m["compute_us"] * 1e-6
+        end = max(end, start + period_s)
+        if any(a <= end and b >= start for a, b in stalls):
+            excused += 1
+    return excused, t["deadline_misses"] - excused
+
+
 def timing_line(fw):
     t = fw["timing"]
     return ("loop %.1f Hz measured (configured %.0f Hz), %d cycles, %d deadline misses "
@@ -286,12 +321,24 @@ def main():
         # The rig sustains its loop rate: toolchain/vcan-run runs UML under the host's SCHED_FIFO
         # (measured: 0 misses in 6300 cycles on an idle host, 2 in one run with builds beside it,
         # at start-up). One stall of the host (a streak of at most 2) is tolerated, no more.
+        # A miss while the guest itself stalled (its top-priority monitor woke >= 1 ms late during
+        # that cycle) is the platform's, not the firmware's: only the others count.
         t = fw["timing"]
-        c.check(t["deadline_misses"] <= 2 and t["max_consecutive_misses"] <= 2,
-                "the loop kept its deadlines: %d missed in %d cycles at %.0f Hz%s"
-                % (t["deadline_misses"], t["cycles"], rate_hz,
-                   "" if not t["deadline_misses"] else " (cycles %d..%d)"
-                   % (t["first_miss_cycle"], t["last_miss_cycle"])))
+        stalls = guest_stalls(a.run)
+        excused, own = split_misses(fw, stalls or [], period)
+        numbers["deadline_misses_while_guest_stalled"] = excused
+        numbers["guest_stalls"] = None if stalls is None else len(stalls)
+        where = "" if not t["deadline_misses"] else " (cycles %d..%d)" % (
+            t["first_miss_cycle"], t["last_miss_cycle"])
+        if stalls is None:
+            c.check(t["deadline_misses"] <= 2 and t["max_consecutive_misses"] <= 2,
+                    "the loop kept its deadlines: %d missed in %d cycles at %.0f Hz%s (no guest "
+                    "monitor)" % (t["deadline_misses"], t["cycles"], rate_hz, where))
+        else:
+            c.check(own <= 2,
+                    "the loop kept its deadlines: %d missed in %d cycles at %.0f Hz%s, %d of them "
+                    "while the guest itself stalled (%d stalls >= 1 ms), %d otherwise"
+                    % (t["deadline_misses"], t["cycles"], rate_hz, where, excused, len(stalls), own))
         if a.steps:
             c.check(steps == a.steps, "walked %d steps (controller report: %s)" % (a.steps, steps))
         shutdown = state_times(fw, "shutdown_damping")

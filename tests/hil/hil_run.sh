@@ -53,6 +53,9 @@ if work="$(mktemp -d /dev/shm/hil.XXXXXX 2>/dev/null)"; then
 fi
 mkdir -p "$out/blackbox"
 ifaces=(${buses//,/ })
+# The kernel's receive backlog: a frame it drops there (softnet_stat's second column) reaches no
+# socket, and no socket counts it.
+cat /proc/net/softnet_stat >"$out/softnet_start.txt" 2>/dev/null
 
 pids=()
 cleanup() {
@@ -102,6 +105,18 @@ else
   capture_pids+=($!)
 fi
 pids+=("${capture_pids[@]}")
+
+# The guest's own latency, at the top priority inside it: when this monitor wakes late, nothing in
+# the guest could run (the host held user-mode Linux's CPU, or the guest kernel was busy), and a
+# deadline the firmware missed then says nothing about the firmware (hil_check.py lays the two
+# side by side). Every 2 ms: at ~60 us per system call here, a few % of the guest's CPU.
+guestmon_pid=""
+if [[ -x "$bin/stride-hostmon" ]]; then
+  "$bin/stride-hostmon" --prio 99 --period-us 2000 --stall-ms 1 --out "$out/guestmon.json" \
+    2>"$out/guestmon.err" &
+  guestmon_pid=$!
+  pids+=("$guestmon_pid")
+fi
 
 # 2. The simulated robot, hanging in the gantry with its drives off. At the firmware's real-time
 # priority (robot_hil.yaml: SCHED_FIFO 80): the drives and sensors are hardware on the robot, they
@@ -165,6 +180,10 @@ if [[ $fw_status -eq 124 || $fw_status -eq 137 ]]; then
   fw_status=4
 fi
 [[ -n "$drill_pid" ]] && wait "$drill_pid" 2>/dev/null
+if [[ -n "$guestmon_pid" ]]; then
+  kill -TERM "$guestmon_pid" 2>/dev/null
+  wait "$guestmon_pid" 2>/dev/null
+fi
 
 # 6. The simulator a little longer (what happens after the drives left motor mode), then its report.
 sleep "$settle"
@@ -182,6 +201,7 @@ if [[ "$recorder" == candump ]]; then
     sleep 0.25
   done
 fi
+cat /proc/net/softnet_stat >"$out/softnet_end.txt" 2>/dev/null
 for p in "${capture_pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
 for p in "${capture_pids[@]}"; do wait "$p" 2>/dev/null; done
 if [[ "$recorder" == candump ]]; then

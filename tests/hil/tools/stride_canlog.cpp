@@ -7,9 +7,10 @@
 //
 //   stride-canlog [--poll-ms N] IFACE... > capture.log       (SIGINT/SIGTERM end it)
 //
-// Lines as candump -L writes them: "(seconds.micros) iface ID#DATA", kernel receive time on
-// CLOCK_REALTIME; the files work with can-utils (canplayer, log2asc). Frames are in time order per
-// interface, batch by batch across interfaces. Drops (receive-queue overflow) are reported at exit.
+// Lines as candump -L writes them: "(seconds.micros) iface ID#DATA" (FD: "ID##FLAGSDATA"), kernel
+// receive time on CLOCK_REALTIME; the files work with can-utils (canplayer, log2asc). Frames are
+// in time order per interface, batch by batch across interfaces. Drops (receive-queue overflow) are
+// reported at exit.
 #include <signal.h>
 #include <time.h>
 
@@ -66,8 +67,15 @@ int main(int argc, char** argv) {
     o.error_frames = false;
     o.rcvbuf_bytes = 8 << 20;  // seconds of traffic, should the CPU be away for a while
     o.batch_frames = 256;
+    // FD frames too, where the interface carries them (vcan does by default): a recorder that
+    // left them out would lose them without a word.
+    o.fd = true;
     std::string error;
     auto bus = stride::hal::SocketCanBus::try_open(o, &error);
+    if (!bus) {
+      o.fd = false;
+      bus = stride::hal::SocketCanBus::try_open(o, &error);
+    }
     if (!bus) {
       std::fprintf(stderr, "stride-canlog: %s\n", error.c_str());
       return 1;
@@ -99,8 +107,13 @@ int main(int argc, char** argv) {
                                   t / 1'000'000'000, (t % 1'000'000'000) / 1000, ifaces[b].c_str());
           len += f.extended ? std::snprintf(line + len, sizeof line - len, "%08X#", f.id)
                             : std::snprintf(line + len, sizeof line - len, "%03X#", f.id);
+          if (f.fd) {
+            len += std::snprintf(line + len, sizeof line - len, "#%X", f.fd_flags & 0x0F);
+          }
           if (f.remote) {
-            len += std::snprintf(line + len, sizeof line - len, "R");
+            // candump writes a remote frame's requested length after the R, when there is one.
+            len += f.len ? std::snprintf(line + len, sizeof line - len, "R%u", unsigned{f.len})
+                         : std::snprintf(line + len, sizeof line - len, "R");
           } else {
             for (std::uint8_t i = 0; i < f.len; ++i) {
               len += std::snprintf(line + len, sizeof line - len, "%02X", f.data[i]);

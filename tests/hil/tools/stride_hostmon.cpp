@@ -8,10 +8,13 @@
 // deadline: its wake latency is what any real-time thread on that CPU could have had at best. It
 // also reads each CPU's steal time (time the hypervisor ran something else) from /proc/stat.
 //
-//   stride-hostmon [--prio N] [--period-us N] --out FILE      (SIGINT/SIGTERM end it)
+//   stride-hostmon [--prio N] [--period-us N] [--stall-ms MS] --out FILE   (SIGINT/SIGTERM end it)
 //
 // At exit it writes one JSON object to FILE: per CPU the wake-latency p50/p99/max, how many wakes
-// came 5/10/20 ms late, the worst stalls with their time, and the steal time over the run.
+// came 5/10/20 ms late, the worst stalls with their time, the steal time over the run, and every
+// wake at least --stall-ms late (default 1 ms; the first 4096) stamped on CLOCK_MONOTONIC. Run
+// inside the rig's user-mode Linux at the top priority, those are the moments the guest could run
+// nothing at all: the HIL verdict lays the firmware's missed deadlines beside them.
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -59,6 +62,11 @@ struct Stall {
   double late_ms;
 };
 
+struct Wake {
+  std::int64_t woke_ns;  // CLOCK_MONOTONIC
+  std::int64_t late_ns;
+};
+
 struct CpuMonitor {
   int cpu = 0;
   bool pinned = false;
@@ -68,8 +76,12 @@ struct CpuMonitor {
   std::uint64_t over_5ms = 0, over_10ms = 0, over_20ms = 0;  // wakes at least that late
   std::vector<std::uint32_t> bins = std::vector<std::uint32_t>(kBins + 1, 0);
   std::vector<Stall> worst;  // the largest stalls >= 5 ms, at most kWorst, largest first
+  std::vector<Wake> late;    // every wake >= late_threshold_ns, at most kLate, in order
+  std::int64_t late_threshold_ns = 1'000'000;
+  std::uint64_t late_unlisted = 0;
 
   static constexpr std::size_t kWorst = 8;
+  static constexpr std::size_t kLate = 4096;
 
   double percentile_us(double q) const {
     if (wakes == 0) return 0.0;
@@ -82,8 +94,15 @@ struct CpuMonitor {
     return static_cast<double>(max_ns) / 1000.0;
   }
 
-  void record(std::int64_t late_ns, double t_s) {
+  void record(std::int64_t late_ns, double t_s, std::int64_t woke_ns) {
     ++wakes;
+    if (late_ns >= late_threshold_ns) {
+      if (late.size() < kLate) {
+        late.push_back({woke_ns, late_ns});
+      } else {
+        ++late_unlisted;
+      }
+    }
     max_ns = std::max(max_ns, late_ns);
     bins[std::min<std::int64_t>(late_ns / kBinNs, kBins)]++;
     if (late_ns >= 5'000'000) {
@@ -107,6 +126,7 @@ void run_monitor(CpuMonitor& m, int prio, std::int64_t period_ns, std::int64_t t
   sp.sched_priority = prio;
   m.realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
   m.worst.reserve(CpuMonitor::kWorst + 1);  // no allocation in the loop, where it would add latency
+  m.late.reserve(CpuMonitor::kLate);
   std::int64_t next = now_ns() + period_ns;
   while (!g_stop.load(std::memory_order_relaxed)) {
     const timespec ts = to_timespec(next);
@@ -114,7 +134,7 @@ void run_monitor(CpuMonitor& m, int prio, std::int64_t period_ns, std::int64_t t
       if (g_stop.load()) return;
     }
     const std::int64_t now = now_ns();
-    m.record(now - next, static_cast<double>(now - t0_ns) / 1e9);
+    m.record(now - next, static_cast<double>(now - t0_ns) / 1e9, now);
     next += period_ns;
     if (next < now) next = now + period_ns;  // one record per stall, not one per period it ate
   }
@@ -141,7 +161,8 @@ std::vector<double> steal_s(int ncpu) {
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: stride-hostmon [--prio N] [--period-us N] --out FILE\n");
+  std::fprintf(stderr,
+               "usage: stride-hostmon [--prio N] [--period-us N] [--stall-ms MS] --out FILE\n");
   return 2;
 }
 
@@ -150,6 +171,7 @@ int usage() {
 int main(int argc, char** argv) {
   int prio = 30;
   long period_us = 1000;
+  double stall_ms = 1.0;
   std::string out_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -157,13 +179,18 @@ int main(int argc, char** argv) {
       prio = std::atoi(argv[++i]);
     } else if (a == "--period-us" && i + 1 < argc) {
       period_us = std::atol(argv[++i]);
+    } else if (a == "--stall-ms" && i + 1 < argc) {
+      char* end = nullptr;
+      stall_ms = std::strtod(argv[++i], &end);
+      if (end == argv[i] || *end != '\0') return usage();
     } else if (a == "--out" && i + 1 < argc) {
       out_path = argv[++i];
     } else {
       return usage();
     }
   }
-  if (out_path.empty() || prio < 1 || prio > 99 || period_us < 100 || period_us > 100'000) {
+  if (out_path.empty() || prio < 1 || prio > 99 || period_us < 100 || period_us > 100'000 ||
+      !(stall_ms >= 0.01 && stall_ms <= 10'000.0)) {
     return usage();
   }
   // Fail now, not after the run, if the report cannot be written.
@@ -189,6 +216,8 @@ int main(int argc, char** argv) {
   std::vector<std::thread> threads;
   for (int c = 0; c < ncpu; ++c) {
     monitors[static_cast<std::size_t>(c)].cpu = c;
+    monitors[static_cast<std::size_t>(c)].late_threshold_ns =
+        static_cast<std::int64_t>(stall_ms * 1e6);
     threads.emplace_back(run_monitor, std::ref(monitors[static_cast<std::size_t>(c)]), prio,
                          period_us * 1000, t0);
   }
@@ -196,8 +225,10 @@ int main(int argc, char** argv) {
   const double duration_s = static_cast<double>(now_ns() - t0) / 1e9;
   const std::vector<double> steal1 = steal_s(ncpu);
 
-  std::fprintf(out, "{\"duration_s\": %.3f, \"period_us\": %ld, \"prio\": %d, \"cpus\": [",
-               duration_s, period_us, prio);
+  std::fprintf(out,
+               "{\"duration_s\": %.3f, \"period_us\": %ld, \"prio\": %d, \"stall_ms\": %.3f, "
+               "\"cpus\": [",
+               duration_s, period_us, prio, stall_ms);
   for (int c = 0; c < ncpu; ++c) {
     const CpuMonitor& m = monitors[static_cast<std::size_t>(c)];
     const auto ci = static_cast<std::size_t>(c);
@@ -213,6 +244,13 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < m.worst.size(); ++k) {
       std::fprintf(out, "%s{\"t_s\": %.3f, \"late_ms\": %.1f}", k == 0 ? "" : ", ", m.worst[k].t_s,
                    m.worst[k].late_ms);
+    }
+    // A wake `late_ms` late at `woke_monotonic_s`: nothing at this priority ran in between.
+    std::fprintf(out, "], \"late_unlisted\": %" PRIu64 ", \"late\": [", m.late_unlisted);
+    for (std::size_t k = 0; k < m.late.size(); ++k) {
+      std::fprintf(out, "%s{\"woke_monotonic_s\": %.6f, \"late_ms\": %.3f}", k == 0 ? "" : ", ",
+                   static_cast<double>(m.late[k].woke_ns) / 1e9,
+                   static_cast<double>(m.late[k].late_ns) / 1e6);
     }
     std::fprintf(out, "]}");
   }

@@ -49,6 +49,17 @@ struct CycleSample {
   std::int64_t compute_ns = 0;        // read() start to write() end, CLOCK_MONOTONIC
   std::int64_t wake_latency_ns = -1;  // read() start minus the scheduled wake time
   bool deadline_missed = false;
+  std::int64_t scheduled_ns = 0;  // the scheduled wake time (the cycle's time stamp)
+};
+
+// One missed deadline, kept so that it can be laid beside what else ran then (a monitor of the
+// platform's own latency on a rig, the black box): when, how late the cycle started, how long it
+// computed.
+struct DeadlineMiss {
+  std::uint64_t cycle = 0;
+  std::int64_t scheduled_ns = 0;
+  std::int64_t wake_latency_ns = -1;
+  std::int64_t compute_ns = 0;
 };
 
 struct TimingStats {
@@ -70,6 +81,10 @@ class CycleTiming {
   // They say whether misses are a start-up transient or spread over the run.
   std::uint64_t first_miss_cycle() const { return first_miss_; }
   std::uint64_t last_miss_cycle() const { return last_miss_; }
+  // The first kMissLog misses, in order (later ones are counted, not kept: no allocation).
+  static constexpr std::size_t kMissLog = 64;
+  std::size_t logged_misses() const { return logged_; }
+  const DeadlineMiss& logged_miss(std::size_t k) const { return miss_log_[k]; }
   const LogHistogram& compute() const { return compute_; }
   const LogHistogram& wake_latency() const { return wake_latency_; }
   TimingStats compute_stats() const { return stats_of(compute_); }
@@ -89,6 +104,8 @@ class CycleTiming {
   std::uint32_t max_consecutive_ = 0;
   std::uint64_t first_miss_ = 0;
   std::uint64_t last_miss_ = 0;
+  std::array<DeadlineMiss, kMissLog> miss_log_{};
+  std::size_t logged_ = 0;
 };
 
 }  // namespace stride::firmware

@@ -1,0 +1,74 @@
+#!/usr/bin/python3
+"""hil_check.py's deadline verdict: which of the firmware's missed deadlines the guest's own
+stalls (its top-priority monitor waking late, guestmon.json) account for, and which they do not."""
+import json
+import os
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import hil_check  # noqa: E402
+
+PERIOD_S = 0.004
+
+
+def firmware(misses, unlogged=0):
+    """A firmware report's timing with these misses (scheduled time, wake latency us, compute us)."""
+    logged = [{"cycle": k, "scheduled_monotonic_s": t, "wake_latency_us": w, "compute_us": c}
+              for k, (t, w, c) in enumerate(misses)]
+    return {"timing": {"deadline_misses": len(logged) + unlogged, "misses": logged}}
+
+
+def write_monitor(run, late):
+    """guestmon.json with these (woke_monotonic_s, late_ms) wakes, 2 ms period."""
+    cpu = {"cpu": 0, "late": [{"woke_monotonic_s": t, "late_ms": ms} for t, ms in late]}
+    with open(os.path.join(run, "guestmon.json"), "w") as f:
+        json.dump({"period_us": 2000, "stall_ms": 1.0, "cpus": [cpu]}, f)
+
+
+class DeadlineVerdict(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.run = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_no_monitor_report_means_no_stall_list(self):
+        self.assertIsNone(hil_check.guest_stalls(self.run))
+
+    def test_a_miss_during_a_guest_stall_is_the_platforms(self):
+        # The guest could run nothing from 100.0005 s to 100.0085 s (the monitor woke 6 ms late,
+        # one 2 ms period after it noticed); the cycle scheduled at 100.002 s woke 5 ms late.
+        write_monitor(self.run, [(100.0085, 6.0)])
+        stalls = hil_check.guest_stalls(self.run)
+        self.assertEqual(len(stalls), 1)
+        self.assertAlmostEqual(stalls[0][0], 100.0005)
+        self.assertEqual(hil_check.split_misses(firmware([(100.002, 5000, 300)]), stalls,
+                                                PERIOD_S), (1, 0))
+
+    def test_a_slow_cycle_while_the_guest_ran_is_the_firmwares(self):
+        # Woken on time, computed for 5 ms; the guest's only stall was half a second earlier.
+        write_monitor(self.run, [(99.5, 3.0)])
+        stalls = hil_check.guest_stalls(self.run)
+        self.assertEqual(hil_check.split_misses(firmware([(100.0, 100, 5000)]), stalls, PERIOD_S),
+                         (0, 1))
+
+    def test_a_stall_just_after_the_cycle_ended_excuses_nothing(self):
+        write_monitor(self.run, [(100.0120, 1.5)])  # stalled from 100.0085 s
+        stalls = hil_check.guest_stalls(self.run)
+        # Scheduled at 100.0 s, woke 200 us late, computed 4.5 ms: over by 100.0047 s.
+        self.assertEqual(hil_check.split_misses(firmware([(100.0, 200, 4500)]), stalls, PERIOD_S),
+                         (0, 1))
+
+    def test_misses_the_firmware_did_not_log_count_against_it(self):
+        write_monitor(self.run, [(100.0085, 6.0)])
+        stalls = hil_check.guest_stalls(self.run)
+        self.assertEqual(hil_check.split_misses(firmware([(100.002, 5000, 300)], unlogged=3),
+                                                stalls, PERIOD_S), (1, 3))
+
+
+if __name__ == "__main__":
+    unittest.main()
