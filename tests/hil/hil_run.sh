@@ -56,6 +56,8 @@ ifaces=(${buses//,/ })
 # The kernel's receive backlog: a frame it drops there (softnet_stat's second column) reaches no
 # socket, and no socket counts it.
 cat /proc/net/softnet_stat >"$out/softnet_start.txt" 2>/dev/null
+# And how busy the guest's one CPU was (/proc/stat's first line, at both ends: idle is column 4).
+head -n 1 /proc/stat >"$out/cpu_start.txt" 2>/dev/null
 
 pids=()
 cleanup() {
@@ -180,6 +182,7 @@ if [[ $fw_status -eq 124 || $fw_status -eq 137 ]]; then
   fw_status=4
 fi
 [[ -n "$drill_pid" ]] && wait "$drill_pid" 2>/dev/null
+head -n 1 /proc/stat >"$out/cpu_end.txt" 2>/dev/null  # the firmware's run, not the wait after it
 if [[ -n "$guestmon_pid" ]]; then
   kill -TERM "$guestmon_pid" 2>/dev/null
   wait "$guestmon_pid" 2>/dev/null
@@ -215,6 +218,14 @@ if [[ "$out" != "$final_out" ]]; then
   out="$final_out"
 fi
 echo "hil_run: firmware exit $fw_status, simulator exit $sim_status, $(wc -l <"$out/candump.log") frames logged"
+# user nice system idle iowait irq softirq steal: busy = all but idle and iowait.
+if read -r _ u0 n0 s0 i0 w0 q0 sq0 _ <"$out/cpu_start.txt" && read -r _ u1 n1 s1 i1 w1 q1 sq1 _ <"$out/cpu_end.txt"; then
+  busy=$(((u1 - u0) + (n1 - n0) + (s1 - s0) + (q1 - q0) + (sq1 - sq0)))
+  idle=$(((i1 - i0) + (w1 - w0)))
+  if ((busy + idle > 0)); then
+    echo "hil_run: the guest's CPU was $((100 * busy / (busy + idle))) % busy"
+  fi
+fi 2>/dev/null
 tail -n 25 "$out/firmware.log"
 tail -n 2 "$out/sim.log"
 if [[ "$sim_status" -ne 0 && "$fw_status" -eq 0 ]]; then exit 5; fi

@@ -2,7 +2,7 @@
 """Runs a real-time HIL test and tells a firmware failure from a host that stopped keeping time.
 
     rig_attempts.py --hostmon BIN [--attempts N] [--max-stall-ms MS] [--max-steal F]
-                    [--max-guest-wake-ms MS] -- CMD...
+                    [--max-guest-wake-ms MS] [--max-guest-busy PCT] -- CMD...
 
 The HIL tests run the firmware and the simulated robot inside user-mode Linux in real time. When
 the machine under them stalls (a hypervisor giving the CPU to someone else for 0.1-0.8 s was seen
@@ -19,10 +19,17 @@ project's last landed commit as on the newest. The firmware prints its own wake 
 (default 10 ms, two and a half periods at robot_hil.yaml's 250 Hz) is a platform that did not
 keep real time either.
 
+The guest has one CPU, and the real-time tasks in it (firmware, simulator, the kernel's network
+softirq) come first: what is left goes to everything else, the Fast DDS tools included. hil_run.sh
+prints how busy that CPU was ("hil_run: the guest's CPU was N % busy"): a failure with the CPU at
+least --max-guest-busy percent busy (default 85) is a platform that left the processes outside
+real time too little to run on (measured on this project's CI machine: the DDS demo's run at
+92 %, commands taking 5-20 s from stride-cmd to the firmware; the walk without DDS at 66 %).
+
 Every attempt runs CMD with stride-hostmon beside it. An attempt that passes ends the test: passed.
 An attempt that fails on a platform that kept time ends it: failed, with CMD's status. Only an
 attempt that fails while the host stalled (a wake on any CPU at least MS late, or steal time above
-the fraction F of the run on any CPU) or the guest did is inconclusive and runs again, up to N
+the fraction F of the run on any CPU), or the guest stalled or was saturated, is inconclusive and runs again, up to N
 attempts in all; if every attempt was inconclusive the firmware was not tested: the test is
 skipped (status 77, ctest's SKIP_RETURN_CODE), saying so, never passed.
 """
@@ -71,6 +78,19 @@ def guest_worst_wake_ms(lines):
     return worst
 
 
+BUSY_RE = re.compile(r"^hil_run: the guest's CPU was ([0-9.]+) % busy")
+
+
+def guest_busy_pct(lines):
+    """How busy the guest's CPU was over the busiest run in CMD's output, % (None: not reported)."""
+    busiest = None
+    for line in lines:
+        m = BUSY_RE.match(line.strip())
+        if m:
+            busiest = max(busiest or 0.0, float(m.group(1)))
+    return busiest
+
+
 def run_attempt(args, cmd, attempt, tmp):
     report_path = os.path.join(tmp, f"hostmon_{attempt}.json")
     mon = subprocess.Popen([args.hostmon, "--prio", str(args.prio), "--out", report_path])
@@ -100,7 +120,7 @@ def run_attempt(args, cmd, attempt, tmp):
     except (OSError, ValueError) as e:
         print(f"rig_attempts: no report from stride-hostmon ({e})", flush=True)
         report = None
-    return rc, report, guest_worst_wake_ms(lines)
+    return rc, report, guest_worst_wake_ms(lines), guest_busy_pct(lines)
 
 
 def main():
@@ -113,6 +133,8 @@ def main():
                     help="steal time above this fraction of the run on any CPU: unhealthy")
     ap.add_argument("--max-guest-wake-ms", type=float, default=10.0,
                     help="a firmware loop that woke this late inside the guest: the guest stalled")
+    ap.add_argument("--max-guest-busy", type=float, default=85.0,
+                    help="the guest's CPU at least this busy (%%): saturated, too little left")
     ap.add_argument("--prio", type=int, default=int(os.environ.get("STRIDE_UML_RT", "20")) + 1,
                     help="the monitor's SCHED_FIFO priority (default: above user-mode Linux's)")
     ap.add_argument("cmd", nargs=argparse.REMAINDER)
@@ -122,7 +144,7 @@ def main():
         ap.error("give --attempts >= 1 and a command after --")
     with tempfile.TemporaryDirectory(prefix="rig_attempts.") as tmp:
         for attempt in range(1, args.attempts + 1):
-            rc, report, guest_ms = run_attempt(args, cmd, attempt, tmp)
+            rc, report, guest_ms, busy = run_attempt(args, cmd, attempt, tmp)
             if report is None:
                 # Without the host's account a failure cannot be blamed on it: it stands.
                 healthy, summary = True, "host not measured"
@@ -131,6 +153,10 @@ def main():
                 if guest_ms is not None:
                     summary += f"; guest: the firmware's loop woke up to {guest_ms:.1f} ms late"
                     if guest_ms >= args.max_guest_wake_ms:
+                        healthy = False
+                if busy is not None:
+                    summary += f", its CPU {busy:.0f} % busy"
+                    if busy >= args.max_guest_busy:
                         healthy = False
             tag = f"rig_attempts: attempt {attempt}/{args.attempts}"
             if rc == 0:

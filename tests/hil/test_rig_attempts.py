@@ -68,16 +68,19 @@ class Attempts(unittest.TestCase):
     def tearDown(self):
         self.tmp.cleanup()
 
-    def run_with(self, stall_ms, pass_on_attempt, guest_wake_us=None):
+    def run_with(self, stall_ms, pass_on_attempt, guest_wake_us=None, guest_busy=None):
         """rig_attempts over a command that fails until attempt pass_on_attempt (0: never),
-        printing the firmware's wake latency line with guest_wake_us as its max (None: no line)."""
+        printing the firmware's wake latency line with guest_wake_us as its max (None: no line)
+        and hil_run's account of the guest's CPU at guest_busy % (None: no line)."""
         with open(self.mon + ".stall", "w") as f:
             f.write(str(stall_ms))
         wake = ("echo 'wake latency: n=100 mean 1.0 us, p50 1.0 us, p99 2.0 us, max %.1f us'; "
                 % guest_wake_us) if guest_wake_us is not None else ""
-        cmd = (wake + 'n=$(( $(cat %s 2>/dev/null || echo 0) + 1 )); echo $n > %s; '
-               '[ %d -ne 0 ] && [ $n -ge %d ]') % (self.count, self.count, pass_on_attempt,
-                                                   max(pass_on_attempt, 1))
+        if guest_busy is not None:
+            wake += "echo \"hil_run: the guest's CPU was %d %% busy\"; " % guest_busy
+        cmd = wake + ('n=$(( $(cat %s 2>/dev/null || echo 0) + 1 )); echo $n > %s; '
+                      '[ %d -ne 0 ] && [ $n -ge %d ]') % (self.count, self.count, pass_on_attempt,
+                                                          max(pass_on_attempt, 1))
         p = subprocess.run([sys.executable, os.path.join(HERE, "rig_attempts.py"), "--hostmon",
                             self.mon, "--attempts", "3", "--", "bash", "-c", cmd],
                            capture_output=True, text=True, timeout=60)
@@ -120,6 +123,19 @@ class Attempts(unittest.TestCase):
 
     def test_a_failure_with_the_guest_on_time_stands(self):
         rc, n, out = self.run_with(2.0, 0, guest_wake_us=900.0)
+        self.assertNotEqual(rc, 0)
+        self.assertNotEqual(rc, rig_attempts.SKIPPED)
+        self.assertEqual(n, 1, out)
+        self.assertIn("on a host that kept real time", out)
+
+    def test_a_failure_with_the_guests_cpu_saturated_is_repeated(self):
+        rc, n, out = self.run_with(2.0, 2, guest_wake_us=900.0, guest_busy=92)
+        self.assertEqual((rc, n), (0, 2), out)
+        self.assertIn("its CPU 92 % busy", out)
+        self.assertIn("inconclusive", out)
+
+    def test_a_failure_with_cpu_to_spare_in_the_guest_stands(self):
+        rc, n, out = self.run_with(2.0, 0, guest_wake_us=900.0, guest_busy=66)
         self.assertNotEqual(rc, 0)
         self.assertNotEqual(rc, rig_attempts.SKIPPED)
         self.assertEqual(n, 1, out)
