@@ -7,6 +7,7 @@
 #include <span>
 #include <stdexcept>
 
+#include "stride/control/weight_support.hpp"
 #include "stride/firmware/time_ns.hpp"
 
 namespace stride::firmware {
@@ -327,7 +328,7 @@ bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
     // kp is 0, so q only matters to a drive that ignores kp: send where the joint is.
     jc.q_rad = st.joints[j].valid && std::isfinite(st.joints[j].q_rad) ? st.joints[j].q_rad : 0.0;
     jc.kd_Nm_s_per_rad = limits_[j].damping_kd;
-    const bool lost = j < 64 && (lost_joints_ & (std::uint64_t{1} << j)) != 0;
+    const bool lost = (lost_joints_ & control::joint_bit(static_cast<int>(j))) != 0;
     if (support && !lost && std::isfinite(support_tau_Nm_[j])) {
       jc.tau_ff_Nm = std::clamp(share * support_tau_Nm_[j], -effort_max_[j], effort_max_[j]);
     }
@@ -728,13 +729,13 @@ void Supervisor::enter_fault(std::int64_t now_ns, const Finding& f) {
     case Issue::kJointSilent:
     case Issue::kDriveError:
     case Issue::kOverTemperature:
-      if (r.joint >= 0 && r.joint < 64) lost_joints_ |= std::uint64_t{1} << r.joint;
+      lost_joints_ |= control::joint_bit(r.joint);
       break;
     case Issue::kBusError:  // the drives on that bus are out of reach
     case Issue::kTxDropped:
-      for (std::size_t j = 0; j < n_ && j < 64; ++j) {
+      for (std::size_t j = 0; j < n_; ++j) {
         if (static_cast<int>(config_.joints[j].bus) == r.device)
-          lost_joints_ |= std::uint64_t{1} << j;
+          lost_joints_ |= control::joint_bit(static_cast<int>(j));
       }
       break;
     default:
