@@ -257,7 +257,13 @@ struct TelemetryBridge::Impl {
             std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
       }
       if (e == nullptr) {
-        if (!running.load(std::memory_order_acquire)) break;  // drained
+        // Stopped and drained. The ring is looked at again after the flag: a sample pushed just
+        // before stop(), after the empty look above, would otherwise be left behind (seen: 260
+        // of 261 processed).
+        if (!running.load(std::memory_order_acquire)) {
+          if (ring.front() != nullptr) continue;
+          break;
+        }
         std::this_thread::sleep_for(options.idle_sleep);
       }
     }
