@@ -29,9 +29,10 @@ real time too little to run on (measured on this project's CI machine: the DDS d
 Every attempt runs CMD with stride-hostmon beside it. An attempt that passes ends the test: passed.
 An attempt that fails on a platform that kept time ends it: failed, with CMD's status. Only an
 attempt that fails while the host stalled (a wake on any CPU at least MS late, or steal time above
-the fraction F of the run on any CPU), or the guest stalled or was saturated, is inconclusive and runs again, up to N
-attempts in all; if every attempt was inconclusive the firmware was not tested: the test is
-skipped (status 77, ctest's SKIP_RETURN_CODE), saying so, never passed.
+the fraction F of the run on any CPU), or while the guest stalled or was saturated, is
+inconclusive and runs again, up to N attempts in all; if every attempt was inconclusive the
+firmware was not tested: the test is skipped (status 77, ctest's SKIP_RETURN_CODE), saying so,
+never passed.
 """
 import re
 import argparse
