@@ -1,17 +1,16 @@
 #!/bin/bash
 # One hardware-in-the-loop run on virtual CAN: the simulated robot (`stride-sim vcan`) and the
-# firmware (`stride --script`) as separate processes on the same interfaces, with candump recording
-# every frame. Run it where vcan0..N-1 exist (inside toolchain/vcan-run):
+# firmware (`stride --script`) as separate processes on the same interfaces, every frame recorded.
+# Run it where vcan0..N-1 exist (inside toolchain/vcan-run):
 #
 #   hil_run.sh --bin DIR --out DIR --scenario FILE --config FILE --script FILE
 #              [--controller NAME] [--buses vcan0,vcan1] [--drill FILE] [--settle S]
 #              [--recorder stride-canlog|candump] [--sim-arg ARG]...
 #
-# Leaves in --out: candump.log (every bus, `candump -L -d`: can-utils' own capture, dropped frames
-# reported in it; measured inside user-mode Linux under the host's SCHED_FIFO: 195731 frames of a
-# 25 s walk, 0 dropped. Under normal host scheduling candump's one system call per frame fell
-# behind there: --recorder stride-canlog batches its reads and writes the same format), sim.json +
-# ground_truth.csv (the
+# Leaves in --out: candump.log (every bus in candump's -L format; by default written by
+# stride-canlog, which batches its reads: inside user-mode Linux, at ~60 us per system call,
+# candump's one call per frame kept 45-80 % of a walk's frames; --recorder candump records with
+# can-utils' own candump -L -d, dropped frames reported in it), sim.json + ground_truth.csv (the
 # simulator's report and time series), firmware.json (the firmware's report), blackbox/ (its
 # black-box CSVs), sim.log, firmware.log, drill.log. A --drill file is sourced in the background
 # once the firmware runs, with FW_T0 (its start, seconds since the epoch), FW_PID (its process) and
@@ -20,7 +19,7 @@
 set -uo pipefail
 
 bin="" out="" scenario="" config="" script="" controller="posture_hold" buses="vcan0,vcan1"
-drill="" settle=2 recorder="candump"
+drill="" settle=2 recorder="stride-canlog"
 sim_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -77,8 +76,7 @@ capture_pids=()
 # The capture shares user-mode Linux's one CPU with the robot. candump reads one frame per system
 # call; at SCHED_FIFO 70 it kept up with the DDS demo's buses but woke for every frame, and the
 # firmware missed 40+ deadlines per run: it runs at normal priority (STRIDE_CAPTURE_RT=PRIO for
-# SCHED_FIFO, STRIDE_CAPTURE_NICE=N for a CFS weight, where the host can afford them). Runs with
-# more load beside the robot (Fast DDS) record with --recorder stride-canlog.
+# SCHED_FIFO, STRIDE_CAPTURE_NICE=N for a CFS weight, where the host can afford them).
 cap_rt=()
 if ((${STRIDE_CAPTURE_RT:-0} > 0)) && chrt -f "$STRIDE_CAPTURE_RT" true 2>/dev/null; then
   cap_rt=(chrt -f "$STRIDE_CAPTURE_RT")

@@ -13,14 +13,14 @@ case "$mode" in
     # The walking controller, six steps from the gantry (firmware/scripts/walk_six_steps.yaml).
     bash "$here/hil_run.sh" --bin "$bin" --out "$out" --config "$config" \
       --scenario "$here/scenarios/walk.yaml" --script "$root/firmware/scripts/walk_six_steps.yaml" \
-      --controller walking --recorder stride-canlog
+      --controller walking
     run=$?
     /usr/bin/python3 "$here/hil_check.py" walk "$out" --config "$config" --steps 6 --json "$out/numbers.json"
     ;;
   drills)
     bash "$here/hil_run.sh" --bin "$bin" --out "$out" --config "$config" \
       --scenario "$here/scenarios/drills.yaml" --script "$here/drills_script.yaml" \
-      --drill "$here/drills.sh" --recorder stride-canlog
+      --drill "$here/drills.sh"
     run=$?
     /usr/bin/python3 "$here/hil_check.py" drills "$out" --config "$config" --json "$out/numbers.json"
     ;;

@@ -10,11 +10,10 @@ on this project's CI machines), the firmware and the simulator stop together and
 deadline misses and stale sensors that say nothing about the firmware. stride-hostmon measures,
 outside user-mode Linux and above its priority, what real time the host itself could give.
 
-The guest can stall where the host does not: user-mode Linux's memory is ordinary host memory,
-and a host that reclaims it proactively (DAMON's pageout was seen running on this project's CI
-machines) makes the guest wait for it while the host's own threads wake on time: the firmware's
-loop then woke up to 35 ms late inside the guest with the host's monitor at 3-15 ms, on the
-project's last landed commit as on the newest. The firmware prints its own wake latency at exit
+The guest can stall where the host does not: its processes are ordinary host processes, and
+what the host does to them (DAMON's sampling of their memory, which toolchain/vcan-run pauses
+where it can) slows the guest while the host's own threads wake on time: the firmware's loop
+woke up to 35 ms late inside the guest with the host's monitor at 3-15 ms. The firmware prints its own wake latency at exit
 ("wake latency: ... max X us"), read from CMD's output: a wake at least --max-guest-wake-ms late
 (default 10 ms, two and a half periods at robot_hil.yaml's 250 Hz) is a platform that did not
 keep real time either.
@@ -69,27 +68,25 @@ WAKE_RE = re.compile(r"^wake latency: .*\bmax ([0-9.]+) us")
 SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
 
 
+BUSY_RE = re.compile(r"^hil_run: the guest's CPU was ([0-9.]+) % busy")
+
+
+def largest(lines, pattern):
+    """The largest number pattern's group captures in any of CMD's lines (None: no line matched);
+    CMD may run the firmware more than once."""
+    values = [float(m.group(1)) for m in (pattern.match(line.strip()) for line in lines) if m]
+    return max(values) if values else None
+
+
 def guest_worst_wake_ms(lines):
     """The latest wake any firmware run in CMD's output reported, ms (None: none reported)."""
-    worst = None
-    for line in lines:
-        m = WAKE_RE.match(line.strip())
-        if m:
-            worst = max(worst or 0.0, float(m.group(1)) / 1000.0)
-    return worst
-
-
-BUSY_RE = re.compile(r"^hil_run: the guest's CPU was ([0-9.]+) % busy")
+    us = largest(lines, WAKE_RE)
+    return None if us is None else us / 1000.0
 
 
 def guest_busy_pct(lines):
     """How busy the guest's CPU was over the busiest run in CMD's output, % (None: not reported)."""
-    busiest = None
-    for line in lines:
-        m = BUSY_RE.match(line.strip())
-        if m:
-            busiest = max(busiest or 0.0, float(m.group(1)))
-    return busiest
+    return largest(lines, BUSY_RE)
 
 
 def run_attempt(args, cmd, attempt, tmp):

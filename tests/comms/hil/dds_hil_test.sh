@@ -14,7 +14,7 @@ config="$root/firmware/robots/stride_biped/robot_hil.yaml"
 export STRIDE_DDS_DOMAIN=$((100 + $$ % 100))
 bash "$root/tests/hil/hil_run.sh" --bin "$bin" --out "$out" --config "$config" \
   --scenario "$here/scenario.yaml" --script "$here/script.yaml" --controller walking \
-  --drill "$here/dds_drill.sh" --sim-arg --dds --recorder stride-canlog
+  --drill "$here/dds_drill.sh" --sim-arg --dds
 run=$?
 echo "== drill"
 cat "$out/drill.log"
