@@ -4,9 +4,12 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -20,10 +23,27 @@ using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 
 constexpr int kEventDepth = 256;
 
+// The kernel silently caps SO_RCVBUF / SO_SNDBUF at these limits (socket(7)); Fast DDS does not
+// say what it got, so a request above them is reported here, once per participant.
+void warn_if_capped(std::uint32_t requested_bytes) {
+  for (const char* limit : {"net.core.rmem_max", "net.core.wmem_max"}) {
+    std::string path = std::string("/proc/sys/") + limit;
+    for (char& c : path) c = c == '.' ? '/' : c;
+    std::ifstream f(path);
+    std::uint64_t max_bytes = 0;
+    if (!(f >> max_bytes) || max_bytes >= requested_bytes) continue;
+    std::fprintf(stderr,
+                 "stride: warning: dds.socket_buffer_bytes %u is above %s (%llu): the kernel "
+                 "gives the UDP sockets at most that (raise it with sysctl)\n",
+                 requested_bytes, limit, static_cast<unsigned long long>(max_bytes));
+  }
+}
+
 }  // namespace
 
 Participant::Participant(const firmware::DdsConfig& configured, const std::string& name)
-    : domain_id_(with_environment(configured).domain_id) {
+    : domain_id_(with_environment(configured).domain_id),
+      heartbeat_period_s_(configured.heartbeat_period_s) {
   const firmware::DdsConfig config = with_environment(configured);
   dds::DomainParticipantQos qos;
   qos.name(name);
@@ -45,6 +65,11 @@ Participant::Participant(const firmware::DdsConfig& configured, const std::strin
   }
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
   for (const std::string& address : config.interfaces) udp->interfaceWhiteList.push_back(address);
+  if (config.socket_buffer_bytes != 0) {
+    udp->sendBufferSize = config.socket_buffer_bytes;
+    udp->receiveBufferSize = config.socket_buffer_bytes;
+    warn_if_capped(config.socket_buffer_bytes);
+  }
   qos.transport().user_transports.push_back(udp);
 
   dds::DomainParticipantFactory* factory = dds::DomainParticipantFactory::get_instance();
@@ -80,7 +105,8 @@ dds::Topic& Participant::create_topic(const std::string& name, dds::TypeSupport&
 }
 
 dds::DataWriter& Participant::create_writer(dds::Topic& topic, QosClass qos, int depth) {
-  dds::DataWriter* w = publisher_->create_datawriter(&topic, writer_qos(qos, depth));
+  dds::DataWriter* w =
+      publisher_->create_datawriter(&topic, writer_qos(qos, depth, heartbeat_period_s_));
   if (w == nullptr)
     throw std::runtime_error("Fast DDS: cannot create a writer on " + topic.get_name());
   return *w;
@@ -94,7 +120,7 @@ dds::DataReader& Participant::create_reader(dds::Topic& topic, QosClass qos, int
   return *r;
 }
 
-dds::DataWriterQos writer_qos(QosClass qos, int depth) {
+dds::DataWriterQos writer_qos(QosClass qos, int depth, double heartbeat_period_s) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -125,8 +151,9 @@ dds::DataWriterQos writer_qos(QosClass qos, int depth) {
   }
   // A sample lost on the way (a full receive queue) is repaired after the reader's NACK, which
   // the writer's heartbeat prompts: every 3 s by default, by when a 2 s history has dropped it.
-  // 100 ms repairs well within the history.
-  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  // 100 ms (the config's default) repairs well within the history.
+  q.reliable_writer_qos().times.heartbeatPeriod =
+      eprosima::fastrtps::Duration_t(static_cast<long double>(heartbeat_period_s));
   // Keep-last: a full history replaces its oldest sample; write() never waits for a reader.
   q.resource_limits().max_samples = q.history().depth;
   q.resource_limits().max_samples_per_instance = q.history().depth;

@@ -1,9 +1,9 @@
 #include "stride/comms/robot_clock.hpp"
 
+#include <condition_variable>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <mutex>
-#include <thread>
 #include <vector>
 
 #include "stride/comms/conversions.hpp"
@@ -57,13 +57,18 @@ struct RobotClock::Impl {
   }
 
   void update(std::int64_t stamp_ns) {
-    const std::lock_guard<std::mutex> lock(mutex);
-    // Topics arrive interleaved: keep the newest stamp (the clock never runs backwards).
-    const auto now = std::chrono::steady_clock::now();
-    if (!stamp || stamp_ns >= *stamp + elapsed_ns(now)) {
-      stamp = stamp_ns;
-      received = now;
+    bool first = false;
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      // Topics arrive interleaved: keep the newest stamp (the clock never runs backwards).
+      const auto now = std::chrono::steady_clock::now();
+      first = !stamp;
+      if (!stamp || stamp_ns >= *stamp + elapsed_ns(now)) {
+        stamp = stamp_ns;
+        received = now;
+      }
     }
+    if (first) known.notify_all();
   }
   std::int64_t elapsed_ns(std::chrono::steady_clock::time_point now) const {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(now - received).count();
@@ -73,6 +78,7 @@ struct RobotClock::Impl {
   std::vector<std::unique_ptr<dds::DataReaderListener>> listeners;
   std::vector<dds::DataReader*> readers;
   mutable std::mutex mutex;
+  mutable std::condition_variable known;  // the first stamp came
   std::optional<std::int64_t> stamp;
   std::chrono::steady_clock::time_point received{};
 };
@@ -81,12 +87,8 @@ RobotClock::RobotClock(Participant& participant) : impl_(std::make_unique<Impl>(
 RobotClock::~RobotClock() = default;
 
 bool RobotClock::wait(std::chrono::milliseconds timeout) const {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!now_ns()) {
-    if (std::chrono::steady_clock::now() >= end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  return impl_->known.wait_for(lock, timeout, [this] { return impl_->stamp.has_value(); });
 }
 
 std::optional<std::int64_t> RobotClock::now_ns() const {

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <time.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -16,6 +17,8 @@
 
 namespace stride::comms {
 namespace {
+
+constexpr std::chrono::milliseconds kMaxIdleSleep{20};
 
 namespace msg = stride_msgs::msg;
 
@@ -62,12 +65,11 @@ struct TelemetryBridge::Impl {
   Impl(Participant& p, const firmware::DdsConfig& c, TelemetryBridgeOptions o)
       : participant(p), config(c), options(std::move(o)), ring(c.ring_capacity) {
     const double hz = options.loop_rate_hz;
-    if (options.idle_sleep.count() <= 0) {
-      options.idle_sleep = std::chrono::microseconds(static_cast<long>(1e6 / std::max(hz, 1.0)));
-    }
+    double fastest_hz = 0.0;
     auto periodic = [&](Writer& w, const firmware::TopicRate& r) {
       w.rate_hz = r.rate_hz > 0.0 ? r.rate_hz : (r.decimation > 0 ? hz / r.decimation : 0.0);
       w.decimation = r.decimation;
+      fastest_hz = std::max(fastest_hz, w.rate_hz);
     };
     make<msg::RobotInfoPubSubType>(robot_info, topic::kRobotInfo, QosClass::kLatched, 1);
     periodic(joint_states, config.joint_states);
@@ -76,6 +78,13 @@ struct TelemetryBridge::Impl {
     periodic(controller, config.controller);
     periodic(cycle_timing, config.cycle_timing);
     periodic(supervisor, config.supervisor);
+    if (options.idle_sleep.count() <= 0) {
+      // One period of the fastest topic, so that each wake-up finds about one sample to send;
+      // no longer than kMaxIdleSleep (events: a fault is out within it) nor shorter than a cycle.
+      const double slowest_wake_hz = 1.0 / std::chrono::duration<double>(kMaxIdleSleep).count();
+      const double wake_hz = std::clamp(fastest_hz, slowest_wake_hz, std::max(hz, slowest_wake_hz));
+      options.idle_sleep = std::chrono::microseconds(static_cast<long>(1e6 / wake_hz));
+    }
     comms_status.rate_hz = config.comms_status_hz;
     const double h = config.history_s;
     make<msg::JointStatesPubSubType>(joint_states, topic::kJointStates, QosClass::kTelemetry,
@@ -270,11 +279,17 @@ struct TelemetryBridge::Impl {
     if (comms_status.rate_hz > 0.0) publish_status();  // the final counts
     // Reliable readers (a recorder) get everything that was written before the writers go: wait,
     // boundedly, for their acknowledgements.
+    // One deadline for all of them: per topic, a reader that had fallen behind held a SIGTERM's
+    // exit for 11 topics x 2 s (measured inside user-mode Linux: 20 s).
+    const auto deadline = std::chrono::steady_clock::now() + options.ack_timeout;
     for (Writer* w : {&robot_info, &joint_states, &imu, &estimator, &controller, &footsteps,
                       &corrections, &cycle_timing, &faults, &supervisor, &comms_status}) {
-      const auto ms = options.ack_timeout.count();
-      w->writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
-          static_cast<std::int32_t>(ms / 1000), static_cast<std::uint32_t>(ms % 1000) * 1'000'000));
+      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) break;
+      w->writer->wait_for_acknowledgments(
+          eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(left.count() / 1'000'000'000),
+                                         static_cast<std::uint32_t>(left.count() % 1'000'000'000)));
     }
   }
 

@@ -28,6 +28,7 @@
 // to judge: it refuses with a reason (exit 1).
 // Exit status: 0 accepted, 1 refused by the robot (the reason is printed), 2 bad usage or a bad
 // argument, 3 no robot / no answer.
+#include <algorithm>
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
@@ -394,7 +395,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "stride-cmd: the robot does not listen to commands (no match)\n");
         return 3;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     // The results reader must be matched too, or the verdict could be missed.
     for (;;) {
@@ -405,7 +406,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "stride-cmd: the robot publishes no command results\n");
         return 3;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
 
     // At most 1000 Hz for a day: fits an int.
@@ -434,7 +435,9 @@ int main(int argc, char** argv) {
         }
         msg::CommandResult r;
         fdds::SampleInfo info;
-        while (results.take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK) {
+        // The first verdict on one of the copies is the answer: a later copy is judged on its
+        // own (a copy the robot got after the first may be stale, or a duplicate plan).
+        while (!answered && results.take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK) {
           const std::int64_t st = to_ns(r.command_stamp());
           bool ours = false;
           for (std::size_t c = 0; c < copies; ++c) ours = ours || stamps[c] == st;
@@ -449,7 +452,14 @@ int main(int argc, char** argv) {
             }
           }
         }
-        if (!answered) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        if (!answered) {
+          // Blocks until a result comes (or the next copy is due): polling every few ms cost the
+          // CPU a starved robot computer needs to answer (user-mode Linux, 60 us a system call).
+          const auto until = std::min(end, copies < kMaxCopies ? next_copy : end);
+          const double wait_s =
+              std::max(0.001, std::chrono::duration<double>(until - Clock::now()).count());
+          results.wait_for_unread_message(eprosima::fastrtps::Duration_t(wait_s));
+        }
       }
       if (!answered) {
         std::fprintf(stderr, "stride-cmd: no verdict from the robot within %.1f s\n", timeout_s);

@@ -24,10 +24,11 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
 #include <map>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "stride/comms/participant.hpp"
@@ -36,6 +37,8 @@
 #include "tool_options.hpp"
 
 namespace {
+
+namespace fdds = eprosima::fastdds::dds;
 
 using namespace stride::comms;
 
@@ -208,6 +211,15 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "stride-record: recording %zu topics on domain %u into %s\n", recs.size(),
                  participant.domain_id(), out.c_str());
+    // Sleeps until a reader has data (or 100 ms pass, for the flush, the idle exit and a stop
+    // request): a poll every 2 ms cost a starved computer (user-mode Linux) 500 wake-ups a second.
+    fdds::WaitSet waitset;
+    for (Recording& r : recs) {
+      fdds::StatusCondition& c = r.tap->reader().get_statuscondition();
+      c.set_enabled_statuses(fdds::StatusMask::data_available());
+      waitset.attach_condition(c);
+    }
+    fdds::ConditionSeq active;
     const auto start = std::chrono::steady_clock::now();
     auto last_sample = start;
     bool any = false;
@@ -254,8 +266,9 @@ int main(int argc, char** argv) {
         for (Recording& r : recs) r.csv->flush();
         last_flush = now;
       }
-      if (n == 0 && !g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (n == 0 && !g_stop) waitset.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
     }
+    for (Recording& r : recs) waitset.detach_condition(r.tap->reader().get_statuscondition());
 
     std::FILE* sum = std::fopen((out + "/summary.csv").c_str(), "w");
     if (sum)

@@ -63,6 +63,16 @@ DdsConfig parse_dds_config(const std::optional<YamlReader>& r, double loop_rate_
     }
   }
   d.shared_memory = r->get_or<bool>("shared_memory", d.shared_memory);
+  d.socket_buffer_bytes = r->get_or<std::uint32_t>("socket_buffer_bytes", d.socket_buffer_bytes,
+                                                   at_most<std::uint32_t>(1u << 30));
+  if (d.socket_buffer_bytes != 0 && d.socket_buffer_bytes < 65536) {
+    throw r->error("socket_buffer_bytes",
+                   "must be 0 (the kernel's default) or at least 65536 (one datagram of 64 KiB "
+                   "must fit; got " +
+                       std::to_string(d.socket_buffer_bytes) + ")");
+  }
+  d.heartbeat_period_s =
+      r->get_or<double>("heartbeat_period_s", d.heartbeat_period_s, in_range(0.001, 10.0));
   d.ring_capacity =
       r->get_or<std::size_t>("ring_capacity", d.ring_capacity, in_range<std::size_t>(16, 1u << 16));
   d.history_s = r->get_or<double>("history_s", d.history_s, in_range(0.01, 60.0));

@@ -782,6 +782,11 @@ void Supervisor::handle_command(std::int64_t now_ns, const hal::RobotState& st,
       if (state_ == SupervisorState::kDisarmed && !motors_enabled_) {
         return accept("disarmed: nothing to stop");
       }
+      // A repeated e-stop (an operator's tool resends one until it hears back) changes nothing:
+      // the robot is already being lowered. Recorded again, each copy cost a black-box dump.
+      if (state_ == SupervisorState::kFault && active_issue_.load() == Issue::kEStop) {
+        return accept("already e-stopped: damping");
+      }
       Finding f;
       f.issue = Issue::kEStop;
       enter_fault(now_ns, f);

@@ -1,11 +1,12 @@
 // The robot config's dds: section: defaults that speak to nobody else, every key validated and
 // named in the error.
+#include "stride/firmware/dds_config.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "stride/firmware/config.hpp"
-#include "stride/firmware/dds_config.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 
 namespace stride::firmware {
@@ -34,6 +35,7 @@ TEST(DdsConfig, AbsentSectionIsLoopbackOnlyOnDomainZeroAtFullRate) {
   ASSERT_EQ(c.interfaces.size(), 1u);
   EXPECT_EQ(c.interfaces[0], "127.0.0.1");
   EXPECT_TRUE(c.shared_memory);
+  EXPECT_EQ(c.socket_buffer_bytes, 0u);  // the kernel's
   EXPECT_EQ(c.estimator.decimation, 1u);
   EXPECT_DOUBLE_EQ(c.estimator.rate_hz, 500.0);
   EXPECT_EQ(c.supervisor.decimation, 10u);
@@ -45,6 +47,8 @@ TEST(DdsConfig, EveryKeyIsRead) {
       "  domain_id: 42\n"
       "  interfaces: [127.0.0.1, 192.168.1.20]\n"
       "  shared_memory: false\n"
+      "  socket_buffer_bytes: 4194304\n"
+      "  heartbeat_period_s: 0.5\n"
       "  ring_capacity: 256\n"
       "  history_s: 2.0\n"
       "  rates_hz: {joint_states: 100, imu: 250, estimator: 500, controller: 50, "
@@ -54,6 +58,8 @@ TEST(DdsConfig, EveryKeyIsRead) {
   ASSERT_EQ(c.interfaces.size(), 2u);
   EXPECT_EQ(c.interfaces[1], "192.168.1.20");
   EXPECT_FALSE(c.shared_memory);
+  EXPECT_EQ(c.socket_buffer_bytes, 4194304u);
+  EXPECT_DOUBLE_EQ(c.heartbeat_period_s, 0.5);
   EXPECT_EQ(c.ring_capacity, 256u);
   EXPECT_DOUBLE_EQ(c.history_s, 2.0);
   EXPECT_EQ(c.joint_states.decimation, 5u);
@@ -77,6 +83,12 @@ TEST(DdsConfig, ErrorsNameTheKey) {
   EXPECT_NE(error_of("dds: {rates_hz: {estimator: 1000}}\n").find("dds.rates_hz.estimator"),
             std::string::npos);
   EXPECT_NE(error_of("dds: {ring_capacity: 4}\n").find("dds.ring_capacity"), std::string::npos);
+  EXPECT_NE(error_of("dds: {heartbeat_period_s: 0}\n").find("dds.heartbeat_period_s"),
+            std::string::npos);
+  EXPECT_NE(error_of("dds: {socket_buffer_bytes: 4096}\n").find("dds.socket_buffer_bytes"),
+            std::string::npos);
+  EXPECT_NE(error_of("dds: {socket_buffer_bytes: -1}\n").find("dds.socket_buffer_bytes"),
+            std::string::npos);
   EXPECT_NE(error_of("dds: {commands: {max_age_s: -1}}\n").find("dds.commands.max_age_s"),
             std::string::npos);
   // A typo is not silently a default.

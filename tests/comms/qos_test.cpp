@@ -19,6 +19,10 @@ TEST(Qos, TelemetryWritersAreReliableWithABoundedKeepLastHistory) {
   // Bounded: a stalled reader never makes the writer's memory grow or write() wait.
   EXPECT_EQ(q.resource_limits().max_samples, 50);
   EXPECT_EQ(writer_qos(QosClass::kTelemetry, 0).history().depth, 1);
+  // The configured heartbeat period (firmware::DdsConfig::heartbeat_period_s).
+  const d::DataWriterQos slow = writer_qos(QosClass::kTelemetry, 50, 1.5);
+  EXPECT_EQ(slow.reliable_writer_qos().times.heartbeatPeriod.seconds, 1);
+  EXPECT_EQ(slow.reliable_writer_qos().times.heartbeatPeriod.nanosec, 500'000'000u);
 }
 
 TEST(Qos, CommandsAreReliableKeepLastOne) {
@@ -37,7 +41,7 @@ TEST(Qos, LocalizationStreamsKeepAHistorySoAStalledReaderLosesNone) {
   EXPECT_EQ(w.reliability().kind, d::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(w.history().kind, d::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(w.history().depth, kStreamDepth);
-  EXPECT_EQ(w.resource_limits().max_samples, kStreamDepth);       // bounded
+  EXPECT_EQ(w.resource_limits().max_samples, kStreamDepth);    // bounded
   EXPECT_EQ(w.durability().kind, d::VOLATILE_DURABILITY_QOS);  // an old estimate is never replayed
   const d::DataReaderQos listener = reader_qos(QosClass::kStream, kStreamDepth, false);
   EXPECT_EQ(listener.history().depth, kStreamDepth);

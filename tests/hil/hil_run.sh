@@ -55,6 +55,8 @@ ifaces=(${buses//,/ })
 # The kernel's receive backlog: a frame it drops there (softnet_stat's second column) reaches no
 # socket, and no socket counts it.
 cat /proc/net/softnet_stat >"$out/softnet_start.txt" 2>/dev/null
+# UDP's counters (Fast DDS's transport here): RcvbufErrors counts datagrams a full socket dropped.
+cat /proc/net/snmp >"$out/snmp_start.txt" 2>/dev/null
 # And how busy the guest's one CPU was (/proc/stat's first line, at both ends: idle is column 4).
 head -n 1 /proc/stat >"$out/cpu_start.txt" 2>/dev/null
 
@@ -69,19 +71,23 @@ trap cleanup EXIT
 # caps SO_RCVBUF at rmem_max): while user-mode Linux's one CPU is busy with the firmware and the
 # simulator, frames wait in the recorder's socket instead of being lost (both report drops).
 sysctl -q -w net.core.rmem_max=8388608 2>/dev/null || true
+# And Fast DDS's UDP sockets (robot_hil.yaml's dds.socket_buffer_bytes) may send from as much.
+sysctl -q -w net.core.wmem_max=8388608 2>/dev/null || true
 # candump exits when an interface goes down (a drill takes vcan1 down and up): one candump per
 # interface, started again whenever it ends, each appending to its own log; merged at the end
 # (the checks sort by kernel stamp).
 capture_pids=()
 # The capture shares user-mode Linux's one CPU with the robot. candump reads one frame per system
 # call; at SCHED_FIFO 70 it kept up with the DDS demo's buses but woke for every frame, and the
-# firmware missed 40+ deadlines per run: it runs at normal priority (STRIDE_CAPTURE_RT=PRIO for
-# SCHED_FIFO, STRIDE_CAPTURE_NICE=N for a CFS weight, where the host can afford them).
+# firmware missed 40+ deadlines per run. It is an observer: it runs below everything it watches,
+# at nice 10 (its 8 MB socket buffers hold what it has not read yet), so that the firmware's own
+# non-real-time threads (Fast DDS, the command listener) get the CPU first (STRIDE_CAPTURE_RT=PRIO
+# for SCHED_FIFO, STRIDE_CAPTURE_NICE=N for another CFS weight, where the host can afford them).
 cap_rt=()
 if ((${STRIDE_CAPTURE_RT:-0} > 0)) && chrt -f "$STRIDE_CAPTURE_RT" true 2>/dev/null; then
   cap_rt=(chrt -f "$STRIDE_CAPTURE_RT")
-elif [[ -n "${STRIDE_CAPTURE_NICE:-}" ]] && nice -n "$STRIDE_CAPTURE_NICE" true 2>/dev/null; then
-  cap_rt=(nice -n "$STRIDE_CAPTURE_NICE")
+elif nice -n "${STRIDE_CAPTURE_NICE:-10}" true 2>/dev/null; then
+  cap_rt=(nice -n "${STRIDE_CAPTURE_NICE:-10}")
 fi
 if [[ "$recorder" == candump ]]; then
   for i in "${ifaces[@]}"; do
@@ -136,8 +142,11 @@ if ! timeout 20 candump -n 1 "${ifaces[0]},040:7FF" >/dev/null 2>&1; then
   exit 3
 fi
 
-# 3. The firmware.
-timeout -k 10 240 "$bin/stride" --config "$config" --script "$script" --controller "$controller" --buses "$buses" \
+# 3. The firmware. FW_PID is `timeout`'s, which passes a signal on to the firmware and gives it
+# 90 s more before a KILL, as systemd's default TimeoutStopSec. A drill's SIGTERM reaches the
+# firmware through it; with 10 s, it killed a firmware that was still waiting (for at most 2 s a
+# topic, then) for a starved recorder to acknowledge its last telemetry.
+timeout -k 90 240 "$bin/stride" --config "$config" --script "$script" --controller "$controller" --buses "$buses" \
   --report "$out/firmware.json" --black-box "$out/blackbox" --status-period 5 \
   >"$out/firmware.log" 2>&1 &
 fw_pid=$!
@@ -203,6 +212,8 @@ if [[ "$recorder" == candump ]]; then
   done
 fi
 cat /proc/net/softnet_stat >"$out/softnet_end.txt" 2>/dev/null
+cat /proc/net/snmp >"$out/snmp_end.txt" 2>/dev/null
+dmesg >"$out/dmesg.txt" 2>/dev/null  # what the guest's kernel said (the OOM killer, say)
 for p in "${capture_pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
 for p in "${capture_pids[@]}"; do wait "$p" 2>/dev/null; done
 if [[ "$recorder" == candump ]]; then

@@ -510,6 +510,25 @@ TEST(Supervisor, EStopDampsAtOnceAndDampIsNotAFault) {
   expect_damping(rig);
 }
 
+// An operator's tool resends an e-stop until it hears back: the copies find the robot already
+// e-stopped and change nothing (no second fault, no second black box), while another fault's
+// damping still takes an e-stop as the fault it is.
+TEST(Supervisor, ARepeatedEStopIsNotASecondFault) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.submit(EStopCommand{});
+  rig.cycle();
+  ASSERT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  for (int i = 0; i < 3; ++i) {
+    rig.submit(EStopCommand{});
+    rig.cycle();
+  }
+  EXPECT_EQ(rig.supervisor->state(), SupervisorState::kFault);
+  EXPECT_EQ(rig.supervisor->fault_history().size(), 1u);
+  EXPECT_EQ(rig.supervisor->counters().faults, 1u);
+  expect_damping(rig);
+}
+
 // The lowering (config: lowered_posture, lower_time_s, support_hold_s, support_fade_s): every
 // damping setpoint keeps kp 0 and the configured kd; the inner controller's weight support rides
 // on it as feed-forward, full while the damping's velocity reference follows the minimum-jerk path

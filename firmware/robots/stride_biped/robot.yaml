@@ -430,6 +430,11 @@ control:
 #   interfaces       IPv4 addresses UDP may use; [127.0.0.1]: this machine only (add the robot's
 #                    LAN address to be seen from elsewhere)
 #   shared_memory    same-machine transport (true)
+#   socket_buffer_bytes  UDP send and receive buffers per socket: 0 (the kernel's default, about
+#                    208 KiB) or 65536..2^30; the kernel caps it at net.core.rmem_max / wmem_max
+#   heartbeat_period_s  how often a reliable writer with unacknowledged samples asks its readers
+#                    what they miss: how soon a lost sample is repaired (0.1), and one reply
+#                    from every reader each time (0.001..10)
 #   ring_capacity    snapshots the real-time thread may queue for the publisher (16..65536); when
 #                    full, a cycle's snapshot is dropped and counted (rt/stride/comms_status)
 #   history_s        writer history, seconds at each topic's rate: what a late or briefly slow

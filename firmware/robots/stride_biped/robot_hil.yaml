@@ -240,16 +240,25 @@ supervisor:
     r_ankle_pitch: 5.0
     r_ankle_roll: 5.0
 
-# Fast DDS (schema in robot.yaml). Inside user-mode Linux every message costs system calls on the
-# one CPU the real-time loop shares with the simulator, so the topics are decimated (recording
-# and dashboards at 50 Hz); UDP on 127.0.0.1 only: the shared-memory transport stops delivering
-# there under load. Commands may be a little older (a tool's start takes seconds in UML).
-# History: 10 s, not 2. A reliable recorder starved of the UML CPU by the two real-time processes
-# has been measured to lose single samples with a 2 s history (the writer had dropped them before
-# the recorder's repair request came); 10 s of these decimated topics is < 2 MB.
+# Fast DDS (schema in robot.yaml). Inside user-mode Linux every message costs system calls (about
+# 60 us each) on the one CPU the real-time loop shares with the simulator. Measured in the DDS demo
+# (tests/comms/hil), one run each:
+# - Socket buffers 4 MiB, not the kernel's 208 KiB: with those, readers off the CPU for a moment
+#   overflowed, 13617 of 36177 datagrams dropped (/proc/net/snmp RcvbufErrors), every repair
+#   waiting for a heartbeat. tests/hil/hil_run.sh raises net.core.rmem_max / wmem_max to 8 MiB.
+# - Topics at 10 Hz: at 25-50 Hz stride-cmd's commands reached the firmware 6-20 s late.
+# - Heartbeats every 1 s, not 0.1 s: at 10 Hz topics a 0.1 s heartbeat asks the readers for a
+#   reply to nearly every sample; with it the guest was 96 % busy and a footstep plan took 43 s
+#   from stride-cmd's start to a verdict (stale), with 1 s 81 % and 6 s.
+# - History 10 s, not 2: a reliable recorder starved of the CPU lost single samples with 2 s (the
+#   writer had dropped them before the repair request came); 10 s of these topics is < 2 MB.
+# UDP on 127.0.0.1 only: the shared-memory transport stops delivering there under load. Commands
+# may be a little older (a tool's start takes seconds in UML).
 dds:
   shared_memory: false
+  socket_buffer_bytes: 4194304
+  heartbeat_period_s: 1.0
   history_s: 10.0
-  rates_hz: {joint_states: 25, imu: 25, estimator: 50, controller: 50, cycle_timing: 25,
-             supervisor: 25, comms_status: 1}
+  rates_hz: {joint_states: 10, imu: 10, estimator: 10, controller: 10, cycle_timing: 10,
+             supervisor: 10, comms_status: 1}
   commands: {max_age_s: 2.0}

@@ -72,6 +72,7 @@ class Participant {
   dds::DataReader& create_reader(dds::Topic& topic, QosClass qos, int depth, bool best_effort);
 
   std::uint32_t domain_id_;
+  double heartbeat_period_s_;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
@@ -81,7 +82,8 @@ class Participant {
 
 // The Fast DDS QoS of a class (see topics.hpp). `depth` sizes the KEEP_LAST history of kTelemetry
 // and kEvent; a reader's kTelemetry/kEvent history with depth <= 0 is KEEP_ALL (recorders).
-dds::DataWriterQos writer_qos(QosClass qos, int depth);
+// `heartbeat_period_s`: the reliable writers' (firmware::DdsConfig::heartbeat_period_s).
+dds::DataWriterQos writer_qos(QosClass qos, int depth, double heartbeat_period_s = 0.1);
 dds::DataReaderQos reader_qos(QosClass qos, int depth, bool best_effort);
 
 // A domain id for a test process: 100 + pid % 132, so that tests running side by side seldom

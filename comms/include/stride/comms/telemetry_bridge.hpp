@@ -45,12 +45,13 @@ struct TelemetryBridgeOptions {
   // Tests only: runs on the publisher thread before every DataWriter::write() (to make the
   // publisher as slow as a stalled transport).
   std::function<void()> before_write;
-  // How long the publisher sleeps when the ring is empty; 0: one control period. Every wake-up
-  // is a system call (100 us and more inside user-mode Linux, where the simulator and the
-  // real-time loop share one CPU), and telemetry needs no better than a period of latency.
+  // How long the publisher sleeps when the ring is empty; 0: one period of the fastest periodic
+  // topic, between one control period and 20 ms (events). Every wake-up is a system call (100 us
+  // and more inside user-mode Linux, where the simulator and the real-time loop share one CPU),
+  // and telemetry needs no better than its own period of latency.
   std::chrono::microseconds idle_sleep{0};
-  // stop(): how long to wait, per topic, for reliable readers (a recorder) to acknowledge what
-  // was written before the writers go away with it.
+  // stop(): how long to wait, for all topics together, for reliable readers (a recorder) to
+  // acknowledge what was written before the writers go away with it.
   std::chrono::milliseconds ack_timeout{2000};
 };
 

@@ -34,7 +34,15 @@ struct DdsConfig {
   // IPv4 addresses of the interfaces UDP may use. Only loopback by default: a fresh install talks
   // to processes on this machine and nobody else; add the robot's LAN address to be seen.
   std::vector<std::string> interfaces{"127.0.0.1"};
-  bool shared_memory = true;         // same-machine data over shared memory
+  bool shared_memory = true;  // same-machine data over shared memory
+  // UDP sockets' send and receive buffers, bytes; 0: the kernel's defaults (net.core.rmem_default,
+  // about 208 KiB). A reader that is off the CPU for a moment overflows a small receive buffer:
+  // the kernel drops the datagrams, and a reliable reader waits a heartbeat for each repair. The
+  // kernel caps a request at net.core.rmem_max / wmem_max (the participant warns).
+  std::uint32_t socket_buffer_bytes = 0;
+  // How often a reliable writer with unacknowledged samples asks its readers what they miss (and
+  // so how soon a lost sample is repaired); every heartbeat costs each reader a reply.
+  double heartbeat_period_s = 0.1;
   std::size_t ring_capacity = 1024;  // snapshots: 2 s at 500 Hz before the ring drops
   double history_s = 2.0;            // writer history depth, in seconds at the topic's rate
   TopicRate joint_states{}, imu{}, estimator{}, controller{}, cycle_timing{};
