@@ -189,6 +189,8 @@ struct RunContext {
   const CommandBuffer* commands = nullptr;
   const RtLoop* loop = nullptr;
   const Reporter* reporter = nullptr;
+  const comms::TelemetryBridge* telemetry = nullptr;  // null: no Fast DDS
+  const comms::CommandListener* listener = nullptr;
   RealtimeReport realtime;
   std::string exit_reason;
   std::int64_t mono_to_real_ns = 0;  // CLOCK_REALTIME - CLOCK_MONOTONIC at start
@@ -392,6 +394,38 @@ std::string run_report(const RunContext& c) {
   j.end_array();
   j.end_object();
 
+  // What went out over Fast DDS and what came in: a snapshot the ring refused, a write that
+  // failed, a command rejected, each counted (null without DDS).
+  if (c.telemetry != nullptr) {
+    const comms::BridgeStats bs = c.telemetry->stats();
+    j.begin_object("dds");
+    j.value("snapshots_pushed", bs.pushed);
+    j.value("snapshots_dropped", bs.dropped);
+    j.value("snapshots_published", bs.processed);
+    j.value("ring_capacity", static_cast<std::uint64_t>(bs.capacity));
+    j.value("ring_high_water", bs.high_water);
+    j.value("publish_latency_mean_s", 1e-9 * static_cast<double>(bs.latency_mean_ns));
+    j.value("publish_latency_max_s", 1e-9 * static_cast<double>(bs.latency_max_ns));
+    j.begin_array("topics");
+    for (const comms::TopicStats& t : bs.topics) {
+      j.begin_object();
+      j.value("topic", t.topic);
+      j.value("rate_hz", t.rate_hz);
+      j.value("published", t.published);
+      j.value("write_failures", t.write_failures);
+      j.end_object();
+    }
+    j.end_array();
+    if (c.listener != nullptr) {
+      const comms::ListenerStats ls = c.listener->stats();
+      j.value("commands_received", ls.total_received);
+      j.value("commands_rejected", ls.total_rejected);
+    }
+    j.end_object();
+  } else {
+    j.null("dds");
+  }
+
   j.begin_array("black_box_files");
   for (const std::string& f : c.reporter->dump_files()) j.value("", f);
   j.end_array();
@@ -554,6 +588,8 @@ int run(const Options& o) {
   ro.status = [&] { return status_line(*supervisor, core, loop); };
   Reporter reporter(*supervisor, config, &black_box, ro);
   ctx.reporter = &reporter;
+  ctx.telemetry = telemetry.get();
+  ctx.listener = listener.get();
 
   // Everything is allocated: lock it in memory before the loop starts.
   lock_memory(ctx.realtime);

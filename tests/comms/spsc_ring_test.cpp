@@ -54,6 +54,8 @@ TEST(SpscRing, WrapsAroundManyTimesInOrder) {
     }
   }
   EXPECT_EQ(r.dropped(), 0u);
+  // Never more than 3 waiting at once, however often the ring wrapped.
+  EXPECT_EQ(r.high_water(), 3u);
 }
 
 TEST(SpscRing, ClaimCommitFillsInPlaceAndFrontPopReadsInPlace) {

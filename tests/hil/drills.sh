@@ -1,6 +1,7 @@
 # The timeline of the HIL fault drills (sourced by hil_run.sh --drill; at_fw T waits until T s
-# after the firmware started). The firmware's script (drills_script.yaml) arms and re-arms; the
-# scenario (scenarios/drills.yaml) releases the gantry at 10 s and silences l_knee at 24 s.
+# after the firmware's loop started, the clock of its script too). The firmware's script
+# (drills_script.yaml) arms and re-arms; the scenario (scenarios/drills.yaml) releases the gantry
+# at 10 s and silences l_knee at 24 s of the simulator's clock.
 # Few processes on purpose: inside user-mode Linux creating one takes milliseconds of kernel time
 # that nothing, the real-time loop included, can preempt.
 stamp() { echo "${EPOCHREALTIME} $*"; }
@@ -19,21 +20,22 @@ garbage="$(mktemp /dev/shm/garbage.XXXXXX)"
     printf '(1.5%02d000) vcan0 000#03C0007FF8004100\n' $((k * 5))
   done
 } >"$garbage"
-at_fw 7.0
+at_fw 4.5
 stamp "garbage: singles, then the burst 1.5 s later"
 canplayer -I "$garbage"
 stamp "garbage: done"
 rm -f "$garbage"
 
-# The right leg's bus goes down and comes back; the script re-arms at 16.5 s.
-at_fw 15.0
+# The right leg's bus goes down and comes back while the re-armed robot stands (active from
+# about 13 s); the script re-arms at 16.5 s.
+at_fw 14.0
 stamp "vcan1 down"
 ip link set vcan1 down
-at_fw 15.5
+at_fw 14.5
 stamp "vcan1 up"
 ip link set vcan1 up
 
 # The operator's Ctrl-C: damping until the joints are still, exit motor mode on every drive, exit 0.
-at_fw 33.0
+at_fw 30.5
 stamp "SIGINT to the firmware (pid $FW_PID)"
 kill -INT "$FW_PID"

@@ -13,7 +13,8 @@
 # can-utils' own candump -L -d, dropped frames reported in it), sim.json + ground_truth.csv (the
 # simulator's report and time series), firmware.json (the firmware's report), blackbox/ (its
 # black-box CSVs), sim.log, firmware.log, drill.log. A --drill file is sourced in the background
-# once the firmware runs, with FW_T0 (its start, seconds since the epoch), FW_PID (its process) and
+# once the firmware's loop runs, with FW_T0 (the loop's start, seconds since the epoch; the origin
+# of the firmware script's times too), FW_PID (its process) and
 # at_fw T (sleep until FW_T0 + T) defined. Exit status: the firmware's (0 = clean shutdown), 3 if the simulator never
 # came up, 4 if the firmware had to be killed.
 set -uo pipefail
@@ -151,6 +152,15 @@ timeout -k 90 240 "$bin/stride" --config "$config" --script "$script" --controll
   >"$out/firmware.log" 2>&1 &
 fw_pid=$!
 pids+=("$fw_pid")
+# A drill's clock starts with the firmware's loop (its log's "running at"), the origin of its
+# script's times. Timed from the process start instead, a drill hit another phase of the script
+# whenever the start-up (Fast DDS, the config, locking memory) took longer: 2.6-2.7 s inside
+# user-mode Linux in three CI runs, 5.1 s in a fourth, where the bus went down while the robot was
+# still in the previous drill's fault instead of standing, and no bus fault came. (-F: the log
+# may not exist yet when tail starts.)
+if [[ -n "$drill" ]]; then
+  grep -q -m 1 "running at" < <(timeout 60 tail -n +1 -F "$out/firmware.log" 2>/dev/null)
+fi
 FW_T0="$EPOCHREALTIME"
 FW_PID="$fw_pid"
 export FW_T0 FW_PID

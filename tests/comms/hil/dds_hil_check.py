@@ -12,7 +12,8 @@ Checks, each printed with its numbers:
      for them are in the recording (>= 20);
   4. the e-stop damped the robot: the supervisor's telemetry went to FAULT with issue ESTOP, the
      faults topic says estop, and the joints' setpoints after it have kp = 0 and kd > 0;
-  5. the recording lost nothing: no sequence gap on any topic;
+  5. the recording lost nothing: no sequence gap on any topic, and the firmware published every
+     snapshot its loop handed to the telemetry bridge (firmware.json "dds");
   6. the SIGTERM at the end shut the firmware down cleanly: exit reason SIGTERM, final state off,
      every simulated drive heard "exit motor mode" and ended out of motor mode, and (when the bus
      capture is complete) the candump log has exit motor mode on every drive after the signal.
@@ -122,6 +123,17 @@ def main():
     check(bool(lost) and all(v == 0 for v in lost.values()),
           "the firmware lost no received frame while the drives were in motor mode (%s)"
           % ", ".join("%s %s" % kv for kv in lost.items()))
+    # The firmware's side of the telemetry (firmware.json "dds"): every snapshot its real-time
+    # loop handed over was published, and no write failed.
+    dds = fw.get("dds") or {}
+    failed = sum(t.get("write_failures", 0) for t in dds.get("topics", []))
+    check(bool(dds) and dds.get("snapshots_dropped") == 0 and failed == 0
+          and dds.get("snapshots_published") == dds.get("snapshots_pushed"),
+          "telemetry: the firmware published all %s snapshots it took (%s dropped, %d failed "
+          "writes, at most %s waiting of %s, latency max %.3f s)"
+          % (dds.get("snapshots_pushed"), dds.get("snapshots_dropped"), failed,
+             dds.get("ring_high_water"), dds.get("ring_capacity"),
+             dds.get("publish_latency_max_s") or float("nan")))
     check(fw.get("exit_reason") == "SIGTERM" and fw.get("final_state") == "off",
           "SIGTERM: the firmware shut down cleanly (exit %s, final state %s)"
           % (fw.get("exit_reason"), fw.get("final_state")))

@@ -71,7 +71,10 @@ class SpscRing {
   void commit() noexcept {
     const std::uint64_t head = head_.load(std::memory_order_relaxed) + 1;
     head_.store(head, std::memory_order_release);  // the slot's contents become visible
-    const std::uint64_t used = head - tail_cache_;
+    // Against the consumer's tail as it is now: the cached one is refreshed only when the ring
+    // looks full, and measured against it every ring "filled up" after `capacity` pushes (the
+    // HIL's telemetry reported a high water of 1024 of 1024 with its largest latency 0.5 s).
+    const std::uint64_t used = head - tail_.load(std::memory_order_relaxed);
     if (used > high_water_.load(std::memory_order_relaxed)) {
       high_water_.store(used, std::memory_order_relaxed);
     }
