@@ -328,7 +328,7 @@ int main(int argc, char** argv) {
       auto [w, m] = make<msg::ArmCommand, msg::ArmCommandPubSubType>(participant, out, topic::kArm,
                                                                      QosClass::kCommand);
       out.code = k::COMMAND_ARM;
-      out.send = [w, m](std::int64_t t) {
+      out.send = [w = w, m = m](std::int64_t t) {
         set_header(m->header(), t, "");
         w->write(m.get());
       };
@@ -337,7 +337,7 @@ int main(int argc, char** argv) {
           participant, out, topic::kMode, QosClass::kCommand);
       m->mode(request.mode);
       out.code = k::COMMAND_MODE;
-      out.send = [w, m](std::int64_t t) {
+      out.send = [w = w, m = m](std::int64_t t) {
         set_header(m->header(), t, "");
         w->write(m.get());
       };
@@ -347,7 +347,7 @@ int main(int argc, char** argv) {
       auto [w, m] = make<msg::WalkVelocityCommand, msg::WalkVelocityCommandPubSubType>(
           participant, out, topic::kWalkVelocity, QosClass::kCommand);
       out.code = k::COMMAND_WALK_VELOCITY;
-      out.send = [w, m, c](std::int64_t t) {
+      out.send = [w = w, m = m, c](std::int64_t t) {
         to_msg(c, t, *m);
         w->write(m.get());
       };
@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
       auto [w, m] = make<msg::GoalCommand, msg::GoalCommandPubSubType>(
           participant, out, topic::kGoal, QosClass::kCommand);
       out.code = k::COMMAND_GOAL;
-      out.send = [w, m, c](std::int64_t t) {
+      out.send = [w = w, m = m, c](std::int64_t t) {
         to_msg(c, t, *m);
         w->write(m.get());
       };
@@ -366,7 +366,7 @@ int main(int argc, char** argv) {
       auto [w, m] = make<msg::FootstepPlanCommand, msg::FootstepPlanCommandPubSubType>(
           participant, out, topic::kFootstepPlan, QosClass::kPlan);
       out.code = k::COMMAND_FOOTSTEP_PLAN;
-      out.send = [w, m, c](std::int64_t t) {
+      out.send = [w = w, m = m, c](std::int64_t t) {
         to_msg(c, t, *m);
         w->write(m.get());
       };
@@ -376,7 +376,7 @@ int main(int argc, char** argv) {
       auto [w, m] = make<msg::LocalizationPoseCommand, msg::LocalizationPoseCommandPubSubType>(
           participant, out, topic::kLocalizationPose, QosClass::kStream);
       out.code = k::COMMAND_LOCALIZATION_POSE;
-      out.send = [w, m, c](std::int64_t t) mutable {
+      out.send = [w = w, m = m, c](std::int64_t t) mutable {
         c.stamp_ns = t;
         to_msg(c, *m);
         w->write(m.get());
