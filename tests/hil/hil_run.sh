@@ -14,9 +14,9 @@
 # simulator's report and time series), firmware.json (the firmware's report), blackbox/ (its
 # black-box CSVs), sim.log, firmware.log, drill.log. A --drill file is sourced in the background
 # once the firmware's loop runs, with FW_T0 (the loop's start, seconds since the epoch; the origin
-# of the firmware script's times too), FW_PID (its process) and
-# at_fw T (sleep until FW_T0 + T) defined. Exit status: the firmware's (0 = clean shutdown), 3 if the simulator never
-# came up, 4 if the firmware had to be killed.
+# of the firmware script's times too), FW_PID (its process), at_fw T (sleep until FW_T0 + T) and
+# after T0 S (until S s after T0, an $EPOCHREALTIME value) defined. Exit status: the firmware's
+# (0 = clean shutdown), 3 if the simulator never came up, 4 if the firmware had to be killed.
 set -uo pipefail
 
 bin="" out="" scenario="" config="" script="" controller="posture_hold" buses="vcan0,vcan1"
@@ -172,16 +172,18 @@ if [[ -n "$drill" ]]; then
   (
     # Microsecond arithmetic in bash itself: no date/awk processes and no subshells (each costs
     # milliseconds of kernel time inside user-mode Linux), one sleep per wait.
-    at_fw() {
-      local int=${1%.*} frac=0 us
-      [[ "$1" == *.* ]] && frac=${1#*.}
+    # after T0 S: sleep until S s (a non-negative decimal) after T0, an $EPOCHREALTIME value.
+    after() {
+      local int=${2%.*} frac=0 us
+      [[ "$2" == *.* ]] && frac=${2#*.}
       frac="${frac}000000"
-      local d=$((${FW_T0/./} + int * 1000000 + 10#${frac:0:6} - ${EPOCHREALTIME/./}))
+      local d=$((${1/./} + int * 1000000 + 10#${frac:0:6} - ${EPOCHREALTIME/./}))
       if ((d > 0)); then
         printf -v us '%06d' $((d % 1000000))
         sleep "$((d / 1000000)).$us"
       fi
     }
+    at_fw() { after "$FW_T0" "$1"; }
     # shellcheck source=/dev/null
     source "$drill"
   ) >"$out/drill.log" 2>&1 &

@@ -13,8 +13,8 @@ outside user-mode Linux and above its priority, what real time the host itself c
 The guest can stall where the host does not: its processes are ordinary host processes, and
 what the host does to them (DAMON's sampling of their memory, which toolchain/vcan-run pauses
 where it can) slows the guest while the host's own threads wake on time: the firmware's loop
-woke up to 35 ms late inside the guest with the host's monitor at 3-15 ms. The firmware prints its own wake latency at exit
-("wake latency: ... max X us"), read from CMD's output: a wake at least --max-guest-wake-ms late
+woke up to 35 ms late inside the guest with the host's monitor at 3-15 ms. The firmware prints
+its own wake latency at exit ("wake latency: ... max X us"), read from CMD's output: a wake at least --max-guest-wake-ms late
 (default 10 ms, two and a half periods at robot_hil.yaml's 250 Hz) is a platform that did not
 keep real time either.
 

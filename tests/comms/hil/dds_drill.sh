@@ -1,5 +1,5 @@
 # The DDS demo's timeline (sourced by tests/hil/hil_run.sh --drill; at_fw T waits until T s after
-# the firmware started). The firmware's script (script.yaml) arms at 1 s and the firmware
+# the firmware's loop started, after T0 S until S s after T0). The firmware's script (script.yaml) arms at 1 s and the firmware
 # releases the gantry once it stands. Over Fast DDS: a six-step footstep plan at 16 s, an e-stop
 # once that walk is over (26 s, or 10 s after the plan's verdict came), and a SIGTERM as
 # `systemctl stop stride` sends 8 s after the e-stop's verdict (34 s at the earliest): damping
@@ -7,10 +7,6 @@
 # along (stride-sim --dds). Each step waits for the one before: inside user-mode Linux a
 # stride-cmd has been measured to take 6-40 s from its start to the robot's verdict.
 stamp() { echo "$(date +%s.%N) $*"; }
-# after T0 S: sleep until S s after the epoch time T0 (no sleep if that has passed).
-after() {
-  sleep "$(awk -v t0="$1" -v s="$2" -v now="$EPOCHREALTIME" 'BEGIN { d = t0 + s - now; printf "%.3f", (d > 0 ? d : 0) }')"
-}
 here_comms="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source "$here_comms/record_drill.sh"
 stamp "recorder pid $record_pid"
