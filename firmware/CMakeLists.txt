@@ -27,6 +27,7 @@ add_library(stride_firmware_runtime STATIC
   src/black_box.cpp
   src/command_buffer.cpp
   src/command_validation.cpp
+  src/descent_monitor.cpp
   src/inner_controller.cpp
   src/json_text.cpp
   src/reporter.cpp

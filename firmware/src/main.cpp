@@ -299,6 +299,34 @@ std::string run_report(const RunContext& c) {
   j.begin_array("faults");
   for (const Finding& f : c.supervisor->fault_history()) finding_json(j, f, c, origin_s);
   j.end_array();
+  // Each time a robot that was up was let down: lowered, or fell (the IMU's tilt past
+  // tilt_max_rad).
+  j.begin_array("lowerings");
+  for (const LoweringRecord& lr : c.supervisor->lowerings()) {
+    j.begin_object();
+    j.value("t_s", 1e-9 * static_cast<double>(lr.start_ns) - origin_s);
+    j.value("state", to_string(lr.state));
+    j.value("cause", to_string(lr.cause));
+    j.value("imu_cycles", lr.imu_cycles);
+    j.value("imu_lost", lr.imu_lost);
+    j.value("max_tilt_rad", lr.max_tilt_rad);
+    j.value("peak_accel_mps2", lr.peak_accel_mps2);
+    j.value("max_descent_mps", lr.max_descent_mps);
+    j.value("dropped", lr.dropped);
+    if (lr.dropped) {
+      j.value("dropped_t_s", 1e-9 * static_cast<double>(lr.dropped_ns) - origin_s);
+    } else {
+      j.null("dropped_t_s");
+    }
+    j.value("tipped_over", lr.tipped_over);
+    if (lr.tipped_over) {
+      j.value("tipped_t_s", 1e-9 * static_cast<double>(lr.tipped_ns) - origin_s);
+    } else {
+      j.null("tipped_t_s");
+    }
+    j.end_object();
+  }
+  j.end_array();
   j.begin_array("arm_refusals");
   for (const Finding& f : c.supervisor->arm_refusals()) finding_json(j, f, c, origin_s);
   j.end_array();
@@ -706,6 +734,15 @@ int run(const Options& o) {
   for (const Finding& f : supervisor->fault_history()) {
     std::printf("  fault at %.3f s: %s: %s\n", 1e-9 * static_cast<double>(f.t_ns - origin),
                 to_string(f.issue), describe(f, config).c_str());
+  }
+  for (const LoweringRecord& lr : supervisor->lowerings()) {
+    if (lr.imu_cycles == 0) continue;
+    std::printf(
+        "  %s from %.3f s: %s, pelvis descent up to %.2f m/s (IMU), tilt up to %.2f rad%s, "
+        "peak acceleration %.0f m/s^2\n",
+        to_string(lr.state), 1e-9 * static_cast<double>(lr.start_ns - origin),
+        lr.dropped ? "DROPPED" : (lr.imu_lost ? "IMU lost" : "lowered"), lr.max_descent_mps,
+        lr.max_tilt_rad, lr.tipped_over ? " (tipped over)" : "", lr.peak_accel_mps2);
   }
   const RtLoopStats ls = loop.stats();
   const double span_s = 1e-9 * static_cast<double>(ls.last_wake_ns - ls.first_wake_ns);

@@ -60,7 +60,7 @@ std::string Reporter::dump(const std::string& tag) {
   std::filesystem::create_directories(options_.black_box_dir, ec);
   char name[64];
   std::snprintf(name, sizeof name, "blackbox_%02d_%s.csv", dump_counter_++, tag.c_str());
-  const std::string path = (std::filesystem::path(options_.black_box_dir) / name).string();
+  std::string path = (std::filesystem::path(options_.black_box_dir) / name).string();
   std::string error;
   const std::vector<BlackBoxRecord> records = black_box_->snapshot();
   if (!BlackBox::write_csv(path, records, config_, &error)) {
@@ -119,6 +119,24 @@ void Reporter::handle(const SupervisorEvent& e) {
               hal::to_string(static_cast<hal::CanBusState>(static_cast<int>(e.finding.limit))) +
               " -> " +
               hal::to_string(static_cast<hal::CanBusState>(static_cast<int>(e.finding.value)));
+      break;
+    }
+    case EventType::kTippedOver:
+    case EventType::kDropped: {
+      char buf[160];
+      const double into_s = 1e-9 * static_cast<double>(e.t_ns - e.finding.t_ns);
+      if (e.type == EventType::kTippedOver) {
+        std::snprintf(buf, sizeof buf, "TIPPED OVER: tilt %.2f rad past %.2f rad, %.2f s into %s",
+                      e.finding.value, e.finding.limit, into_s, to_string(e.from));
+      } else {
+        std::snprintf(buf, sizeof buf,
+                      "DROPPED, not lowered: the pelvis descending at %.2f m/s (IMU) past %.2f "
+                      "m/s, %.2f s into %s",
+                      e.finding.value, e.finding.limit, into_s, to_string(e.from));
+      }
+      line += buf;
+      if (e.finding.issue != Issue::kNone)
+        line += std::string(" (") + to_string(e.finding.issue) + ")";
       break;
     }
     case EventType::kDriveGap: {

@@ -13,6 +13,14 @@
 namespace stride::firmware {
 namespace {
 
+// Below this rotation rate, with every joint slower than kRestJointSpeed_radps, a robot being let
+// down is at rest: its pelvis's velocity is 0 (the descent monitor's zero-velocity update). Looser
+// than shutdown's stillness: the lowering's tracking keeps the joints creeping for seconds, while
+// the vertical channel drifts (measured on open ground: with 0.1 rad/s on both, the estimate read
+// up to 0.55 m/s high after a slow tip-over; with these, 0.38).
+constexpr double kRestRate_radps = 0.2;
+constexpr double kRestJointSpeed_radps = 0.3;
+
 using hal::CanBusState;
 using hal::DriveRequest;
 
@@ -249,6 +257,7 @@ Supervisor::Supervisor(const RobotConfig& config, Controller& inner, CommandSink
   faults_.reserve(kHistoryCapacity);
   refusals_.reserve(kHistoryCapacity);
   states_.reserve(kHistoryCapacity);
+  lowerings_.reserve(kHistoryCapacity);
 }
 
 bool Supervisor::monitoring() const {
@@ -273,18 +282,100 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
     // Only a robot the firmware was holding up is let down; damping that resumes after an arm
     // attempt (probing, enabling) finds it already down and stays damping alone.
     support_allowed_ = state_ == SupervisorState::kActive || state_ == SupervisorState::kRamping;
+    watching_lowering_ = support_allowed_ && lowerings_.size() < lowerings_.capacity();
+    if (watching_lowering_) {
+      LoweringRecord lr;
+      lr.start_ns = now_ns;
+      lr.state = s;
+      lr.cause = s == SupervisorState::kFault ? active_issue_.load() : Issue::kNone;
+      lowerings_.push_back(lr);
+      descent_.begin_episode();
+    }
     lost_joints_ = 0;
     support_held_s_ = 0.0;
     lower_from_pending_ = true;
   } else if (!damping) {
     damping_since_ns_ = -1;
+    watching_lowering_ = false;
   }
   state_ = s;
   published_state_.store(s);
 }
 
+void Supervisor::track_descent(std::int64_t now_ns, const hal::RobotState& st) {
+  if (!config_.imu || !imu_fresh(st.imu, config_.thresholds) || !imu_finite(st.imu) ||
+      !st.imu.fresh) {
+    return;
+  }
+  // A gap longer than this (a stale IMU, a stalled loop) is not integrated across.
+  constexpr std::int64_t kMaxGap_ns = 100'000'000;
+  const std::int64_t gap_ns = descent_last_ns_ >= 0 ? now_ns - descent_last_ns_ : 0;
+  descent_last_ns_ = now_ns;
+  if (gap_ns <= 0 || gap_ns > kMaxGap_ns) return;
+  const bool down = damping_since_ns_ >= 0;
+  bool at_rest = down;
+  if (down) {
+    const auto& g = st.imu.gyro_radps;
+    at_rest = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) < kRestRate_radps;
+    const std::size_t n = std::min(n_, st.num_joints);
+    for (std::size_t j = 0; at_rest && j < n; ++j) {
+      const hal::JointState& js = st.joints[j];
+      // A silent joint cannot be judged: the others and the IMU's rate decide.
+      if (!js.valid || js.missed_reads > config_.thresholds.joint_missed_reads_max) continue;
+      at_rest = std::abs(js.dq_radps) < kRestJointSpeed_radps;
+    }
+  }
+  descent_.update(1e-9 * static_cast<double>(gap_ns), st.imu.world_q_imu_wxyz, st.imu.accel_mps2,
+                  !down, at_rest);
+}
+
+void Supervisor::watch_lowering(std::int64_t now_ns, const hal::RobotState& st) {
+  if (!watching_lowering_ || !config_.imu) return;
+  LoweringRecord& lr = lowerings_.back();
+  if (!imu_fresh(st.imu, config_.thresholds) || !imu_finite(st.imu)) {
+    lr.imu_lost = true;
+    return;
+  }
+  if (lr.imu_lost) return;  // the velocity integrated across the gap is unknown
+  ++lr.imu_cycles;
+  const double tilt = tilt_rad(st);
+  const auto& a = st.imu.accel_mps2;
+  lr.max_tilt_rad = std::max(lr.max_tilt_rad, tilt);
+  lr.peak_accel_mps2 =
+      std::max(lr.peak_accel_mps2, std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
+  lr.max_descent_mps = std::max(lr.max_descent_mps, descent_.max_descent_mps());
+  if (!lr.dropped && lr.max_descent_mps > config_.supervisor.lowered_descent_max_mps) {
+    lr.dropped = true;
+    lr.dropped_ns = now_ns;
+    SupervisorEvent e;
+    e.t_ns = now_ns;
+    e.type = EventType::kDropped;
+    e.finding.t_ns = lr.start_ns;
+    e.finding.issue = lr.cause;
+    e.finding.value = lr.max_descent_mps;
+    e.finding.limit = config_.supervisor.lowered_descent_max_mps;
+    e.from = lr.state;
+    e.to = state_;
+    emit(e);
+  }
+  if (lr.tipped_over || !(tilt > config_.supervisor.tilt_max_rad)) return;
+  lr.tipped_over = true;
+  lr.tipped_ns = now_ns;
+  SupervisorEvent e;
+  e.t_ns = now_ns;
+  e.type = EventType::kTippedOver;
+  e.finding.t_ns = lr.start_ns;  // the episode's start
+  e.finding.issue = lr.cause;
+  e.finding.value = tilt;
+  e.finding.limit = config_.supervisor.tilt_max_rad;
+  e.from = lr.state;
+  e.to = state_;
+  emit(e);
+}
+
 bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
                               hal::RobotCommand& cmd, bool supported) {
+  watch_lowering(now_ns, st);
   const std::size_t n = std::min(n_, cmd.num_joints);
   const SupervisorSettings& ss = config_.supervisor;
   // Into damping: the lowering's time and the support's, which starts fading after it and the hold.
@@ -859,6 +950,7 @@ void Supervisor::step(std::int64_t now_ns, const hal::RobotState& st, hal::Robot
 
   track_buses(now_ns, st);
   track_rejections(now_ns, st);
+  track_descent(now_ns, st);
 
   commands_.poll(batch_);
   for (std::size_t i = 0; i < batch_.size; ++i) handle_command(now_ns, st, *batch_.items[i]);

@@ -243,6 +243,14 @@ def main():
         print("  fault at %.3f s: %s: %s" % (f["t_s"], f["kind"], f["detail"]))
     for f in fw["arm_refusals"]:
         print("  arm refused at %.3f s: %s: %s" % (f["t_s"], f["kind"], f["detail"]))
+    # How the firmware saw each let-down of a standing robot, from its IMU (supervisor.hpp's
+    # LoweringRecord); the simulator's ground truth is in its report.
+    for lw in fw.get("lowerings", []):
+        print("  %s from %.3f s (%s): %s, pelvis descent up to %.2f m/s (IMU), tilt up to %.2f rad%s"
+              % (lw["state"], lw["t_s"], lw["cause"],
+                 "DROPPED" if lw["dropped"] else ("IMU lost" if lw["imu_lost"] else "lowered"),
+                 lw["max_descent_mps"], lw["max_tilt_rad"],
+                 ", tipped over" if lw["tipped_over"] else ""))
     print("  " + timing_line(fw))
     # The firmware's own receive queues: what it lost while it drove the robot, apart from the
     # start-up backlog (sensors stream before its first cycle reads).

@@ -12,6 +12,7 @@ gtest_discover_tests(test_supervisor_lockstep PROPERTIES LABELS scenario TIMEOUT
 add_executable(test_supervisor_unit
   black_box_test.cpp
   command_buffer_test.cpp
+  descent_monitor_test.cpp
   json_text_test.cpp
   rt_loop_test.cpp
   script_test.cpp

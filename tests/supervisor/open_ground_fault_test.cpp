@@ -77,11 +77,21 @@ constexpr double kDuration_s = 18.0;
 
 // Runs to the end; `each` (optional) sees every period. STRIDE_TRACE=1 prints the ground truth
 // every 50 ms.
+// The ground truth's largest pelvis descent since the supervisor began letting the robot down (the
+// run's max_pelvis_descent_speed_mps also has the drop onto the feet at the gantry's release):
+// what the firmware's own estimate is checked against. Set by run_to_end.
+double lowering_truth_mps = 0.0;
+
 void run_to_end(SupervisedRun& r, const std::function<void()>& each = {}) {
+  lowering_truth_mps = 0.0;
   static const bool trace = std::getenv("STRIDE_TRACE") != nullptr;
   int k = 0;
   while (r.step()) {
     if (each) each();
+    if (!r.supervisor.lowerings().empty()) {
+      lowering_truth_mps =
+          std::max(lowering_truth_mps, -r.runner.simulator().truth().pelvis_vel_mps[2]);
+    }
     if (!trace || (k++ % 25) != 0) continue;
     const sim::GroundTruthSample& t = r.runner.simulator().truth();
     std::printf("t %.2f pelvis z %.3f vz %+.2f pitch %+.2f roll %+.2f com (%+.3f, %+.3f) %s\n",
@@ -95,6 +105,31 @@ double max_descent(SupervisedRun& r, const char* what) {
   for (const Finding& f : r.supervisor.fault_history()) {
     std::printf("fault %.3f s: %s\n", 1e-9 * static_cast<double>(f.t_ns),
                 describe(f, r.robot).c_str());
+  }
+  for (const LoweringRecord& lr : r.supervisor.lowerings()) {
+    std::printf(
+        "lowering from %.3f s: IMU descent %.3f m/s%s, tilt up to %.2f rad%s, peak "
+        "acceleration %.0f m/s^2\n",
+        1e-9 * static_cast<double>(lr.start_ns), lr.max_descent_mps, lr.dropped ? " (dropped)" : "",
+        lr.max_tilt_rad, lr.tipped_over ? " (tipped over)" : "", lr.peak_accel_mps2);
+  }
+  // The firmware's own account of the lowering, from the IMU alone (descent_monitor.hpp), against
+  // the ground truth since the lowering began. Measured over these cases: 0.03 m/s low at worst,
+  // up to 0.38 m/s high when the robot tips over slowly onto its knees (the attitude's error times
+  // the body's horizontal acceleration). A drop is never missed; a lowering that never came near
+  // 1 m/s is never called one.
+  if (!r.supervisor.lowerings().empty() && r.supervisor.lowerings().back().imu_cycles > 0 &&
+      !r.supervisor.lowerings().back().imu_lost) {
+    const LoweringRecord& lr = r.supervisor.lowerings().back();
+    std::printf("  ground truth since the lowering began: %.3f m/s\n", lowering_truth_mps);
+    EXPECT_GE(lr.max_descent_mps, lowering_truth_mps - 0.1) << what;
+    EXPECT_LE(lr.max_descent_mps, lowering_truth_mps + 0.5) << what;
+    if (lowering_truth_mps > r.robot.supervisor.lowered_descent_max_mps) {
+      EXPECT_TRUE(lr.dropped) << what;
+    }
+    if (lowering_truth_mps < 0.6) {
+      EXPECT_FALSE(lr.dropped) << what;
+    }
   }
   std::printf(
       "%s: max pelvis descent %.3f m/s, min pelvis height %.3f m, final pelvis height %.3f m, "
@@ -507,8 +542,9 @@ INSTANTIATE_TEST_SUITE_P(Configs, OpenGroundRates,
                          ::testing::Values("robot_hil.yaml", "robot_1khz.yaml"));
 
 // Known limit (issue 7 line 6): a push far beyond what the balance controller recovers from, 0.1 s
-// on the pelvis. The walking controller detects the fall, the supervisor faults and damps, and
-// its report says so; the robot is already falling fast by then.
+// on the pelvis. The walking controller detects the fall (or a joint whips past its speed limit
+// first), the supervisor faults and damps, and its report says the robot was dropped; the robot is
+// already falling fast by then.
 class OpenGroundPush : public ::testing::TestWithParam<std::pair<double, double>> {};
 
 TEST_P(OpenGroundPush, AFallFromATooLargePushEndsDamped) {
@@ -532,6 +568,13 @@ TEST_P(OpenGroundPush, AFallFromATooLargePushEndsDamped) {
   EXPECT_EQ(r.supervisor.state(), SupervisorState::kFault);
   EXPECT_LT(v, std::sqrt(2.0 * 9.81 * 0.54));  // slower than a free fall from its height
   expect_damped(r);
+  // The firmware's report says the robot was dropped, whatever fault caught the fall first (a
+  // knee whipping past its speed limit, as often as the fall detector).
+  ASSERT_FALSE(r.supervisor.lowerings().empty());
+  const LoweringRecord& lr = r.supervisor.lowerings().back();
+  EXPECT_TRUE(lr.dropped);
+  EXPECT_TRUE(lr.tipped_over);
+  EXPECT_EQ(lr.cause, r.supervisor.fault_history().front().issue);
 }
 
 INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPush,

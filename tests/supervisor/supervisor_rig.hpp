@@ -186,7 +186,8 @@ struct SupervisorRig {
   ScriptedInner* scripted = nullptr;
   std::unique_ptr<firmware::Supervisor> supervisor;
   std::unique_ptr<firmware::CycleCore> core;
-  hal::ImuSample imu{};
+  // Level and at rest: the specific force is gravity's reaction, straight up.
+  hal::ImuSample imu{{1.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 9.80665}, false};
   bool sensors_on = true;
   bool imu_on = true;
   bool ft_on = true;

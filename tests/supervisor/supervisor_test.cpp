@@ -529,6 +529,100 @@ TEST(Supervisor, ARepeatedEStopIsNotASecondFault) {
   expect_damping(rig);
 }
 
+// How a robot that was up went down, as the supervisor reports it (LoweringRecord, from the IMU):
+// lowered, or dropped (its pelvis faster than lowered_descent_max_mps), or tipped over.
+int drain(Supervisor& s, EventType type) {
+  int n = 0;
+  SupervisorEvent e;
+  while (s.events().pop(e)) n += e.type == type ? 1 : 0;
+  return n;
+}
+
+TEST(Supervisor, ARobotLetDownGentlyIsReportedLowered) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.cycles(500);  // the monitor learns the IMU while the robot stands
+  EXPECT_TRUE(rig.supervisor->lowerings().empty());
+  drain(*rig.supervisor, EventType::kDropped);
+  rig.submit(EStopCommand{});
+  rig.cycles(200);
+  ASSERT_EQ(rig.supervisor->lowerings().size(), 1u);
+  const LoweringRecord& lr = rig.supervisor->lowerings().back();
+  EXPECT_EQ(lr.cause, Issue::kEStop);
+  EXPECT_EQ(lr.state, SupervisorState::kFault);
+  EXPECT_GT(lr.imu_cycles, 100u);
+  EXPECT_FALSE(lr.imu_lost);
+  EXPECT_LT(lr.max_descent_mps, 0.01);
+  EXPECT_FALSE(lr.dropped);
+  EXPECT_FALSE(lr.tipped_over);
+  EXPECT_EQ(drain(*rig.supervisor, EventType::kDropped), 0);
+}
+
+TEST(Supervisor, ARobotThatFallsIsReportedDroppedOnce) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.cycles(500);
+  drain(*rig.supervisor, EventType::kDropped);
+  rig.submit(DampCommand{});
+  rig.cycle();
+  ASSERT_EQ(rig.supervisor->state(), SupervisorState::kDamping);
+  // Falling freely (the accelerometer reads nothing) for 0.2 s: about 2 m/s.
+  rig.imu.accel_mps2 = {0.0, 0.0, 0.0};
+  rig.cycles(static_cast<int>(0.2 * rig.robot.loop_rate_hz));
+  rig.imu.accel_mps2 = {0.0, 0.0, 9.80665};
+  rig.cycles(50);
+  ASSERT_EQ(rig.supervisor->lowerings().size(), 1u);
+  const LoweringRecord& lr = rig.supervisor->lowerings().back();
+  EXPECT_EQ(lr.state, SupervisorState::kDamping);
+  EXPECT_EQ(lr.cause, Issue::kNone);
+  EXPECT_NEAR(lr.max_descent_mps, 9.80665 * 0.2, 0.1);
+  EXPECT_TRUE(lr.dropped);
+  EXPECT_GT(lr.dropped_ns, lr.start_ns);
+  EXPECT_EQ(drain(*rig.supervisor, EventType::kDropped), 1);
+  EXPECT_EQ(rig.supervisor->counters().faults, 0u);  // a report, not a fault of its own
+}
+
+TEST(Supervisor, ARobotThatTipsOverIsReportedSo) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.cycles(100);
+  rig.submit(EStopCommand{});
+  rig.cycle();
+  drain(*rig.supervisor, EventType::kTippedOver);
+  // Lying on its front, at rest: tilted by 1.5 rad about y.
+  const double a = 0.5 * 1.5;
+  rig.imu.world_q_imu_wxyz = {std::cos(a), 0.0, std::sin(a), 0.0};
+  rig.imu.accel_mps2 = {-9.80665 * std::sin(1.5), 0.0, 9.80665 * std::cos(1.5)};
+  rig.cycles(20);
+  const LoweringRecord& lr = rig.supervisor->lowerings().back();
+  EXPECT_TRUE(lr.tipped_over);
+  EXPECT_NEAR(lr.max_tilt_rad, 1.5, 1e-3);
+  EXPECT_FALSE(lr.dropped);
+  EXPECT_EQ(drain(*rig.supervisor, EventType::kTippedOver), 1);
+}
+
+TEST(Supervisor, ALoweringWhoseImuFallsSilentSaysItIsNotKnown) {
+  SupervisorRig rig;
+  ASSERT_TRUE(rig.arm());
+  rig.cycles(100);
+  rig.submit(EStopCommand{});
+  rig.cycles(10);
+  rig.imu_on = false;
+  rig.cycles(100);
+  const LoweringRecord& lr = rig.supervisor->lowerings().back();
+  EXPECT_TRUE(lr.imu_lost);
+  EXPECT_GT(lr.imu_cycles, 0u);
+}
+
+// A robot that was never up (disarmed, or damped before it stood) has nothing to be lowered from.
+TEST(Supervisor, NoLoweringIsRecordedForARobotThatWasNotUp) {
+  SupervisorRig rig;
+  rig.cycles(50);
+  rig.submit(EStopCommand{});
+  rig.cycles(50);
+  EXPECT_TRUE(rig.supervisor->lowerings().empty());
+}
+
 // The lowering (config: lowered_posture, lower_time_s, support_hold_s, support_fade_s): every
 // damping setpoint keeps kp 0 and the configured kd; the inner controller's weight support rides
 // on it as feed-forward, full while the damping's velocity reference follows the minimum-jerk path

@@ -41,6 +41,8 @@
 #                         limit_violation_cycles [2] cycles over a position/speed/torque limit;
 #                         temperature_max_C [80]; implausible_replies_max [3] rejected replies of
 #                         one drive within implausible_window_s [1]: fault; tilt_max_rad [0.8];
+#                         lowered_descent_max_mps [1] in (0, 10]: a robot let down whose pelvis
+#                         descends faster (the IMU's estimate) is reported dropped, not lowered;
 #                         command_timeout_s [0.5] open-ended walk_velocity not renewed: stand;
 #                         still_velocity_radps [0.1], still_time_s [0.3], shutdown_timeout_s [5]:
 #                         shutdown damps until every joint is that still, then exits motor mode;
@@ -257,6 +259,7 @@ supervisor:
   implausible_replies_max: 3
   implausible_window_s: 1.0
   tilt_max_rad: 0.8
+  lowered_descent_max_mps: 1.0
   command_timeout_s: 0.5
   still_velocity_radps: 0.1
   still_time_s: 0.3

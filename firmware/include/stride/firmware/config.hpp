@@ -120,7 +120,10 @@ struct SupervisorSettings {
   double temperature_max_C = 80.0;
   std::uint32_t implausible_replies_max = 3;  // rejected replies of one drive within the window
   double implausible_window_s = 1.0;
-  double tilt_max_rad = 0.8;          // pelvis tilt (IMU) beyond this: fall
+  double tilt_max_rad = 0.8;  // pelvis tilt (IMU) beyond this: fall
+  // A robot let down whose pelvis descends faster than this (IMU estimate) was dropped, not
+  // lowered: reported, as issue 5 measures a lowering.
+  double lowered_descent_max_mps = 1.0;
   double command_timeout_s = 0.5;     // open-ended walk_velocity not renewed: finish step, stand
   double still_velocity_radps = 0.1;  // shutdown: joints count as still below this ...
   double still_time_s = 0.3;          // ... for this long

@@ -70,6 +70,7 @@
 #include "stride/firmware/config.hpp"
 #include "stride/firmware/controller.hpp"
 #include "stride/firmware/cycle_timing.hpp"
+#include "stride/firmware/descent_monitor.hpp"
 #include "stride/firmware/posture_hold.hpp"
 #include "stride/firmware/spsc_ring.hpp"
 #include "stride/firmware/supervised_controller.hpp"
@@ -139,6 +140,8 @@ enum class EventType : std::uint8_t {
   kWatchdogStop,     // walk_velocity timed out: stand
   kBusState,         // finding.device = bus, value = new hal::CanBusState
   kDriveGap,         // the inner controller left a joint without a setpoint (finding.joint)
+  kTippedOver,       // a robot being let down tilted past tilt_max_rad: finding.value = tilt
+  kDropped,          // ... its pelvis descended faster than lowered_descent_max_mps: value = speed
 };
 
 struct SupervisorEvent {
@@ -149,6 +152,25 @@ struct SupervisorEvent {
   Finding finding{};
   CommandKind command = CommandKind::kArm;
   const char* reason = nullptr;  // static text
+};
+
+// How a robot that was up (ramping or active) went down in one damping episode (a fault, a damp
+// command or a shutdown), as the IMU saw it: whether it was lowered or fell. The fault's own
+// reason need not say so: a fall from a push too large to recover from is often first caught as a
+// joint whipping past its speed limit.
+struct LoweringRecord {
+  std::int64_t start_ns = 0;
+  SupervisorState state = SupervisorState::kFault;  // the damping state it began in
+  Issue cause = Issue::kNone;                       // the fault, kNone for damp or shutdown
+  double max_tilt_rad = 0.0;                        // the pelvis IMU's, while it was trusted
+  double peak_accel_mps2 = 0.0;                     // |specific force|: the hardest landing
+  bool tipped_over = false;                         // tilted past tilt_max_rad
+  std::int64_t tipped_ns = -1;
+  double max_descent_mps = 0.0;  // the pelvis's, estimated from the IMU (DescentMonitor)
+  bool dropped = false;          // faster than lowered_descent_max_mps
+  std::int64_t dropped_ns = -1;
+  std::uint64_t imu_cycles = 0;  // cycles with a trusted IMU reading (0: nothing is known)
+  bool imu_lost = false;  // stale or corrupt during it: the descent covers only the time before
 };
 
 struct StateChange {
@@ -216,6 +238,7 @@ class Supervisor final : public Controller {
   const std::vector<Finding>& fault_history() const { return faults_; }
   const std::vector<Finding>& arm_refusals() const { return refusals_; }
   const std::vector<StateChange>& state_history() const { return states_; }
+  const std::vector<LoweringRecord>& lowerings() const { return lowerings_; }
   const SupervisorCounters& counters() const { return counters_; }
   const RobotConfig& config() const { return config_; }
 
@@ -239,6 +262,8 @@ class Supervisor final : public Controller {
                     bool supported);
   void emit(const SupervisorEvent& e) { events_.push(e); }
   double tilt_rad(const hal::RobotState& st) const;
+  void watch_lowering(std::int64_t now_ns, const hal::RobotState& st);
+  void track_descent(std::int64_t now_ns, const hal::RobotState& st);
   // The sensors fresh and finite by the thresholds' measure, what the weight support may read.
   SupervisedController::SensorTrust trusted_sensors(const hal::RobotState& st) const;
   bool monitoring() const;
@@ -310,6 +335,10 @@ class Supervisor final : public Controller {
   SpscRing<SupervisorEvent> events_{1024};
   std::vector<Finding> faults_, refusals_;
   std::vector<StateChange> states_;
+  std::vector<LoweringRecord> lowerings_;
+  bool watching_lowering_ = false;  // lowerings_.back() is this damping episode's
+  DescentMonitor descent_;
+  std::int64_t descent_last_ns_ = -1;  // the last IMU sample it integrated
   SupervisorCounters counters_{};
   CommandBatch batch_{};
 };
