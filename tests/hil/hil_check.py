@@ -298,6 +298,13 @@ def main():
     c.check(sim["max_pelvis_descent_speed_mps"] <= 1.0,
             "ground truth: lowered, not dropped (pelvis descent %.3f m/s <= 1)"
             % sim["max_pelvis_descent_speed_mps"])
+    # The firmware's own account agrees. Its estimate reads up to 0.38 m/s high, never low
+    # (open_ground_fault_test), so below 1 - 0.38 m/s of ground truth it reports no drop.
+    dropped = [lw for lw in fw.get("lowerings", []) if lw["dropped"]]
+    if sim["max_pelvis_descent_speed_mps"] <= 0.62:
+        c.check(not dropped, "the firmware's report: every let-down lowered, none dropped (%s)"
+                % (", ".join("%.2f m/s" % lw["max_descent_mps"] for lw in fw.get("lowerings", []))
+                   or "none"))
     active = state_times(fw, "active")
     c.check(len(active) >= 1, "armed: ramped to the standing posture and active")
     boxes = [os.path.basename(p) for p in blackbox_files(a.run)]
