@@ -207,6 +207,16 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
         o->get_or<double>("still_speed_max_mps", p.still_speed_max_mps, positive);
     p.offset_max_m = o->get_or<double>("offset_max_m", p.offset_max_m, in_range(0.0, 0.2));
   }
+  if (auto o = r.optional_map("weight_support")) {
+    control::WeightSupportParams& p = c.weight_support;
+    p.contact_min_N = o->get_or<double>("contact_min_N", p.contact_min_N, in_range(1.0, 1000.0));
+    p.com_velocity_gain =
+        o->get_or<double>("com_velocity_gain", p.com_velocity_gain, in_range(0.0, 2.0));
+    p.contact_height_tol_m =
+        o->get_or<double>("contact_height_tol_m", p.contact_height_tol_m, in_range(0.001, 0.1));
+    p.friction_coefficient =
+        o->get_or<double>("friction_coefficient", p.friction_coefficient, in_range(0.05, 2.0));
+  }
   if (auto e = r.optional_map("estimator")) {
     control::FootWrenchParams& f = w.estimator.contact;
     f.contact_on_N = e->get_or<double>("contact_on_N", f.contact_on_N, positive);

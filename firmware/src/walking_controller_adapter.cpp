@@ -65,7 +65,7 @@ WalkingControllerAdapter::WalkingControllerAdapter(const RobotConfig& robot,
   walking_ = std::make_unique<control::WalkingController>(model_, control_.walking);
   {
     const control::StateEstimatorParams& e = control_.walking.estimator;
-    control::WeightSupportParams wp;
+    control::WeightSupportParams wp = control_.weight_support;
     wp.foot_length_m = e.foot_length_m;
     wp.foot_width_m = e.foot_width_m;
     support_ = std::make_unique<control::WeightSupport>(

@@ -9,6 +9,7 @@
 #include "stride/control/com_offset_estimator.hpp"
 #include "stride/control/footstep_queue.hpp"
 #include "stride/control/walking_controller.hpp"
+#include "stride/control/weight_support.hpp"
 #include "stride/firmware/yaml_reader.hpp"
 
 namespace stride::firmware {
@@ -21,6 +22,9 @@ struct ControlConfig {
   double damping_kd_Nm_s_per_rad = 2.0;  // Damp / EStop / fall
   // The model CoM's error learnt while standing, for the supervisor's weight support.
   control::ComOffsetParams com_offset;
+  // The supervisor's weight support while it lets the robot down (its sole size comes from the
+  // estimator's foot_length_m / foot_width_m).
+  control::WeightSupportParams weight_support;
   control::GoalPath goal_path = control::GoalPath::kTurnWalkTurn;
   // Steps planned ahead for an open-ended velocity command (duration 0), renewed by each command.
   double open_velocity_horizon_s = 2.0;
