@@ -299,8 +299,15 @@ std::string run_report(const RunContext& c) {
   j.begin_array("faults");
   for (const Finding& f : c.supervisor->fault_history()) finding_json(j, f, c, origin_s);
   j.end_array();
-  // Each time a robot that was up was let down: lowered, or fell (the IMU's tilt past
-  // tilt_max_rad).
+  // Each let-down of a standing robot: lowered or dropped (the pelvis's descent estimated from the
+  // IMU, past lowered_descent_max_mps), and whether it tipped over (tilt past tilt_max_rad).
+  auto when = [&](const char* key, bool happened, std::int64_t t_ns) {
+    if (happened) {
+      j.value(key, 1e-9 * static_cast<double>(t_ns) - origin_s);
+    } else {
+      j.null(key);
+    }
+  };
   j.begin_array("lowerings");
   for (const LoweringRecord& lr : c.supervisor->lowerings()) {
     j.begin_object();
@@ -309,21 +316,13 @@ std::string run_report(const RunContext& c) {
     j.value("cause", to_string(lr.cause));
     j.value("imu_cycles", lr.imu_cycles);
     j.value("imu_lost", lr.imu_lost);
-    j.value("max_tilt_rad", lr.max_tilt_rad);
-    j.value("peak_accel_mps2", lr.peak_accel_mps2);
     j.value("max_descent_mps", lr.max_descent_mps);
     j.value("dropped", lr.dropped);
-    if (lr.dropped) {
-      j.value("dropped_t_s", 1e-9 * static_cast<double>(lr.dropped_ns) - origin_s);
-    } else {
-      j.null("dropped_t_s");
-    }
+    when("dropped_t_s", lr.dropped, lr.dropped_ns);
+    j.value("max_tilt_rad", lr.max_tilt_rad);
     j.value("tipped_over", lr.tipped_over);
-    if (lr.tipped_over) {
-      j.value("tipped_t_s", 1e-9 * static_cast<double>(lr.tipped_ns) - origin_s);
-    } else {
-      j.null("tipped_t_s");
-    }
+    when("tipped_t_s", lr.tipped_over, lr.tipped_ns);
+    j.value("peak_accel_mps2", lr.peak_accel_mps2);
     j.end_object();
   }
   j.end_array();

@@ -344,33 +344,30 @@ void Supervisor::watch_lowering(std::int64_t now_ns, const hal::RobotState& st) 
   lr.peak_accel_mps2 =
       std::max(lr.peak_accel_mps2, std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
   lr.max_descent_mps = std::max(lr.max_descent_mps, descent_.max_descent_mps());
-  if (!lr.dropped && lr.max_descent_mps > config_.supervisor.lowered_descent_max_mps) {
-    lr.dropped = true;
-    lr.dropped_ns = now_ns;
+  // Each said once per episode; the finding carries the episode's start and cause.
+  auto report = [&](EventType type, double value, double limit) {
     SupervisorEvent e;
     e.t_ns = now_ns;
-    e.type = EventType::kDropped;
+    e.type = type;
     e.finding.t_ns = lr.start_ns;
     e.finding.issue = lr.cause;
-    e.finding.value = lr.max_descent_mps;
-    e.finding.limit = config_.supervisor.lowered_descent_max_mps;
+    e.finding.value = value;
+    e.finding.limit = limit;
     e.from = lr.state;
     e.to = state_;
     emit(e);
+  };
+  const SupervisorSettings& s = config_.supervisor;
+  if (!lr.dropped && lr.max_descent_mps > s.lowered_descent_max_mps) {
+    lr.dropped = true;
+    lr.dropped_ns = now_ns;
+    report(EventType::kDropped, lr.max_descent_mps, s.lowered_descent_max_mps);
   }
-  if (lr.tipped_over || !(tilt > config_.supervisor.tilt_max_rad)) return;
-  lr.tipped_over = true;
-  lr.tipped_ns = now_ns;
-  SupervisorEvent e;
-  e.t_ns = now_ns;
-  e.type = EventType::kTippedOver;
-  e.finding.t_ns = lr.start_ns;  // the episode's start
-  e.finding.issue = lr.cause;
-  e.finding.value = tilt;
-  e.finding.limit = config_.supervisor.tilt_max_rad;
-  e.from = lr.state;
-  e.to = state_;
-  emit(e);
+  if (!lr.tipped_over && tilt > s.tilt_max_rad) {
+    lr.tipped_over = true;
+    lr.tipped_ns = now_ns;
+    report(EventType::kTippedOver, tilt, s.tilt_max_rad);
+  }
 }
 
 bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,

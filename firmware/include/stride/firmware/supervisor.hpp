@@ -155,9 +155,9 @@ struct SupervisorEvent {
 };
 
 // How a robot that was up (ramping or active) went down in one damping episode (a fault, a damp
-// command or a shutdown), as the IMU saw it: whether it was lowered or fell. The fault's own
-// reason need not say so: a fall from a push too large to recover from is often first caught as a
-// joint whipping past its speed limit.
+// command or a shutdown), as the IMU saw it: lowered or dropped, and whether it tipped over. The
+// fault's own reason need not say so: a fall from a push too large to recover from is often first
+// caught as a joint whipping past its speed limit.
 struct LoweringRecord {
   std::int64_t start_ns = 0;
   SupervisorState state = SupervisorState::kFault;  // the damping state it began in
