@@ -168,21 +168,27 @@ def ground_truth_error(path, t_s, plan):
 
 
 def guest_stalls(run):
-    """The moments the rig's guest could run nothing, from the monitor hil_run.sh runs inside it
-    at the top priority (stride-hostmon, guestmon.json): (start_s, end_s) on CLOCK_MONOTONIC,
-    widened by one monitor period at the start (the monitor only notices a stall at its next
-    wake). None when the run has no monitor report."""
-    try:
-        with open(os.path.join(run, "guestmon.json")) as f:
-            mon = json.load(f)
-    except (OSError, ValueError):
-        return None
-    period_s = mon["period_us"] * 1e-6
+    """The moments the firmware could not run for something above it, from the monitors hil_run.sh
+    runs inside the guest (stride-hostmon): guestmon.json at the top priority (the guest could run
+    nothing: the host held its CPU, or its kernel), guestmon_above_fw.json just above the firmware
+    and the simulator (the network softirq or the kernel held the CPU; neither the firmware nor the
+    simulator can make it late). (start_s, end_s) on CLOCK_MONOTONIC, widened by one monitor period
+    at the start (a monitor only notices a stall at its next wake). None when the run has no
+    report from the top monitor."""
     out = []
-    for cpu in mon["cpus"]:
-        for w in cpu.get("late", []):
-            end = w["woke_monotonic_s"]
-            out.append((end - w["late_ms"] * 1e-3 - period_s, end))
+    for name in ("guestmon.json", "guestmon_above_fw.json"):
+        try:
+            with open(os.path.join(run, name)) as f:
+                mon = json.load(f)
+        except (OSError, ValueError):
+            if name == "guestmon.json":
+                return None
+            continue
+        period_s = mon["period_us"] * 1e-6
+        for cpu in mon["cpus"]:
+            for w in cpu.get("late", []):
+                end = w["woke_monotonic_s"]
+                out.append((end - w["late_ms"] * 1e-3 - period_s, end))
     return sorted(out)
 
 
@@ -336,8 +342,9 @@ def main():
         # The rig sustains its loop rate: toolchain/vcan-run runs UML under the host's SCHED_FIFO
         # (measured: 0 misses in 6300 cycles on an idle host, 2 in one run with builds beside it,
         # at start-up). One stall of the host (a streak of at most 2) is tolerated, no more.
-        # A miss while the guest itself stalled (its top-priority monitor woke >= 1 ms late during
-        # that cycle) is the platform's, not the firmware's: only the others count.
+        # A miss while the guest itself stalled, or while something above the firmware held its CPU
+        # (a monitor at the top priority or just above the firmware's woke >= 1 ms late during that
+        # cycle), is the platform's, not the firmware's: only the others count.
         t = fw["timing"]
         stalls = guest_stalls(a.run)
         excused, own = split_misses(fw, stalls or [], period)
@@ -352,7 +359,8 @@ def main():
         else:
             c.check(own <= 2,
                     "the loop kept its deadlines: %d missed in %d cycles at %.0f Hz%s, %d of them "
-                    "while the guest itself stalled (%d stalls >= 1 ms), %d otherwise"
+                    "while the guest stalled or ran something above the firmware (%d stalls >= 1 ms), "
+                    "%d otherwise"
                     % (t["deadline_misses"], t["cycles"], rate_hz, where, excused, len(stalls), own))
         if a.steps:
             c.check(steps == a.steps, "walked %d steps (controller report: %s)" % (a.steps, steps))

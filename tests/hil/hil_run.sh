@@ -117,12 +117,18 @@ pids+=("${capture_pids[@]}")
 # the guest could run (the host held user-mode Linux's CPU, or the guest kernel was busy), and a
 # deadline the firmware missed then says nothing about the firmware (hil_check.py lays the two
 # side by side). Every 2 ms: at ~60 us per system call here, a few % of the guest's CPU.
-guestmon_pid=""
+# A second one just above the firmware and the simulator (SCHED_FIFO 80) and below ksoftirqd
+# (90, toolchain/vcan-run): it is late when the network softirq or the kernel held the CPU, which
+# the top one does not see, and never because of the firmware or the simulator themselves.
+guestmon_pids=()
 if [[ -x "$bin/stride-hostmon" ]]; then
   "$bin/stride-hostmon" --prio 99 --period-us 2000 --stall-ms 1 --out "$out/guestmon.json" \
     2>"$out/guestmon.err" &
-  guestmon_pid=$!
-  pids+=("$guestmon_pid")
+  guestmon_pids+=($!)
+  "$bin/stride-hostmon" --prio "${STRIDE_GUESTMON_ABOVE_FW:-85}" --period-us 2000 --stall-ms 1 \
+    --out "$out/guestmon_above_fw.json" 2>"$out/guestmon_above_fw.err" &
+  guestmon_pids+=($!)
+  pids+=("${guestmon_pids[@]}")
 fi
 
 # 2. The simulated robot, hanging in the gantry with its drives off. At the firmware's real-time
@@ -202,10 +208,10 @@ if [[ $fw_status -eq 124 || $fw_status -eq 137 ]]; then
 fi
 [[ -n "$drill_pid" ]] && wait "$drill_pid" 2>/dev/null
 head -n 1 /proc/stat >"$out/cpu_end.txt" 2>/dev/null  # the firmware's run, not the wait after it
-if [[ -n "$guestmon_pid" ]]; then
-  kill -TERM "$guestmon_pid" 2>/dev/null
-  wait "$guestmon_pid" 2>/dev/null
-fi
+for p in "${guestmon_pids[@]}"; do
+  kill -TERM "$p" 2>/dev/null
+  wait "$p" 2>/dev/null
+done
 
 # 6. The simulator a little longer (what happens after the drives left motor mode), then its report.
 sleep "$settle"

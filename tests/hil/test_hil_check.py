@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """hil_check.py's deadline verdict: which of the firmware's missed deadlines the guest's own
-stalls (its top-priority monitor waking late, guestmon.json) account for, and which they do not."""
+stalls account for (its top-priority monitor waking late, guestmon.json, or the one just above the
+firmware, guestmon_above_fw.json), and which they do not."""
 import json
 import os
 import sys
@@ -21,10 +22,10 @@ def firmware(misses, unlogged=0):
     return {"timing": {"deadline_misses": len(logged) + unlogged, "misses": logged}}
 
 
-def write_monitor(run, late):
-    """guestmon.json with these (woke_monotonic_s, late_ms) wakes, 2 ms period."""
+def write_monitor(run, late, name="guestmon.json"):
+    """A monitor's report with these (woke_monotonic_s, late_ms) wakes, 2 ms period."""
     cpu = {"cpu": 0, "late": [{"woke_monotonic_s": t, "late_ms": ms} for t, ms in late]}
-    with open(os.path.join(run, "guestmon.json"), "w") as f:
+    with open(os.path.join(run, name), "w") as f:
         json.dump({"period_us": 2000, "stall_ms": 1.0, "cpus": [cpu]}, f)
 
 
@@ -62,6 +63,20 @@ class DeadlineVerdict(unittest.TestCase):
         # Scheduled at 100.0 s, woke 200 us late, computed 4.5 ms: over by 100.0047 s.
         self.assertEqual(hil_check.split_misses(firmware([(100.0, 200, 4500)]), stalls, PERIOD_S),
                          (0, 1))
+
+    def test_a_miss_while_something_above_the_firmware_ran_is_the_platforms(self):
+        # The top monitor saw nothing; the one just above the firmware woke 5 ms late (ksoftirqd,
+        # say, held the CPU): the cycle that woke 4 ms late then is excused, a later one is not.
+        write_monitor(self.run, [])
+        write_monitor(self.run, [(100.0075, 5.0)], "guestmon_above_fw.json")
+        stalls = hil_check.guest_stalls(self.run)
+        self.assertEqual(len(stalls), 1)
+        self.assertEqual(hil_check.split_misses(
+            firmware([(100.002, 4000, 300), (101.0, 4000, 300)]), stalls, PERIOD_S), (1, 1))
+
+    def test_without_the_top_monitor_the_other_alone_is_no_account(self):
+        write_monitor(self.run, [(100.0075, 5.0)], "guestmon_above_fw.json")
+        self.assertIsNone(hil_check.guest_stalls(self.run))
 
     def test_misses_the_firmware_did_not_log_count_against_it(self):
         write_monitor(self.run, [(100.0085, 6.0)])
