@@ -45,6 +45,10 @@ bool imu_finite(const hal::ImuState& imu) {
   return finite3(imu.gyro_radps) && finite3(imu.accel_mps2) && std::isfinite(q[0]) &&
          std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]);
 }
+// Fresh and finite: an IMU reading the weight support and the descent monitor may use.
+bool imu_trusted(const hal::ImuState& imu, const Thresholds& th) {
+  return imu_fresh(imu, th) && imu_finite(imu);
+}
 bool ft_fresh(const hal::FtState& ft, const Thresholds& th) {
   return ft.valid && ft.missed_reads <= th.ft_missed_reads_max;
 }
@@ -303,10 +307,7 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
 }
 
 void Supervisor::track_descent(std::int64_t now_ns, const hal::RobotState& st) {
-  if (!config_.imu || !imu_fresh(st.imu, config_.thresholds) || !imu_finite(st.imu) ||
-      !st.imu.fresh) {
-    return;
-  }
+  if (!config_.imu || !imu_trusted(st.imu, config_.thresholds) || !st.imu.fresh) return;
   // A gap longer than this (a stale IMU, a stalled loop) is not integrated across.
   constexpr std::int64_t kMaxGap_ns = 100'000'000;
   const std::int64_t gap_ns = descent_last_ns_ >= 0 ? now_ns - descent_last_ns_ : 0;
@@ -332,7 +333,7 @@ void Supervisor::track_descent(std::int64_t now_ns, const hal::RobotState& st) {
 void Supervisor::watch_lowering(std::int64_t now_ns, const hal::RobotState& st) {
   if (!watching_lowering_ || !config_.imu) return;
   LoweringRecord& lr = lowerings_.back();
-  if (!imu_fresh(st.imu, config_.thresholds) || !imu_finite(st.imu)) {
+  if (!imu_trusted(st.imu, config_.thresholds)) {
     lr.imu_lost = true;
     return;
   }
@@ -540,7 +541,7 @@ bool Supervisor::sensors_ok(const hal::RobotState& st, Finding& f) const {
 SupervisedController::SensorTrust Supervisor::trusted_sensors(const hal::RobotState& st) const {
   const Thresholds& th = config_.thresholds;
   SupervisedController::SensorTrust t;
-  t.imu = config_.imu && imu_fresh(st.imu, th) && imu_finite(st.imu);
+  t.imu = config_.imu && imu_trusted(st.imu, th);
   t.lost_joints = lost_joints_;
   const std::size_t nft = std::min(st.num_ft, hal::kMaxFtSensors);
   for (std::size_t i = 0; i < nft; ++i) {

@@ -23,6 +23,8 @@
 
 #include <array>
 
+#include "stride/hal/sensor_protocol.hpp"
+
 namespace stride::firmware {
 
 struct DescentMonitorParams {
@@ -31,7 +33,7 @@ struct DescentMonitorParams {
   double max_bias_mps2 = 0.5;         // |bias| learnt at most (a MEMS accelerometer's is less)
   double leak_time_s = 1.0;           // the velocity's leak towards 0 while up
   double rest_time_s = 0.2;           // at rest this long while down: the velocity is 0
-  double saturation_mps2 = 16.0 * 9.80665;  // an axis at this (or beyond): a landing
+  double saturation_mps2 = hal::kImuAccelFullScale_mps2;  // an axis at this: a landing
 };
 
 class DescentMonitor {
