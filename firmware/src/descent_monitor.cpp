@@ -12,8 +12,10 @@ void DescentMonitor::begin_episode() {
   rest_s_ = 0.0;
 }
 
-void DescentMonitor::update(double dt_s, const std::array<double, 4>& q,
-                            const std::array<double, 3>& f, bool up, bool at_rest) {
+void DescentMonitor::update(const DescentSample& s) {
+  const double dt_s = s.dt_s;
+  const auto& q = s.world_q_imu_wxyz;
+  const auto& f = s.accel_mps2;
   if (!(dt_s > 0.0)) return;
   const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
   if (!(n2 > 0.0) || !std::isfinite(n2) || !std::isfinite(f[0]) || !std::isfinite(f[1]) ||
@@ -26,7 +28,7 @@ void DescentMonitor::update(double dt_s, const std::array<double, 4>& q,
   const double r21 = 2.0 * (y * z + w * x) / n2;
   const double r22 = 1.0 - 2.0 * (x * x + y * y) / n2;
   const double a_up = r20 * f[0] + r21 * f[1] + r22 * f[2] - p_.gravity_mps2;
-  if (up) {
+  if (s.up) {
     // A step's bob or a bump is no bias: each sample's say is bounded, and so is the bias.
     const double sample = std::clamp(a_up, -p_.max_bias_mps2, p_.max_bias_mps2);
     bias_mps2_ += (sample - bias_mps2_) * std::min(1.0, dt_s / p_.bias_time_constant_s);
@@ -35,14 +37,13 @@ void DescentMonitor::update(double dt_s, const std::array<double, 4>& q,
     rest_s_ = 0.0;
     return;
   }
-  const double sat = 0.99 * p_.saturation_mps2;
-  if (std::abs(f[0]) >= sat || std::abs(f[1]) >= sat || std::abs(f[2]) >= sat) {
+  if (s.accel_saturated) {
     v_mps_ = 0.0;
     rest_s_ = 0.0;
     return;
   }
   v_mps_ += (a_up - bias_mps2_) * dt_s;
-  rest_s_ = at_rest ? rest_s_ + dt_s : 0.0;
+  rest_s_ = s.at_rest ? rest_s_ + dt_s : 0.0;
   if (rest_s_ >= p_.rest_time_s) v_mps_ = 0.0;
   max_descent_mps_ = std::max(max_descent_mps_, -v_mps_);
 }

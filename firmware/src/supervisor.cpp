@@ -326,8 +326,12 @@ void Supervisor::track_descent(std::int64_t now_ns, const hal::RobotState& st) {
       at_rest = std::abs(js.dq_radps) < kRestJointSpeed_radps;
     }
   }
-  descent_.update(1e-9 * static_cast<double>(gap_ns), st.imu.world_q_imu_wxyz, st.imu.accel_mps2,
-                  !down, at_rest);
+  descent_.update({.dt_s = 1e-9 * static_cast<double>(gap_ns),
+                   .world_q_imu_wxyz = st.imu.world_q_imu_wxyz,
+                   .accel_mps2 = st.imu.accel_mps2,
+                   .accel_saturated = st.imu.accel_saturated,
+                   .up = !down,
+                   .at_rest = at_rest});
 }
 
 void Supervisor::watch_lowering(std::int64_t now_ns, const hal::RobotState& st) {

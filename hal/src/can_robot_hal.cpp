@@ -411,6 +411,8 @@ HalIoStats CanRobotHal::read(std::int64_t now_ns, RobotState& state) {
       state_.imu.world_q_imu_wxyz = sample->world_q_imu_wxyz;
       state_.imu.gyro_radps = sample->gyro_radps;
       state_.imu.accel_mps2 = sample->accel_mps2;
+      state_.imu.gyro_saturated = sample->gyro_saturated;
+      state_.imu.accel_saturated = sample->accel_saturated;
     }
     update_sensor(state_.imu, imu_last_ns_, sample.has_value(), imu_[0].malformed());
   }

@@ -197,7 +197,8 @@ bool ImuDecoder::accept(const CanFrame& frame) {
   partial_ = next;
   const std::uint8_t seq = frame.data[0];
   if (record_part(part, seq, saturated, seq_, have_, saturated_, incomplete_)) {
-    partial_.saturated = any_of(saturated_);
+    partial_.gyro_saturated = saturated_[1];
+    partial_.accel_saturated = saturated_[2];
     complete_ = partial_;
     last_seq_ = seq;
     std::fill(std::begin(have_), std::end(have_), false);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "alloc_counter.hpp"
 
@@ -73,7 +74,8 @@ TEST(ImuCodec, FrameLayoutByHand) {
   EXPECT_NEAR(out->world_q_imu_wxyz[3], 0.2588287, 1e-6);
   EXPECT_NEAR(out->gyro_radps[0], 939 * 34.906585039886591 / 32767, 1e-12);
   EXPECT_NEAR(out->accel_mps2[2], 9.80665, 0.5 * 156.9064 / 32767);
-  EXPECT_FALSE(out->saturated);
+  EXPECT_FALSE(out->gyro_saturated);
+  EXPECT_FALSE(out->accel_saturated);
   EXPECT_EQ(dec.last_seq(), 0x2A);
   EXPECT_EQ(dec.malformed(), 0u);
 }
@@ -136,6 +138,28 @@ TEST(FtCodec, FrameLayoutByHand) {
   }
   EXPECT_EQ(dec.last_seq(), 7);
   EXPECT_FALSE(dec.take().has_value());  // taken once
+}
+
+// The IMU says which of its two vectors it clipped: a tumble (gyro) is not a landing (accel).
+TEST(ImuCodec, SaturationIsFlaggedPerVector) {
+  ImuSample tumble;
+  tumble.gyro_radps = {50.0, 0.0, 0.0};
+  tumble.accel_mps2 = {0.0, 0.0, 9.81};
+  ImuSample landing;
+  landing.accel_mps2 = {0.0, -200.0, 9.81};
+  for (const auto& [s, gyro, accel] : {std::tuple{tumble, true, false}, {landing, false, true}}) {
+    const auto f = imu_frames(3, s);
+    ImuDecoder dec(kImuBase);
+    for (const CanFrame& fr : f) dec.accept(fr);
+    const auto out = dec.take();
+    ASSERT_TRUE(out.has_value());
+    EXPECT_EQ(out->gyro_saturated, gyro);
+    EXPECT_EQ(out->accel_saturated, accel);
+  }
+  EXPECT_EQ(imu_frames(3, tumble)[1].data[1], 0x01);  // the gyro frame's flag
+  ImuDecoder dec(kImuBase);
+  for (const CanFrame& fr : imu_frames(4, landing)) dec.accept(fr);
+  EXPECT_DOUBLE_EQ(dec.take()->accel_mps2[1], -kImuAccelFullScale_mps2);
 }
 
 TEST(FtCodec, SaturatesAndFlags) {

@@ -30,7 +30,8 @@ Imu imu_at(const Eigen::Quaterniond& world_q_imu, const Eigen::Vector3d& a_world
 
 void run(DescentMonitor& m, const Imu& s, double seconds, bool up, bool at_rest = false) {
   for (int i = 0; i < static_cast<int>(std::lround(seconds / kDt)); ++i) {
-    m.update(kDt, s.q, s.f, up, at_rest);
+    m.update(
+        {.dt_s = kDt, .world_q_imu_wxyz = s.q, .accel_mps2 = s.f, .up = up, .at_rest = at_rest});
   }
 }
 
@@ -111,11 +112,21 @@ TEST(DescentMonitor, ASaturatedLandingStopsThePelvis) {
   m.begin_episode();
   run(m, imu_at(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.0, 0.0, -kG)), 0.2, false);
   const double landing = m.max_descent_mps();
-  Imu hit;
-  hit.f = {0.0, 0.0, DescentMonitorParams{}.saturation_mps2};
-  m.update(kDt, hit.q, hit.f, false, false);
+  ASSERT_GT(landing, 1.5);
+  // A hard but measured deceleration is integrated like any other sample.
+  DescentMonitor measured = m;
+  measured.update({.dt_s = kDt, .accel_mps2 = {0.0, 0.0, 15.0 * kG}});
+  EXPECT_NEAR(measured.vertical_velocity_mps(), -landing + 14.0 * kG * kDt, 1e-9);
+  // One the sensor clipped says only that the pelvis hit something: it stopped.
+  m.update({.dt_s = kDt, .accel_mps2 = {0.0, 0.0, 16.0 * kG}, .accel_saturated = true});
   EXPECT_EQ(m.vertical_velocity_mps(), 0.0);
   EXPECT_NEAR(m.max_descent_mps(), landing, 1e-12);
+  // While the robot is up the flag changes nothing but the sample's say (bounded as any bump).
+  DescentMonitor up_a, up_b;
+  up_a.update({.dt_s = kDt, .accel_mps2 = {0.0, 0.0, 16.0 * kG}, .up = true});
+  up_b.update(
+      {.dt_s = kDt, .accel_mps2 = {0.0, 0.0, 16.0 * kG}, .accel_saturated = true, .up = true});
+  EXPECT_EQ(up_a.vertical_velocity_mps(), up_b.vertical_velocity_mps());
 }
 
 TEST(DescentMonitor, AnUnnormalisedAttitudeReadsTheSame) {
@@ -132,11 +143,11 @@ TEST(DescentMonitor, AnUnnormalisedAttitudeReadsTheSame) {
 TEST(DescentMonitor, BadSamplesChangeNothing) {
   DescentMonitor m;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  m.update(kDt, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, false, false);
-  m.update(kDt, {nan, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, false, false);
-  m.update(kDt, {1.0, 0.0, 0.0, 0.0}, {0.0, nan, 0.0}, false, false);
-  m.update(0.0, {1.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, false, false);
-  m.update(-kDt, {1.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, false, false);
+  m.update({.dt_s = kDt, .world_q_imu_wxyz = {0.0, 0.0, 0.0, 0.0}});
+  m.update({.dt_s = kDt, .world_q_imu_wxyz = {nan, 0.0, 0.0, 0.0}});
+  m.update({.dt_s = kDt, .accel_mps2 = {0.0, nan, 0.0}});
+  m.update({.dt_s = 0.0});
+  m.update({.dt_s = -kDt});
   EXPECT_EQ(m.vertical_velocity_mps(), 0.0);
   EXPECT_EQ(m.max_descent_mps(), 0.0);
   EXPECT_EQ(m.bias_mps2(), 0.0);

@@ -15,15 +15,14 @@
 //   velocity update).
 // An accelerometer saturates in a hard landing (hal's IMU: 16 g). The deceleration it then misses
 // would leave a velocity that the landing took away, added to whatever follows (a robot tipping on
-// over its knees): a saturated sample is taken as a contact that stopped the pelvis, and the
-// velocity restarts from 0 after it. The largest descent is the one before the landing.
+// over its knees): a sample the sensor flagged saturated is taken as a contact that stopped the
+// pelvis, and the velocity restarts from 0 after it. The largest descent is the one before the
+// landing.
 //
 // Real-time contract: allocation free, no I/O.
 #pragma once
 
 #include <array>
-
-#include "stride/hal/sensor_protocol.hpp"
 
 namespace stride::firmware {
 
@@ -33,19 +32,23 @@ struct DescentMonitorParams {
   double max_bias_mps2 = 0.5;         // |bias| learnt at most (a MEMS accelerometer's is less)
   double leak_time_s = 1.0;           // the velocity's leak towards 0 while up
   double rest_time_s = 0.2;           // at rest this long while down: the velocity is 0
-  double saturation_mps2 = hal::kImuAccelFullScale_mps2;  // an axis at this: a landing
+};
+
+// One IMU sample and what the caller knows of the robot then.
+struct DescentSample {
+  double dt_s = 0.0;                                           // since the previous sample
+  std::array<double, 4> world_q_imu_wxyz{1.0, 0.0, 0.0, 0.0};  // need not be normalised
+  std::array<double, 3> accel_mps2{};                          // specific force, IMU frame
+  bool accel_saturated = false;  // the sensor clipped it at its full scale
+  bool up = false;       // standing or walking under control (bias learnt, leaky); else let down
+  bool at_rest = false;  // only read while down: nothing moves (joints still, no rotation)
 };
 
 class DescentMonitor {
  public:
   explicit DescentMonitor(const DescentMonitorParams& params = {});
 
-  // world_q_imu: the IMU's attitude (w, x, y, z; need not be normalised); accel: its specific
-  // force in its own frame. `up`: the robot stands or walks under control (bias learnt, leaky);
-  // otherwise it is being let down. `at_rest` (only read while down): the caller's evidence that
-  // nothing moves (joints still, no rotation).
-  void update(double dt_s, const std::array<double, 4>& world_q_imu_wxyz,
-              const std::array<double, 3>& accel_mps2, bool up, bool at_rest);
+  void update(const DescentSample& s);
 
   // A damping episode begins: the largest descent counts from here.
   void begin_episode();

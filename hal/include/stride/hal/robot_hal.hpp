@@ -22,18 +22,22 @@ struct JointState {
   double tau_Nm = 0.0;
   bool has_temperature = false;
   double temperature_C = 0.0;
-  std::uint8_t drive_error = 0;     // the drive's own error byte, 0 = none
-  bool valid = false;               // at least one reply has ever arrived
-  bool fresh = false;               // a reply arrived during the last read()
-  std::int64_t age_ns = 0;          // since the newest reply (meaningless while !valid)
-  std::uint32_t missed_reads = 0;   // consecutive read() calls without a reply
-  std::uint64_t rejected_frames = 0;  // frames with this drive's id that were malformed or implausible
+  std::uint8_t drive_error = 0;    // the drive's own error byte, 0 = none
+  bool valid = false;              // at least one reply has ever arrived
+  bool fresh = false;              // a reply arrived during the last read()
+  std::int64_t age_ns = 0;         // since the newest reply (meaningless while !valid)
+  std::uint32_t missed_reads = 0;  // consecutive read() calls without a reply
+  // Frames with this drive's id that were malformed or implausible.
+  std::uint64_t rejected_frames = 0;
 };
 
 struct ImuState {
   std::array<double, 4> world_q_imu_wxyz{1.0, 0.0, 0.0, 0.0};
   std::array<double, 3> gyro_radps{};
   std::array<double, 3> accel_mps2{};
+  // The newest sample's rate or specific force was clipped at the sensor's full scale.
+  bool gyro_saturated = false;
+  bool accel_saturated = false;
   bool valid = false;
   bool fresh = false;
   std::int64_t age_ns = 0;
@@ -70,11 +74,11 @@ struct RobotState {
 
 // What to send a drive this cycle: exactly one frame per joint, or none.
 enum class DriveRequest : std::uint8_t {
-  kNone,            // send nothing (disarmed: the drive times out and stays limp)
+  kNone,  // send nothing (disarmed: the drive times out and stays limp)
   kEnterMotorMode,
   kExitMotorMode,
   kSetZero,
-  kCommand,         // an impedance setpoint
+  kCommand,  // an impedance setpoint
 };
 
 // Joint-side setpoint: tau = kp (q - q_meas) + kd (dq - dq_meas) + tau_ff.
@@ -98,7 +102,7 @@ struct RobotCommand {
 
 struct HalIoStats {
   std::size_t frames_sent = 0;
-  std::size_t frames_dropped = 0;     // not sent: queue full, interface down, refused
+  std::size_t frames_dropped = 0;  // not sent: queue full, interface down, refused
   std::size_t frames_received = 0;
 };
 

@@ -17,8 +17,11 @@ struct ImuSample {
   std::array<double, 4> world_q_imu_wxyz{1.0, 0.0, 0.0, 0.0};  // orientation estimate (AHRS)
   std::array<double, 3> gyro_radps{};                          // angular rate, IMU frame
   std::array<double, 3> accel_mps2{};                          // specific force, IMU frame
-  // Decoded samples only: a rate or acceleration hit its full scale at the sensor (value clipped).
-  bool saturated = false;
+  // Decoded samples only (the encoder flags by the values): the rate or the specific force hit its
+  // full scale at the sensor, the value clipped. A tumbling robot saturates the gyro, a hard
+  // landing the accelerometer.
+  bool gyro_saturated = false;
+  bool accel_saturated = false;
 };
 
 struct FtSample {
