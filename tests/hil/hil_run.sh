@@ -128,6 +128,12 @@ if [[ -x "$bin/stride-hostmon" ]]; then
   "$bin/stride-hostmon" --prio "${STRIDE_GUESTMON_ABOVE_FW:-85}" --period-us 2000 --stall-ms 1 \
     --out "$out/guestmon_above_fw.json" 2>"$out/guestmon_above_fw.err" &
   guestmon_pids+=($!)
+  # A third, outside real time (SCHED_OTHER, nice 0): how long the processes that are not real
+  # time (Fast DDS's tools and the firmware's own DDS threads, the capture at nice 10 still
+  # longer) waited for the CPU. Every 10 ms: they need not be timely, only not starved.
+  "$bin/stride-hostmon" --prio 0 --period-us 10000 --stall-ms 50 \
+    --out "$out/guestmon_normal.json" 2>"$out/guestmon_normal.err" &
+  guestmon_pids+=($!)
   pids+=("${guestmon_pids[@]}")
 fi
 
@@ -253,6 +259,17 @@ if read -r _ u0 n0 s0 i0 w0 q0 sq0 _ <"$out/cpu_start.txt" && read -r _ u1 n1 s1
     echo "hil_run: the guest's CPU was $((100 * busy / (busy + idle))) % busy"
   fi
 fi 2>/dev/null
+if [[ -s "$out/guestmon_normal.json" ]]; then
+  /usr/bin/python3 - "$out/guestmon_normal.json" <<'PY' 2>/dev/null
+import json, sys
+cpus = json.load(open(sys.argv[1]))["cpus"]
+worst = max(c["max_us"] for c in cpus) / 1000.0
+late = [w["late_ms"] for c in cpus for w in c.get("late", [])]
+print(f"hil_run: processes outside real time waited up to {worst:.0f} ms for the CPU "
+      f"({sum(1 for x in late if x >= 500)} waits >= 500 ms, {sum(late) / 1000:.1f} s in "
+      f"waits >= 50 ms)")
+PY
+fi
 tail -n 25 "$out/firmware.log"
 tail -n 2 "$out/sim.log"
 if [[ "$sim_status" -ne 0 && "$fw_status" -eq 0 ]]; then exit 5; fi

@@ -25,6 +25,13 @@ least --max-guest-busy percent busy (default 85) is a platform that left the pro
 real time too little to run on (measured on this project's CI machine: the DDS demo's run at
 92 %, commands taking 5-20 s from stride-cmd to the firmware; the walk without DDS at 66 %).
 
+hil_run.sh also runs a monitor outside real time in the guest (an ordinary nice-0 thread) and
+prints how long it waited for the CPU at worst ("hil_run: processes outside real time waited up
+to N ms"): a failure with a wait of at least --max-guest-normal-wait-ms (default 2000, the age
+at which the firmware rejects a command as stale) is a platform on which a command tool outside
+real time could not get a command through in time, whatever the firmware did (measured on this
+machine: 0.9-1.0 s at worst in runs 96-98 % busy that passed the command checks).
+
 Every attempt runs CMD with stride-hostmon beside it. An attempt that passes ends the test: passed.
 An attempt that fails on a platform that kept time ends it: failed, with CMD's status. Only an
 attempt that fails while the host stalled (a wake on any CPU at least MS late, or steal time above
@@ -69,6 +76,7 @@ SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
 
 
 BUSY_RE = re.compile(r"^hil_run: the guest's CPU was ([0-9.]+) % busy")
+NORMAL_WAIT_RE = re.compile(r"^hil_run: processes outside real time waited up to ([0-9.]+) ms")
 
 
 def largest(lines, pattern):
@@ -87,6 +95,12 @@ def guest_worst_wake_ms(lines):
 def guest_busy_pct(lines):
     """How busy the guest's CPU was over the busiest run in CMD's output, % (None: not reported)."""
     return largest(lines, BUSY_RE)
+
+
+def guest_normal_wait_ms(lines):
+    """The longest a process outside real time waited for the guest's CPU, ms (None: not
+    reported)."""
+    return largest(lines, NORMAL_WAIT_RE)
 
 
 def run_attempt(args, cmd, attempt, tmp):
@@ -118,7 +132,8 @@ def run_attempt(args, cmd, attempt, tmp):
     except (OSError, ValueError) as e:
         print(f"rig_attempts: no report from stride-hostmon ({e})", flush=True)
         report = None
-    return rc, report, guest_worst_wake_ms(lines), guest_busy_pct(lines)
+    return (rc, report, guest_worst_wake_ms(lines), guest_busy_pct(lines),
+            guest_normal_wait_ms(lines))
 
 
 def main():
@@ -133,6 +148,9 @@ def main():
                     help="a firmware loop that woke this late inside the guest: the guest stalled")
     ap.add_argument("--max-guest-busy", type=float, default=85.0,
                     help="the guest's CPU at least this busy (%%): saturated, too little left")
+    ap.add_argument("--max-guest-normal-wait-ms", type=float, default=2000.0,
+                    help="a process outside real time that waited this long for the guest's CPU: "
+                         "the guest starved them")
     ap.add_argument("--prio", type=int, default=int(os.environ.get("STRIDE_UML_RT", "20")) + 1,
                     help="the monitor's SCHED_FIFO priority (default: above user-mode Linux's)")
     ap.add_argument("cmd", nargs=argparse.REMAINDER)
@@ -142,7 +160,7 @@ def main():
         ap.error("give --attempts >= 1 and a command after --")
     with tempfile.TemporaryDirectory(prefix="rig_attempts.") as tmp:
         for attempt in range(1, args.attempts + 1):
-            rc, report, guest_ms, busy = run_attempt(args, cmd, attempt, tmp)
+            rc, report, guest_ms, busy, normal_ms = run_attempt(args, cmd, attempt, tmp)
             if report is None:
                 # Without the host's account a failure cannot be blamed on it: it stands.
                 healthy, summary = True, "host not measured"
@@ -155,6 +173,10 @@ def main():
                 if busy is not None:
                     summary += f", its CPU {busy:.0f} % busy"
                     if busy >= args.max_guest_busy:
+                        healthy = False
+                if normal_ms is not None:
+                    summary += f", outside real time a wait of up to {normal_ms:.0f} ms for it"
+                    if normal_ms >= args.max_guest_normal_wait_ms:
                         healthy = False
             tag = f"rig_attempts: attempt {attempt}/{args.attempts}"
             if rc == 0:

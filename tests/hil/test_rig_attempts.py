@@ -68,16 +68,21 @@ class Attempts(unittest.TestCase):
     def tearDown(self):
         self.tmp.cleanup()
 
-    def run_with(self, stall_ms, pass_on_attempt, guest_wake_us=None, guest_busy=None):
+    def run_with(self, stall_ms, pass_on_attempt, guest_wake_us=None, guest_busy=None,
+                 normal_wait_ms=None):
         """rig_attempts over a command that fails until attempt pass_on_attempt (0: never),
-        printing the firmware's wake latency line with guest_wake_us as its max (None: no line)
-        and hil_run's account of the guest's CPU at guest_busy % (None: no line)."""
+        printing the firmware's wake latency line with guest_wake_us as its max (None: no line),
+        hil_run's account of the guest's CPU at guest_busy % and of the longest wait outside real
+        time, normal_wait_ms (None: no line)."""
         with open(self.mon + ".stall", "w") as f:
             f.write(str(stall_ms))
         wake = ("echo 'wake latency: n=100 mean 1.0 us, p50 1.0 us, p99 2.0 us, max %.1f us'; "
                 % guest_wake_us) if guest_wake_us is not None else ""
         if guest_busy is not None:
             wake += "echo \"hil_run: the guest's CPU was %d %% busy\"; " % guest_busy
+        if normal_wait_ms is not None:
+            wake += ("echo 'hil_run: processes outside real time waited up to %d ms for the CPU "
+                     "(0 waits >= 500 ms)'; " % normal_wait_ms)
         cmd = wake + ('n=$(( $(cat %s 2>/dev/null || echo 0) + 1 )); echo $n > %s; '
                       '[ %d -ne 0 ] && [ $n -ge %d ]') % (self.count, self.count, pass_on_attempt,
                                                           max(pass_on_attempt, 1))
@@ -136,6 +141,21 @@ class Attempts(unittest.TestCase):
 
     def test_a_failure_with_cpu_to_spare_in_the_guest_stands(self):
         rc, n, out = self.run_with(2.0, 0, guest_wake_us=900.0, guest_busy=66)
+        self.assertNotEqual(rc, 0)
+        self.assertNotEqual(rc, rig_attempts.SKIPPED)
+        self.assertEqual(n, 1, out)
+        self.assertIn("on a host that kept real time", out)
+
+    def test_a_failure_with_processes_outside_real_time_starved_is_repeated(self):
+        rc, n, out = self.run_with(2.0, 2, guest_wake_us=900.0, guest_busy=70,
+                                   normal_wait_ms=8300)
+        self.assertEqual((rc, n), (0, 2), out)
+        self.assertIn("a wait of up to 8300 ms", out)
+        self.assertIn("inconclusive", out)
+
+    def test_a_failure_with_processes_outside_real_time_served_stands(self):
+        rc, n, out = self.run_with(2.0, 0, guest_wake_us=900.0, guest_busy=70,
+                                   normal_wait_ms=900)
         self.assertNotEqual(rc, 0)
         self.assertNotEqual(rc, rig_attempts.SKIPPED)
         self.assertEqual(n, 1, out)

@@ -10,6 +10,9 @@
 //
 //   stride-hostmon [--prio N] [--period-us N] [--stall-ms MS] --out FILE   (SIGINT/SIGTERM end it)
 //
+// --prio 0 runs the threads as ordinary ones (SCHED_OTHER): their latency is how long a process
+// outside real time waited for the CPU.
+//
 // At exit it writes one JSON object to FILE: per CPU the wake-latency p50/p99/max, how many wakes
 // came 5/10/20 ms late, the worst stalls with their time, the steal time over the run, and every
 // wake at least --stall-ms late (default 1 ms; the first 4096) stamped on CLOCK_MONOTONIC. Run
@@ -122,9 +125,13 @@ void run_monitor(CpuMonitor& m, int prio, std::int64_t period_ns, std::int64_t t
   CPU_ZERO(&set);
   CPU_SET(m.cpu, &set);
   m.pinned = pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0;
-  sched_param sp{};
-  sp.sched_priority = prio;
-  m.realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  // Priority 0: an ordinary (SCHED_OTHER, nice 0) thread, late whenever anything at all held the
+  // CPU, which is what the rig's tools outside real time (Fast DDS's, the capture) got to run.
+  if (prio > 0) {
+    sched_param sp{};
+    sp.sched_priority = prio;
+    m.realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  }
   m.worst.reserve(CpuMonitor::kWorst + 1);  // no allocation in the loop, where it would add latency
   m.late.reserve(CpuMonitor::kLate);
   std::int64_t next = now_ns() + period_ns;
@@ -189,7 +196,7 @@ int main(int argc, char** argv) {
       return usage();
     }
   }
-  if (out_path.empty() || prio < 1 || prio > 99 || period_us < 100 || period_us > 100'000 ||
+  if (out_path.empty() || prio < 0 || prio > 99 || period_us < 100 || period_us > 100'000 ||
       !(stall_ms >= 0.01 && stall_ms <= 10'000.0)) {
     return usage();
   }
