@@ -19,6 +19,9 @@ WeightSupport::WeightSupport(const RobotModel& model,
   if (!(params_.contact_min_N >= 0.0)) {
     throw std::invalid_argument("weight support: contact_min_N must be >= 0");
   }
+  if (!(params_.contact_touch_N >= 0.0 && params_.contact_touch_N <= params_.contact_min_N)) {
+    throw std::invalid_argument("weight support: contact_touch_N must be in [0, contact_min_N]");
+  }
   if (!(params_.contact_height_tol_m > 0.0)) {
     throw std::invalid_argument("weight support: contact_height_tol_m must be > 0");
   }
@@ -61,12 +64,23 @@ Eigen::Isometry3d WeightSupport::pelvis_at(const Eigen::Quaterniond& world_q_imu
   return world_T_pelvis;
 }
 
-SoleContacts WeightSupport::contacts_from_loads(const std::array<double, 2>& fz_N) const {
+namespace {
+
+SoleContacts contacts_above(const std::array<double, 2>& fz_N, double min_N) {
   SoleContacts c;
-  for (int i = 0; i < 2; ++i)
-    c.loaded[i] = std::isfinite(fz_N[i]) && fz_N[i] > params_.contact_min_N;
+  for (int i = 0; i < 2; ++i) c.loaded[i] = std::isfinite(fz_N[i]) && fz_N[i] > min_N;
   c.still = c.loaded[0] && (!c.loaded[1] || fz_N[0] >= fz_N[1]) ? 0 : 1;
   return c;
+}
+
+}  // namespace
+
+SoleContacts WeightSupport::contacts_from_loads(const std::array<double, 2>& fz_N) const {
+  return contacts_above(fz_N, params_.contact_min_N);
+}
+
+SoleContacts WeightSupport::contacts_touching(const std::array<double, 2>& fz_N) const {
+  return contacts_above(fz_N, params_.contact_touch_N);
 }
 
 SoleContacts WeightSupport::contacts_from_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q_rad,
@@ -325,6 +339,56 @@ bool WeightSupport::fit_unknown_by_closure(Eigen::Ref<Eigen::VectorXd> q_rad,
     }
   }
   if (!q_fit_.allFinite()) return false;
+  q_rad = q_fit_;
+  return true;
+}
+
+bool WeightSupport::fit_unknown_by_ground(Eigen::Ref<Eigen::VectorXd> q_rad, JointSet unknown) {
+  const int n = model_.num_joints();
+  if (q_rad.size() != n || !q_rad.allFinite()) return false;
+  const bool in_left = (unknown & leg_[0]) != 0;
+  const bool in_right = (unknown & leg_[1]) != 0;
+  if (in_left == in_right) return false;
+  const int fitted = in_left ? 0 : 1;
+  const JointSet fit = unknown & leg_[fitted];
+  q_fit_ = q_rad;
+  constexpr int kIterations = 8;
+  constexpr double kRegularization = 1e-8;
+  // Flat on the same ground: within a few millimetres and degrees, as measured soles lie.
+  constexpr double kHeightTol_m = 0.005;
+  constexpr double kTiltTol_rad = 0.05;
+  using Mat3 = Eigen::Matrix3d;
+  using Vec3 = Eigen::Vector3d;
+  Vec3 r = Vec3::Zero();
+  for (int it = 0; it <= kIterations; ++it) {
+    model_.update(Eigen::Isometry3d::Identity(), q_fit_);
+    const Eigen::Isometry3d& held = model_.world_T_frame(sole_[1 - fitted]);
+    const Eigen::Isometry3d& now = model_.world_T_frame(sole_[fitted]);
+    const Vec3 x = held.linear().col(0), y = held.linear().col(1), z = held.linear().col(2);
+    // Height above the held sole's plane; tilt (z x z_fitted) along the plane's axes: their
+    // changes are z^T v, x^T w, y^T w for the sole's velocity v and rate w, near coplanar.
+    const Vec3 tilt = z.cross(now.linear().col(2));
+    r = Vec3(z.dot(now.translation() - held.translation()), x.dot(tilt), y.dot(tilt));
+    if (it == kIterations || r.norm() < 1e-10) break;
+    model_.frame_jacobian(sole_[fitted], J_sole_[fitted]);
+    Mat3 cct = kRegularization * Mat3::Identity();
+    for (int j = 0; j < n; ++j) {
+      if ((fit & joint_bit(j)) == 0) continue;
+      const auto col = J_sole_[fitted].col(6 + j);
+      const Vec3 c(z.dot(col.head<3>()), x.dot(col.tail<3>()), y.dot(col.tail<3>()));
+      cct.noalias() += c * c.transpose();
+    }
+    const Vec3 k = cct.ldlt().solve(-r);
+    for (int j = 0; j < n; ++j) {
+      if ((fit & joint_bit(j)) == 0) continue;
+      const auto col = J_sole_[fitted].col(6 + j);
+      q_fit_[j] += Vec3(z.dot(col.head<3>()), x.dot(col.tail<3>()), y.dot(col.tail<3>())).dot(k);
+    }
+  }
+  if (!q_fit_.allFinite() || std::abs(r[0]) > kHeightTol_m ||
+      std::hypot(r[1], r[2]) > kTiltTol_rad) {
+    return false;
+  }
   q_rad = q_fit_;
   return true;
 }

@@ -210,6 +210,8 @@ ControlConfig parse_control_config(const YamlReader& r, const std::vector<JointC
   if (auto o = r.optional_map("weight_support")) {
     control::WeightSupportParams& p = c.weight_support;
     p.contact_min_N = o->get_or<double>("contact_min_N", p.contact_min_N, in_range(1.0, 1000.0));
+    p.contact_touch_N =
+        o->get_or<double>("contact_touch_N", p.contact_touch_N, in_range(0.0, p.contact_min_N));
     p.com_velocity_gain =
         o->get_or<double>("com_velocity_gain", p.com_velocity_gain, in_range(0.0, 2.0));
     p.contact_height_tol_m =

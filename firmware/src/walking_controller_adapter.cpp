@@ -326,30 +326,55 @@ bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool
   }
   Eigen::Map<Eigen::VectorXd> tau(tau_Nm.data(), static_cast<Eigen::Index>(n_));
   control::SoleContacts contacts;
+  const std::array<double, 2> fz_N{input_.ft[0].force_N.z(), input_.ft[1].force_N.z()};
   Eigen::Quaterniond world_q_imu = input_.imu.world_q_imu;
   if (ft_ok) {
-    contacts = support_->contacts_from_loads({input_.ft[0].force_N.z(), input_.ft[1].force_N.z()});
+    // With positions that stopped coming, a foot counts while it touches: the chain through it
+    // holds, and sparing the dead joint may need it to carry again (measured: a silent hip pitch,
+    // ankle pitch or roll just after a touchdown, 1.31 m/s when a foot below contact_min_N ended
+    // the support, 0.51 m/s held).
+    contacts =
+        unknown != 0 ? support_->contacts_touching(fz_N) : support_->contacts_from_loads(fz_N);
   } else {
     contacts = support_->contacts_from_kinematics(input_.q_rad, world_q_imu);
   }
   const bool both_down = contacts.loaded[0] && contacts.loaded[1];
   record_feet(both_down, unknown == 0);
-  if (unknown != 0) {
-    // Positions that stopped coming: from the closed chain through the ground while both feet
-    // stay where they were since every joint last answered. Otherwise they are not known well
-    // enough to carry the robot by: the sole lying level (the IMU's attitude) was measured as a
-    // stand-in and dropped robots walking on one foot faster than damping alone (1.71 m/s against
-    // 1.19, a silent ankle pitch mid-step).
-    if (!both_down || !left_T_right_valid_ ||
-        !support_->fit_unknown_by_closure(input_.q_rad, left_T_right_sole_, unknown)) {
-      return false;
-    }
-  }
+  if (unknown != 0 && !find_unknown(unknown, ft_ok, both_down, fz_N, contacts)) return false;
   if (!imu_ok) world_q_imu = support_->attitude_with_sole_level(input_.q_rad, contacts.still);
   return support_
       ->compute_with_contacts(input_.q_rad, input_.dq_radps, world_q_imu, contacts,
                               com_offset_.offset_heading_m(), tau, lost)
       .ok;
+}
+
+bool WalkingControllerAdapter::find_unknown(control::JointSet unknown, bool ft_ok, bool both_down,
+                                            const std::array<double, 2>& fz_N,
+                                            control::SoleContacts& contacts) {
+  // Positions that stopped coming, all in one leg. With both feet down: from the closed chain
+  // through the ground, the feet where they were since every joint last answered; for a foot
+  // that landed since (its load measured: the soles' heights would come from the very positions
+  // sought), from the ground the other foot stands on.
+  const int dead = (unknown & support_->leg_joints(0)) != 0 ? 0 : 1;
+  if ((unknown & support_->leg_joints(1 - dead)) != 0) return false;
+  if (both_down && left_T_right_valid_) {
+    return support_->fit_unknown_by_closure(input_.q_rad, left_T_right_sole_, unknown);
+  }
+  if (both_down && ft_ok && support_->fit_unknown_by_ground(input_.q_rad, unknown)) return true;
+  // Otherwise the robot can be carried only on the other leg, every joint of which answers, while
+  // the dead leg carries nothing (a swing leg, or one that landed on an edge): its positions as
+  // last measured only place its mass. Measured over a walk's phases (the long sweep
+  // supervisor_open_ground_dead_drive_sweep, silent drives): mean descent 0.92 -> 0.85 m/s, 34
+  // of 108 cases better and 6 worse. A dead joint in the leg that carries cannot be spared on
+  // one foot: the support refuses. The sole lying level (the IMU's attitude) was tried as a
+  // stand-in for such a leg's position and dropped robots faster than damping alone (1.71 m/s
+  // against 1.19, a silent ankle pitch mid-step).
+  if (!ft_ok || !contacts.loaded[1 - dead] || support_->contacts_from_loads(fz_N).loaded[dead]) {
+    return false;
+  }
+  contacts.loaded[dead] = false;
+  contacts.still = 1 - dead;
+  return true;
 }
 
 void WalkingControllerAdapter::learn_com_offset(std::int64_t now_ns, bool standing) {

@@ -438,6 +438,64 @@ TEST(WeightSupport, UnknownPositionsComeBackFromTheClosedChain) {
   EXPECT_FALSE(ws.fit_unknown_by_closure(q, left_T_right, lower_left));
 }
 
+// A foot that landed after its joints stopped answering: flat on the ground the other foot stands
+// on, which fixes its height and tilt, so up to three unknown joints of the leg come back; a hip
+// yaw turns the sole within the ground and keeps its last position.
+TEST(WeightSupport, UnknownPositionsComeBackFromTheGroundBothSolesStandOn) {
+  Bench b;
+  WeightSupport ws = b.support();
+  const int l_hip_yaw = b.model.require_joint("l_hip_yaw");
+  const int l_knee = b.model.require_joint("l_knee");
+  const int l_ankle_pitch = b.model.require_joint("l_ankle_pitch");
+  const int l_ankle_roll = b.model.require_joint("l_ankle_roll");
+  const int r_hip_roll = b.model.require_joint("r_hip_roll");
+  const Eigen::VectorXd truth = standing(0.8, 0.1, 0.03);
+  const JointSet lower_left =
+      joint_bit(l_knee) | joint_bit(l_ankle_pitch) | joint_bit(l_ankle_roll);
+  for (const JointSet unknown : {joint_bit(l_knee), lower_left, joint_bit(r_hip_roll)}) {
+    Eigen::VectorXd q = truth;
+    for (int j = 0; j < kJoints; ++j) {
+      if (unknown & joint_bit(j)) q[j] += 0.1;
+    }
+    ASSERT_TRUE(ws.fit_unknown_by_ground(q, unknown));
+    EXPECT_LT((q - truth).norm(), 1e-6);
+  }
+  Eigen::VectorXd q = truth;
+  q[l_hip_yaw] += 0.1;
+  ASSERT_TRUE(ws.fit_unknown_by_ground(q, joint_bit(l_hip_yaw)));
+  EXPECT_NEAR(q[l_hip_yaw], truth[l_hip_yaw] + 0.1, 1e-9);
+  // The other sole on its edge (rolled 0.2 rad): no knee of this leg puts the soles on one
+  // plane; nothing changes.
+  Eigen::VectorXd stepped = truth;
+  stepped[b.model.require_joint("r_ankle_roll")] += 0.2;
+  q = stepped;
+  EXPECT_FALSE(ws.fit_unknown_by_ground(q, joint_bit(l_knee)));
+  EXPECT_EQ(q, stepped);
+  EXPECT_FALSE(ws.fit_unknown_by_ground(q, lower_left | joint_bit(r_hip_roll)));
+  EXPECT_FALSE(ws.fit_unknown_by_ground(q, 0));
+  q[l_knee] = std::nan("");
+  EXPECT_FALSE(ws.fit_unknown_by_ground(q, joint_bit(l_knee)));
+}
+
+// A foot that touches without carrying counts for the chain through the ground, not as a load.
+TEST(WeightSupport, AFootTouchesBelowTheLoadThatCarries) {
+  Bench b;
+  const WeightSupport s = b.support();
+  const WeightSupportParams p;
+  const double light_N = 0.5 * (p.contact_touch_N + p.contact_min_N);
+  const SoleContacts carrying = s.contacts_from_loads({300.0, light_N});
+  EXPECT_TRUE(carrying.loaded[0]);
+  EXPECT_FALSE(carrying.loaded[1]);
+  const SoleContacts touching = s.contacts_touching({300.0, light_N});
+  EXPECT_TRUE(touching.loaded[0]);
+  EXPECT_TRUE(touching.loaded[1]);
+  EXPECT_EQ(touching.still, 0);  // the loaded foot stays the one held still
+  const SoleContacts lifted = s.contacts_touching({300.0, 0.5 * p.contact_touch_N});
+  EXPECT_FALSE(lifted.loaded[1]);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(s.contacts_touching({nan, 300.0}).loaded[0]);
+}
+
 TEST(WeightSupport, RejectsBadParametersAndUnknownFrames) {
   Bench b;
   WeightSupportParams p;
@@ -448,6 +506,9 @@ TEST(WeightSupport, RejectsBadParametersAndUnknownFrames) {
   EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
   p = {};
   p.friction_coefficient = 0.0;
+  EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
+  p = {};
+  p.contact_touch_N = p.contact_min_N + 1.0;
   EXPECT_THROW(WeightSupport(b.model, {"l_sole", "r_sole"}, "imu_link", p), std::invalid_argument);
   EXPECT_THROW(WeightSupport(b.model, {"l_sole", "no_sole"}, "imu_link", {}), std::runtime_error);
 }

@@ -39,4 +39,9 @@ add_executable(test_supervisor_open_ground open_ground_fault_test.cpp)
 target_link_libraries(test_supervisor_open_ground PRIVATE stride_firmware_runtime stride_sim GTest::gtest_main)
 target_compile_definitions(test_supervisor_open_ground PRIVATE STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}")
 stride_target(test_supervisor_open_ground)
-gtest_discover_tests(test_supervisor_open_ground PROPERTIES LABELS scenario TIMEOUT 600)
+gtest_discover_tests(test_supervisor_open_ground TEST_FILTER "-DISABLED_Sweep/*"
+  PROPERTIES LABELS scenario TIMEOUT 600)
+# The limits swept (label long): a drive dying at phases across a walk, every leg joint.
+add_test(NAME supervisor_open_ground_dead_drive_sweep
+  COMMAND test_supervisor_open_ground --gtest_also_run_disabled_tests --gtest_filter=DISABLED_Sweep/*)
+set_tests_properties(supervisor_open_ground_dead_drive_sweep PROPERTIES LABELS long TIMEOUT 3600)

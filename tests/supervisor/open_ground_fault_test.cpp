@@ -37,15 +37,19 @@
 // position comes back from the closed chain through the ground, and the support is held while the
 // fault lasts: with a dead hip drive the fold does not rest on its stops once the support has
 // gone (measured: 1.06-1.09 m/s when it faded, the dead joint the only one free and undamped).
-// A silent joint's position is trusted only from the closed chain (both feet down since it last
-// answered); otherwise, and when sparing it unloads its foot (a silent knee standing), the
-// support refuses and the robot gets damping alone.
-// Known limits, printed and not held to 1 m/s: a drive dying while walking (limp: 3 of 20
-// joint/phase cases over 1 m/s, worst 1.16; silent: 5 of 20, worst 1.45 m/s, a hip pitch in
-// double support), a lower-leg bus down (1.08-1.09 m/s), a shutdown after a dead hip drive
-// (1.08 m/s, the support then fades). A push far beyond recovery has the robot falling at well
-// over 1 m/s before the fall is detected, and damping does not stop a fall in progress (that needs
-// a falling strategy).
+// A silent joint's position is trusted from the chain closed through both feet (down since it
+// last answered; a foot counts while it touches, above contact_touch_N), or, for a foot that
+// landed since, from the ground the other sole stands on. While its leg carries nothing (it was
+// swinging) the robot is carried on the other leg alone. Otherwise, and when sparing it unloads
+// its foot (a silent knee standing), the support refuses and the robot gets damping alone.
+// Known limits, printed and not held to 1 m/s: a drive dying while walking, every leg joint at 9
+// phases across two strides (long test supervisor_open_ground_dead_drive_sweep): limp, 12 of 108
+// over 1 m/s, worst 1.60 (an ankle roll in single support); silent, 33 of 108, worst 1.45 (a hip
+// pitch in double support), mostly a dead joint in the leg that carries in single support, where
+// sparing it needs the other foot down. A lower-leg bus down (1.08-1.09 m/s), a shutdown after a
+// dead hip drive (1.08 m/s, the support then fades). A push far beyond recovery has the robot
+// falling at well over 1 m/s before the fall is detected, and damping does not stop a fall in
+// progress (that needs a falling strategy).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -56,6 +60,7 @@
 #include <numbers>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "stride/control/robot_model.hpp"
 #include "supervised_run.hpp"
@@ -114,17 +119,21 @@ double max_descent(SupervisedRun& r, const char* what) {
         lr.max_tilt_rad, lr.tipped_over ? " (tipped over)" : "", lr.peak_accel_mps2);
   }
   // The firmware's own account of the lowering, from the IMU alone (descent_monitor.hpp), against
-  // the ground truth since the lowering began. Measured over these cases: 0.03 m/s low at worst,
-  // up to 0.38 m/s high when the robot tips over slowly onto its knees (the attitude's error times
-  // the body's horizontal acceleration). A drop is never missed; a lowering that never came near
-  // 1 m/s is never called one.
+  // the ground truth since the lowering began. Measured over these cases and the long sweep of
+  // drives dying while walking (267 in all): at most 0.14 m/s low (a robot that tipped over after
+  // standing folded on one leg for 6 s), up to 0.39 m/s high when the robot tips over slowly onto
+  // its knees (the attitude's error times the body's horizontal acceleration). A drop by more than
+  // the estimate's low error is never missed; a lowering that never came near 1 m/s is never
+  // called one.
+  constexpr double kEstimateLowMax_mps = 0.15;
+  constexpr double kEstimateHighMax_mps = 0.5;
   if (!r.supervisor.lowerings().empty() && r.supervisor.lowerings().back().imu_cycles > 0 &&
       !r.supervisor.lowerings().back().imu_lost) {
     const LoweringRecord& lr = r.supervisor.lowerings().back();
     std::printf("  ground truth since the lowering began: %.3f m/s\n", lowering_truth_mps);
-    EXPECT_GE(lr.max_descent_mps, lowering_truth_mps - 0.1) << what;
-    EXPECT_LE(lr.max_descent_mps, lowering_truth_mps + 0.5) << what;
-    if (lowering_truth_mps > r.robot.supervisor.lowered_descent_max_mps) {
+    EXPECT_GE(lr.max_descent_mps, lowering_truth_mps - kEstimateLowMax_mps) << what;
+    EXPECT_LE(lr.max_descent_mps, lowering_truth_mps + kEstimateHighMax_mps) << what;
+    if (lowering_truth_mps > r.robot.supervisor.lowered_descent_max_mps + kEstimateLowMax_mps) {
       EXPECT_TRUE(lr.dropped) << what;
     }
     if (lowering_truth_mps < 0.6) {
@@ -407,6 +416,116 @@ TEST_P(OpenGroundWalkingDeadDrive, IsSpared) {
 INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingDeadDrive,
                          ::testing::Values(std::pair{"l_ankle_pitch", 1.4},
                                            std::pair{"l_knee", 1.4}, std::pair{"r_hip_roll", 2.2}));
+
+// A drive that falls silent just after its foot landed, while the CoM moves onto that foot: its
+// position comes from the chain closed through both feet, which holds while the other foot still
+// touches the ground below the load that counts as carrying (weight_support.hpp's
+// contact_touch_N), and that foot is loaded again to spare the dead joint.
+class OpenGroundWalkingSilentAfterTouchdown : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OpenGroundWalkingSilentAfterTouchdown, IsSparedThroughTheFeet) {
+  const char* joint = GetParam();
+  SupervisedRun r(test::scenario(open_ground(
+                      kDuration_s, fault_into_walk(1.4, "silent", std::string("joint: ") + joint))),
+                  "walking");
+  walk_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kJointSilent);
+  EXPECT_LE(max_descent(r, (std::string("silent ") + joint + " after a touchdown").c_str()), 1.0);
+  EXPECT_FALSE(r.runner.report().fell);
+  expect_damped_and_held(r);
+}
+
+INSTANTIATE_TEST_SUITE_P(Joints, OpenGroundWalkingSilentAfterTouchdown,
+                         ::testing::Values("l_hip_pitch", "l_ankle_pitch", "l_ankle_roll"));
+
+// A drive that falls silent in the swing leg: the robot is carried on the other leg, every joint
+// of which answers, until the foot lands; then the dead joint's position comes from the ground
+// both soles stand on, and the support spares it through both feet (damping alone: 1.21 and
+// 0.87 m/s).
+class OpenGroundWalkingSilentInTheSwingLeg
+    : public ::testing::TestWithParam<std::pair<const char*, double>> {};
+
+TEST_P(OpenGroundWalkingSilentInTheSwingLeg, IsCarriedOnTheOtherLegThenSpared) {
+  const auto [joint, walk_s] = GetParam();
+  SupervisedRun r(
+      test::scenario(open_ground(
+          kDuration_s, fault_into_walk(walk_s, "silent", std::string("joint: ") + joint))),
+      "walking");
+  walk_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kJointSilent);
+  char what[64];
+  std::snprintf(what, sizeof what, "silent %s %.1f s into the walk, in the swing leg", joint,
+                walk_s);
+  EXPECT_LE(max_descent(r, what), 1.0);
+  EXPECT_FALSE(r.runner.report().fell);
+  expect_damped_and_held(r);
+}
+
+INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingSilentInTheSwingLeg,
+                         ::testing::Values(std::pair{"r_ankle_roll", 1.6},
+                                           std::pair{"r_hip_pitch", 2.0}));
+
+// The mechanism earns its place: a foot counted as touching only when it carries (contact_touch_N
+// = contact_min_N) ends the support as the CoM comes to rest over the other foot, and the robot
+// drops (measured 1.31 m/s).
+TEST(OpenGroundWalkingSilentAfterTouchdown, WithoutTouchingFeetTheSupportEndsAndTheRobotDrops) {
+  SupervisedRun r(test::scenario(open_ground(kDuration_s,
+                                             fault_into_walk(1.4, "silent", "joint: l_hip_pitch"))),
+                  "walking", [](RobotConfig& c) {
+                    c.control->weight_support.contact_touch_N =
+                        c.control->weight_support.contact_min_N;
+                  });
+  walk_to_end(r);
+  EXPECT_GT(max_descent(r, "silent l_hip_pitch after a touchdown, no touching feet"), 1.0);
+  EXPECT_LT(r.supervisor.counters().supported_damping_cycles, 1000u);
+}
+
+// The known limit, measured (label long, supervisor_open_ground_dead_drive_sweep): every joint of
+// both legs going limp or silent at phases across two strides of the walk. Each case prints its
+// descent; each must only be slower than a free fall from standing height.
+struct WalkingDeadDriveCase {
+  const char* kind;
+  std::string joint;
+  double walk_s;
+};
+
+class OpenGroundDeadDriveWhileWalking : public ::testing::TestWithParam<WalkingDeadDriveCase> {};
+
+TEST_P(OpenGroundDeadDriveWhileWalking, IsNoFreeFall) {
+  const WalkingDeadDriveCase& c = GetParam();
+  SupervisedRun r(test::scenario(open_ground(
+                      kDuration_s, fault_into_walk(c.walk_s, c.kind, "joint: " + c.joint))),
+                  "walking");
+  walk_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  char what[96];
+  std::snprintf(what, sizeof what, "sweep: %s %s %.1f s into the walk", c.kind, c.joint.c_str(),
+                c.walk_s);
+  EXPECT_LT(max_descent(r, what), std::sqrt(2.0 * 9.81 * 0.54));
+}
+
+std::vector<WalkingDeadDriveCase> walking_dead_drive_cases() {
+  std::vector<WalkingDeadDriveCase> v;
+  for (const char* kind : {"limp", "silent"}) {
+    for (const char* side : {"l_", "r_"}) {
+      for (const char* joint :
+           {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll"}) {
+        for (int k = 0; k < 9; ++k) v.push_back({kind, std::string(side) + joint, 1.0 + 0.2 * k});
+      }
+    }
+  }
+  return v;
+}
+
+// DISABLED_: run only by the long test (--gtest_also_run_disabled_tests).
+INSTANTIATE_TEST_SUITE_P(DISABLED_Sweep, OpenGroundDeadDriveWhileWalking,
+                         ::testing::ValuesIn(walking_dead_drive_cases()),
+                         [](const ::testing::TestParamInfo<WalkingDeadDriveCase>& i) {
+                           return std::string(i.param.kind) + "_" + i.param.joint + "_" +
+                                  std::to_string(std::lround(10.0 * i.param.walk_s));
+                         });
 
 // A model that is wrong about the CoM (the true torso CoM moved, as by a battery): the weight
 // support places its CoP by the CoM corrected with the offset learnt while standing

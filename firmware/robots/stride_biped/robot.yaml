@@ -351,7 +351,10 @@ supervisor:
 #                           offset_max_m [0.05; 0 = off]: the model CoM's error learnt while
 #                           standing (com_offset_estimator.hpp), for the supervisor's weight support
 #   weight_support          (optional) that support (weight_support.hpp): contact_min_N [20] a foot
-#                           carries weight above it (1..1000), com_velocity_gain [1] 0 puts the CoP
+#                           carries weight above it (1..1000), contact_touch_N [5] a foot touches
+#                           the ground above it (0..contact_min_N): a dead drive's position from
+#                           the chain through both feet holds while they touch, and the touching
+#                           foot is loaded to spare it; com_velocity_gain [1] 0 puts the CoP
 #                           under the CoM, 1 on the DCM (0..2), contact_height_tol_m [0.01] a sole
 #                           this close to the lowest counts as down (0.001..0.1),
 #                           friction_coefficient [0.5] the foot-ground friction cone that moving
@@ -415,8 +418,8 @@ control:
                ankle_leak_time_s: 1.0, max_ankle_offset_rad: 0.15, min_loaded_force_N: 30.0,
                com_gain_per_s: 1.0, com_leak_time_s: 1.0, max_com_offset_m: 0.05}
   estimator: {contact_on_N: 50.0, contact_off_N: 12.0, com_velocity_cutoff_hz: 10.0}
-  weight_support: {contact_min_N: 20.0, com_velocity_gain: 1.0, contact_height_tol_m: 0.01,
-                   friction_coefficient: 0.5}
+  weight_support: {contact_min_N: 20.0, contact_touch_N: 5.0, com_velocity_gain: 1.0,
+                   contact_height_tol_m: 0.01, friction_coefficient: 0.5}
   fall: {max_tilt_rad: 0.6, max_dcm_distance_m: 0.25}
   gains:
     stance:

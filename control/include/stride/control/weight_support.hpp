@@ -44,7 +44,8 @@
 // far as the contacts allow (each foot's load positive, its CoP in its sole, its friction within
 // a cone). A lost joint's position, when its replies stopped, is found again from the closed chain
 // through the ground: the feet where they were when it last answered, the other leg's joints
-// measured (a Gauss-Newton fit of least change).
+// measured (a Gauss-Newton fit of least change); for a foot that landed since, the ground the
+// other sole stands on (flat ground: the soles coplanar).
 // Real-time contract: compute() and the contact and attitude functions are allocation free and do
 // not throw.
 #pragma once
@@ -65,7 +66,10 @@ constexpr JointSet joint_bit(int j) { return j >= 0 && j < 64 ? JointSet{1} << j
 struct WeightSupportParams {
   double foot_length_m = 0.22;  // the sole rectangle the CoP is clamped into
   double foot_width_m = 0.11;
-  double contact_min_N = 20.0;         // a foot carries weight above this normal load
+  double contact_min_N = 20.0;  // a foot carries weight above this normal load
+  // A foot touches the ground above this normal load (at most contact_min_N): enough to keep a
+  // chain closed through the ground, see contacts_touching().
+  double contact_touch_N = 5.0;
   double com_velocity_gain = 1.0;      // 0: CoP under the CoM; 1: on the DCM
   double contact_height_tol_m = 0.01;  // kinematic contacts: this close to the lowest sole
   double friction_coefficient = 0.5;   // the cone the lost joints' redistribution stays in
@@ -129,11 +133,24 @@ class WeightSupport {
   // unknown joints are in both legs or none, or for non-finite inputs or results.
   bool fit_unknown_by_closure(Eigen::Ref<Eigen::VectorXd> q_rad,
                               const Eigen::Isometry3d& left_T_right, JointSet unknown);
+  // The positions of the joints in `unknown`, all in one leg, that put its sole flat on the
+  // ground the other sole stands on (coplanar soles: its height above that sole's plane and its
+  // tilt from it zero; flat ground), starting from and written into q_rad: for a foot that landed
+  // after the joint stopped answering, when no record of the feet's poses exists. The plane fixes
+  // three of the sole's six coordinates: a joint that only turns the sole within it (a hip yaw)
+  // keeps its last position. False (q_rad unchanged) as fit_unknown_by_closure(), and when the
+  // soles cannot be put within tolerance of one plane (a foot on its edge, a step, a stone).
+  bool fit_unknown_by_ground(Eigen::Ref<Eigen::VectorXd> q_rad, JointSet unknown);
   // The joints between the pelvis and sole `side` (0 left, 1 right).
   JointSet leg_joints(int side) const { return side == 0 || side == 1 ? leg_[side] : 0; }
 
   // Feet above contact_min_N of normal load (non-finite loads: not loaded).
   SoleContacts contacts_from_loads(const std::array<double, 2>& fz_N) const;
+  // Feet above contact_touch_N, as loaded: for a lost joint whose position comes from the closed
+  // chain. A robot brought to rest with its CoM over one foot unloads the other below
+  // contact_min_N while it still stands where it stood; sparing a dead joint of the loaded leg
+  // needs that foot to carry again, and the chain through it stays closed while it touches.
+  SoleContacts contacts_touching(const std::array<double, 2>& fz_N) const;
   // Feet whose soles lie within contact_height_tol_m of the lowest at the posture and attitude;
   // none for non-finite inputs.
   SoleContacts contacts_from_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q_rad,

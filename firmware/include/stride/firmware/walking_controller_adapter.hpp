@@ -105,6 +105,11 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   // The right sole in the left sole's frame, recorded while both feet are down and every joint
   // answers; forgotten when a foot leaves the ground.
   void record_feet(bool both_down, bool all_fresh);
+  // Positions of joints that stopped answering (`unknown`) for the weight support, written into
+  // input_.q_rad; `contacts` may lose the dead leg's foot. False: not known well enough to carry
+  // the robot by.
+  bool find_unknown(control::JointSet unknown, bool ft_ok, bool both_down,
+                    const std::array<double, 2>& fz_N, control::SoleContacts& contacts);
   Eigen::Isometry3d left_T_right_sole_ = Eigen::Isometry3d::Identity();
   bool left_T_right_valid_ = false;
   PostureHold startup_;
