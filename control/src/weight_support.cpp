@@ -298,17 +298,22 @@ Eigen::Isometry3d WeightSupport::left_T_right_sole(const Eigen::Ref<const Eigen:
   return model_.world_T_frame(sole_[0]).inverse() * model_.world_T_frame(sole_[1]);
 }
 
+int WeightSupport::leg_of(JointSet joints) const {
+  const bool in_left = (joints & leg_[0]) != 0;
+  const bool in_right = (joints & leg_[1]) != 0;
+  return in_left == in_right ? -1 : (in_left ? 0 : 1);
+}
+
 bool WeightSupport::fit_unknown_by_closure(Eigen::Ref<Eigen::VectorXd> q_rad,
                                            const Eigen::Isometry3d& left_T_right,
                                            JointSet unknown) {
   const int n = model_.num_joints();
-  if (q_rad.size() != n || !q_rad.allFinite() || !left_T_right.matrix().allFinite()) return false;
-  const bool in_left = (unknown & leg_[0]) != 0;
-  const bool in_right = (unknown & leg_[1]) != 0;
-  if (in_left == in_right) return false;
-  const int fitted = in_left ? 0 : 1;
+  const int fitted = leg_of(unknown);
+  if (q_rad.size() != n || !q_rad.allFinite() || !left_T_right.matrix().allFinite() || fitted < 0) {
+    return false;
+  }
   const JointSet fit = unknown & leg_[fitted];
-  const Eigen::Isometry3d held_T_fitted = in_left ? left_T_right.inverse() : left_T_right;
+  const Eigen::Isometry3d held_T_fitted = fitted == 0 ? left_T_right.inverse() : left_T_right;
   q_fit_ = q_rad;
   constexpr int kIterations = 6;
   constexpr double kRegularization = 1e-8;
@@ -345,11 +350,8 @@ bool WeightSupport::fit_unknown_by_closure(Eigen::Ref<Eigen::VectorXd> q_rad,
 
 bool WeightSupport::fit_unknown_by_ground(Eigen::Ref<Eigen::VectorXd> q_rad, JointSet unknown) {
   const int n = model_.num_joints();
-  if (q_rad.size() != n || !q_rad.allFinite()) return false;
-  const bool in_left = (unknown & leg_[0]) != 0;
-  const bool in_right = (unknown & leg_[1]) != 0;
-  if (in_left == in_right) return false;
-  const int fitted = in_left ? 0 : 1;
+  const int fitted = leg_of(unknown);
+  if (q_rad.size() != n || !q_rad.allFinite() || fitted < 0) return false;
   const JointSet fit = unknown & leg_[fitted];
   q_fit_ = q_rad;
   constexpr int kIterations = 8;
@@ -371,18 +373,19 @@ bool WeightSupport::fit_unknown_by_ground(Eigen::Ref<Eigen::VectorXd> q_rad, Joi
     r = Vec3(z.dot(now.translation() - held.translation()), x.dot(tilt), y.dot(tilt));
     if (it == kIterations || r.norm() < 1e-10) break;
     model_.frame_jacobian(sole_[fitted], J_sole_[fitted]);
+    // Joint j's column of r's Jacobian.
+    const auto column = [&](int j) {
+      const auto col = J_sole_[fitted].col(6 + j);
+      return Vec3(z.dot(col.head<3>()), x.dot(col.tail<3>()), y.dot(col.tail<3>()));
+    };
+    // Least change of the fitted joints, as in fit_unknown_by_closure().
     Mat3 cct = kRegularization * Mat3::Identity();
     for (int j = 0; j < n; ++j) {
-      if ((fit & joint_bit(j)) == 0) continue;
-      const auto col = J_sole_[fitted].col(6 + j);
-      const Vec3 c(z.dot(col.head<3>()), x.dot(col.tail<3>()), y.dot(col.tail<3>()));
-      cct.noalias() += c * c.transpose();
+      if (fit & joint_bit(j)) cct.noalias() += column(j) * column(j).transpose();
     }
     const Vec3 k = cct.ldlt().solve(-r);
     for (int j = 0; j < n; ++j) {
-      if ((fit & joint_bit(j)) == 0) continue;
-      const auto col = J_sole_[fitted].col(6 + j);
-      q_fit_[j] += Vec3(z.dot(col.head<3>()), x.dot(col.tail<3>()), y.dot(col.tail<3>())).dot(k);
+      if (fit & joint_bit(j)) q_fit_[j] += column(j).dot(k);
     }
   }
   if (!q_fit_.allFinite() || std::abs(r[0]) > kHeightTol_m ||

@@ -355,8 +355,8 @@ bool WalkingControllerAdapter::find_unknown(control::JointSet unknown, bool ft_o
   // through the ground, the feet where they were since every joint last answered; for a foot
   // that landed since (its load measured: the soles' heights would come from the very positions
   // sought), from the ground the other foot stands on.
-  const int dead = (unknown & support_->leg_joints(0)) != 0 ? 0 : 1;
-  if ((unknown & support_->leg_joints(1 - dead)) != 0) return false;
+  const int dead = support_->leg_of(unknown);
+  if (dead < 0) return false;
   if (both_down && left_T_right_valid_) {
     return support_->fit_unknown_by_closure(input_.q_rad, left_T_right_sole_, unknown);
   }

@@ -143,6 +143,8 @@ class WeightSupport {
   bool fit_unknown_by_ground(Eigen::Ref<Eigen::VectorXd> q_rad, JointSet unknown);
   // The joints between the pelvis and sole `side` (0 left, 1 right).
   JointSet leg_joints(int side) const { return side == 0 || side == 1 ? leg_[side] : 0; }
+  // The leg (0 left, 1 right) that all of `joints` belong to; -1 when they are in both or none.
+  int leg_of(JointSet joints) const;
 
   // Feet above contact_min_N of normal load (non-finite loads: not loaded).
   SoleContacts contacts_from_loads(const std::array<double, 2>& fz_N) const;
