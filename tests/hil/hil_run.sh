@@ -128,12 +128,6 @@ if [[ -x "$bin/stride-hostmon" ]]; then
   "$bin/stride-hostmon" --prio "${STRIDE_GUESTMON_ABOVE_FW:-85}" --period-us 2000 --stall-ms 1 \
     --out "$out/guestmon_above_fw.json" 2>"$out/guestmon_above_fw.err" &
   guestmon_pids+=($!)
-  # A third, outside real time (SCHED_OTHER, nice 0): how long the processes that are not real
-  # time (Fast DDS's tools and the firmware's own DDS threads, the capture at nice 10 still
-  # longer) waited for the CPU. Every 10 ms: they need not be timely, only not starved.
-  "$bin/stride-hostmon" --prio 0 --period-us 10000 --stall-ms 50 \
-    --out "$out/guestmon_normal.json" 2>"$out/guestmon_normal.err" &
-  guestmon_pids+=($!)
   pids+=("${guestmon_pids[@]}")
 fi
 
@@ -153,6 +147,17 @@ if ! timeout 20 candump -n 1 "${ifaces[0]},040:7FF" >/dev/null 2>&1; then
   echo "hil_run: stride-sim did not come up:" >&2
   cat "$out/sim.log" >&2
   exit 3
+fi
+
+# A third guest monitor, outside real time (SCHED_OTHER, nice 0), from here on (the simulator's
+# start-up at its real-time priority, loading the model, held it 1.3 s): how long the processes
+# that are not real time (Fast DDS's tools and the firmware's own DDS threads, the capture at
+# nice 10 still longer) waited for the CPU. Every 10 ms: they need not be timely, only not starved.
+if [[ -x "$bin/stride-hostmon" ]]; then
+  "$bin/stride-hostmon" --prio 0 --period-us 10000 --stall-ms 50 \
+    --out "$out/guestmon_normal.json" 2>"$out/guestmon_normal.err" &
+  guestmon_pids+=($!)
+  pids+=($!)
 fi
 
 # 3. The firmware. FW_PID is `timeout`'s, which passes a signal on to the firmware and gives it
@@ -262,12 +267,14 @@ fi 2>/dev/null
 if [[ -s "$out/guestmon_normal.json" ]]; then
   /usr/bin/python3 - "$out/guestmon_normal.json" <<'PY' 2>/dev/null
 import json, sys
-cpus = json.load(open(sys.argv[1]))["cpus"]
+report = json.load(open(sys.argv[1]))
+cpus = report["cpus"]
 worst = max(c["max_us"] for c in cpus) / 1000.0
 late = [w["late_ms"] for c in cpus for w in c.get("late", [])]
+share = 100.0 * sum(late) / 1000.0 / max(report["duration_s"], 1e-3)
 print(f"hil_run: processes outside real time waited up to {worst:.0f} ms for the CPU "
       f"({sum(1 for x in late if x >= 500)} waits >= 500 ms, {sum(late) / 1000:.1f} s in "
-      f"waits >= 50 ms)")
+      f"waits >= 50 ms, {share:.1f} % of the run)")
 PY
 fi
 tail -n 25 "$out/firmware.log"

@@ -26,11 +26,16 @@ real time too little to run on (measured on this project's CI machine: the DDS d
 92 %, commands taking 5-20 s from stride-cmd to the firmware; the walk without DDS at 66 %).
 
 hil_run.sh also runs a monitor outside real time in the guest (an ordinary nice-0 thread) and
-prints how long it waited for the CPU at worst ("hil_run: processes outside real time waited up
-to N ms"): a failure with a wait of at least --max-guest-normal-wait-ms (default 2000, the age
-at which the firmware rejects a command as stale) is a platform on which a command tool outside
-real time could not get a command through in time, whatever the firmware did (measured on this
-machine: 0.9-1.0 s at worst in runs 96-98 % busy that passed the command checks).
+prints how long it waited for the CPU at worst and what share of the run it spent in waits of
+50 ms or more ("hil_run: processes outside real time waited up to N ms ..., P % of the run"). A
+failure with a wait of at least --max-guest-normal-wait-ms (default 2000, the age at which the
+firmware rejects a command as stale), or with at least --max-guest-normal-wait-pct of the run
+in such waits (default 5), is a platform that starved the processes outside real time (the
+Fast DDS tools, the firmware's DDS threads), whatever the firmware did. Measured on this
+machine: runs that passed, 1.2-2.9 % of the run and one wait of 1.0-1.3 s at worst (the
+simulator's start-up at real-time priority, before the firmware starts); CI's comms_dds_hil in
+the mode where commands arrive seconds stale, 11 % (21 s of waits >= 50 ms, 11 of them >= 0.5 s)
+at 80 % busy.
 
 Every attempt runs CMD with stride-hostmon beside it. An attempt that passes ends the test: passed.
 An attempt that fails on a platform that kept time ends it: failed, with CMD's status. Only an
@@ -77,6 +82,7 @@ SKIPPED = 77  # ctest's SKIP_RETURN_CODE for these tests
 
 BUSY_RE = re.compile(r"^hil_run: the guest's CPU was ([0-9.]+) % busy")
 NORMAL_WAIT_RE = re.compile(r"^hil_run: processes outside real time waited up to ([0-9.]+) ms")
+NORMAL_SHARE_RE = re.compile(r"^hil_run: processes outside real time .*, ([0-9.]+) % of the run\)")
 
 
 def largest(lines, pattern):
@@ -101,6 +107,12 @@ def guest_normal_wait_ms(lines):
     """The longest a process outside real time waited for the guest's CPU, ms (None: not
     reported)."""
     return largest(lines, NORMAL_WAIT_RE)
+
+
+def guest_normal_wait_pct(lines):
+    """The share of the run a process outside real time spent in waits of 50 ms or more, %
+    (None: not reported)."""
+    return largest(lines, NORMAL_SHARE_RE)
 
 
 def run_attempt(args, cmd, attempt, tmp):
@@ -133,7 +145,7 @@ def run_attempt(args, cmd, attempt, tmp):
         print(f"rig_attempts: no report from stride-hostmon ({e})", flush=True)
         report = None
     return (rc, report, guest_worst_wake_ms(lines), guest_busy_pct(lines),
-            guest_normal_wait_ms(lines))
+            guest_normal_wait_ms(lines), guest_normal_wait_pct(lines))
 
 
 def main():
@@ -151,6 +163,9 @@ def main():
     ap.add_argument("--max-guest-normal-wait-ms", type=float, default=2000.0,
                     help="a process outside real time that waited this long for the guest's CPU: "
                          "the guest starved them")
+    ap.add_argument("--max-guest-normal-wait-pct", type=float, default=5.0,
+                    help="this share of the run (%%) in waits >= 50 ms outside real time: the "
+                         "guest starved them")
     ap.add_argument("--prio", type=int, default=int(os.environ.get("STRIDE_UML_RT", "20")) + 1,
                     help="the monitor's SCHED_FIFO priority (default: above user-mode Linux's)")
     ap.add_argument("cmd", nargs=argparse.REMAINDER)
@@ -160,7 +175,8 @@ def main():
         ap.error("give --attempts >= 1 and a command after --")
     with tempfile.TemporaryDirectory(prefix="rig_attempts.") as tmp:
         for attempt in range(1, args.attempts + 1):
-            rc, report, guest_ms, busy, normal_ms = run_attempt(args, cmd, attempt, tmp)
+            rc, report, guest_ms, busy, normal_ms, normal_pct = run_attempt(
+                args, cmd, attempt, tmp)
             if report is None:
                 # Without the host's account a failure cannot be blamed on it: it stands.
                 healthy, summary = True, "host not measured"
@@ -177,6 +193,10 @@ def main():
                 if normal_ms is not None:
                     summary += f", outside real time a wait of up to {normal_ms:.0f} ms for it"
                     if normal_ms >= args.max_guest_normal_wait_ms:
+                        healthy = False
+                if normal_pct is not None:
+                    summary += f" and {normal_pct:.1f} % of the run in waits >= 50 ms"
+                    if normal_pct >= args.max_guest_normal_wait_pct:
                         healthy = False
             tag = f"rig_attempts: attempt {attempt}/{args.attempts}"
             if rc == 0:

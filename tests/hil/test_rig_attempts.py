@@ -69,11 +69,11 @@ class Attempts(unittest.TestCase):
         self.tmp.cleanup()
 
     def run_with(self, stall_ms, pass_on_attempt, guest_wake_us=None, guest_busy=None,
-                 normal_wait_ms=None):
+                 normal_wait_ms=None, normal_wait_pct=1.0):
         """rig_attempts over a command that fails until attempt pass_on_attempt (0: never),
         printing the firmware's wake latency line with guest_wake_us as its max (None: no line),
         hil_run's account of the guest's CPU at guest_busy % and of the longest wait outside real
-        time, normal_wait_ms (None: no line)."""
+        time, normal_wait_ms, with normal_wait_pct % of the run in long waits (None: no line)."""
         with open(self.mon + ".stall", "w") as f:
             f.write(str(stall_ms))
         wake = ("echo 'wake latency: n=100 mean 1.0 us, p50 1.0 us, p99 2.0 us, max %.1f us'; "
@@ -82,7 +82,8 @@ class Attempts(unittest.TestCase):
             wake += "echo \"hil_run: the guest's CPU was %d %% busy\"; " % guest_busy
         if normal_wait_ms is not None:
             wake += ("echo 'hil_run: processes outside real time waited up to %d ms for the CPU "
-                     "(0 waits >= 500 ms)'; " % normal_wait_ms)
+                     "(0 waits >= 500 ms, 1.0 s in waits >= 50 ms, %.1f %% of the run)'; "
+                     % (normal_wait_ms, normal_wait_pct))
         cmd = wake + ('n=$(( $(cat %s 2>/dev/null || echo 0) + 1 )); echo $n > %s; '
                       '[ %d -ne 0 ] && [ $n -ge %d ]') % (self.count, self.count, pass_on_attempt,
                                                           max(pass_on_attempt, 1))
@@ -151,6 +152,14 @@ class Attempts(unittest.TestCase):
                                    normal_wait_ms=8300)
         self.assertEqual((rc, n), (0, 2), out)
         self.assertIn("a wait of up to 8300 ms", out)
+        self.assertIn("inconclusive", out)
+
+    def test_a_failure_with_processes_outside_real_time_often_kept_waiting_is_repeated(self):
+        # CI's starved comms_dds_hil: no single wait of 2 s, 11 % of the run in waits >= 50 ms.
+        rc, n, out = self.run_with(2.0, 2, guest_wake_us=900.0, guest_busy=80,
+                                   normal_wait_ms=1511, normal_wait_pct=11.0)
+        self.assertEqual((rc, n), (0, 2), out)
+        self.assertIn("11.0 % of the run in waits >= 50 ms", out)
         self.assertIn("inconclusive", out)
 
     def test_a_failure_with_processes_outside_real_time_served_stands(self):
