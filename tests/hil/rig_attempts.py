@@ -182,21 +182,20 @@ def main():
                 healthy, summary = True, "host not measured"
             else:
                 healthy, summary = host_verdict(report, args.max_stall_ms, args.max_steal)
-                if guest_ms is not None:
-                    summary += f"; guest: the firmware's loop woke up to {guest_ms:.1f} ms late"
-                    if guest_ms >= args.max_guest_wake_ms:
-                        healthy = False
-                if busy is not None:
-                    summary += f", its CPU {busy:.0f} % busy"
-                    if busy >= args.max_guest_busy:
-                        healthy = False
-                if normal_ms is not None:
-                    summary += f", outside real time a wait of up to {normal_ms:.0f} ms for it"
-                    if normal_ms >= args.max_guest_normal_wait_ms:
-                        healthy = False
-                if normal_pct is not None:
-                    summary += f" and {normal_pct:.1f} % of the run in waits >= 50 ms"
-                    if normal_pct >= args.max_guest_normal_wait_pct:
+                # What CMD said of the guest: each at or past its limit makes the platform the
+                # one that failed.
+                for value, limit, text in (
+                        (guest_ms, args.max_guest_wake_ms,
+                         "; guest: the firmware's loop woke up to {:.1f} ms late"),
+                        (busy, args.max_guest_busy, ", its CPU {:.0f} % busy"),
+                        (normal_ms, args.max_guest_normal_wait_ms,
+                         ", outside real time a wait of up to {:.0f} ms for it"),
+                        (normal_pct, args.max_guest_normal_wait_pct,
+                         " and {:.1f} % of the run in waits >= 50 ms")):
+                    if value is None:
+                        continue
+                    summary += text.format(value)
+                    if value >= limit:
                         healthy = False
             tag = f"rig_attempts: attempt {attempt}/{args.attempts}"
             if rc == 0:
