@@ -306,15 +306,19 @@ void WalkingControllerAdapter::record_feet(bool both_down, bool all_fresh) {
 }
 
 bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool imu_trusted,
-                                              bool ft_trusted, std::uint64_t lost,
+                                              std::uint32_t ft_trusted, std::uint64_t lost,
                                               std::span<double> tau_Nm) {
   if (tau_Nm.size() < n_) return false;
   // The walking controller's own sensor input (it does not step while the supervisor damps).
   fill_input(state.stamp_ns, state);
   const bool imu_ok = imu_trusted && input_.imu.valid;
-  const bool ft_ok = ft_trusted && input_.ft[0].valid && input_.ft[1].valid;
-  // The kinematics stand in for one sensor, using the other.
-  if (!input_.joints_valid || (!imu_ok && !ft_ok)) return false;
+  std::array<bool, 2> foot_ft_ok{};
+  for (int s = 0; s < 2; ++s) {
+    const int k = ft_index_[s];
+    foot_ft_ok[s] = k >= 0 && k < 32 && ((ft_trusted >> k) & 1u) != 0 && input_.ft[s].valid;
+  }
+  bool ft_ok = foot_ft_ok[0] && foot_ft_ok[1];
+  if (!input_.joints_valid) return false;
   control::JointSet unknown = 0;
   for (std::size_t i = 0; i < n_; ++i) {
     // A joint whose replies stopped: its position is old and its drive is about to go limp.
@@ -324,9 +328,20 @@ bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool
     unknown |= bit;
     input_.dq_radps[static_cast<Eigen::Index>(i)] = 0.0;
   }
+  std::array<double, 2> fz_N{input_.ft[0].force_N.z(), input_.ft[1].force_N.z()};
+  if (unknown != 0 && foot_ft_ok[0] != foot_ft_ok[1]) {
+    // A bus that goes down takes a lower leg's drives and its foot's F/T sensor together, and the
+    // feet's heights need the very positions that stopped coming. What the sound foot does not
+    // carry of the weight, the other does (at rest; the loads only decide which feet touch).
+    const int sound = foot_ft_ok[0] ? 0 : 1;
+    const double weight_N = model_.total_mass() * model_.gravity().norm();
+    fz_N[1 - sound] = std::max(0.0, weight_N - fz_N[sound]);
+    ft_ok = true;
+  }
+  // The kinematics stand in for one sensor, using the other.
+  if (!imu_ok && !ft_ok) return false;
   Eigen::Map<Eigen::VectorXd> tau(tau_Nm.data(), static_cast<Eigen::Index>(n_));
   control::SoleContacts contacts;
-  const std::array<double, 2> fz_N{input_.ft[0].force_N.z(), input_.ft[1].force_N.z()};
   Eigen::Quaterniond world_q_imu = input_.imu.world_q_imu;
   if (ft_ok) {
     // With positions that stopped coming, a foot counts while it touches: the chain through it

@@ -41,7 +41,8 @@ target_compile_definitions(test_supervisor_open_ground PRIVATE STRIDE_ROBOTS_DIR
 stride_target(test_supervisor_open_ground)
 gtest_discover_tests(test_supervisor_open_ground TEST_FILTER "-DISABLED_Sweep/*"
   PROPERTIES LABELS scenario TIMEOUT 600)
-# The limits swept (label long): a drive dying at phases across a walk, every leg joint.
+# The limits swept (label long): a drive dying at phases across a walk, every leg joint, and each
+# bus going down.
 add_test(NAME supervisor_open_ground_dead_drive_sweep
   COMMAND test_supervisor_open_ground --gtest_also_run_disabled_tests --gtest_filter=DISABLED_Sweep/*)
 set_tests_properties(supervisor_open_ground_dead_drive_sweep PROPERTIES LABELS long TIMEOUT 3600)

@@ -22,7 +22,7 @@
 //   dead drive standing, limp or silent          0.81-1.01 m/s   (damping alone)  0.51-0.87 m/s
 //   (7 joints; the support spares it, held)
 //   hip bus down (3 drives limp, with the IMU)   0.83 m/s        (damping alone)  0.51 m/s
-//   lower-leg bus down (3 drives, the foot F/T)  1.11 m/s        (damping alone)  1.08-1.09 m/s
+//   lower-leg bus down (3 drives, the foot F/T)  1.11 m/s        (damping alone)  0.52-0.55 m/s
 //   limp while walking (5 joints x 4 phases)     0.78-1.32 m/s   (damping alone)  0.51-1.16 m/s
 //   silent while walking (5 joints x 4 phases)   0.80-1.32 m/s   (damping alone)  0.51-1.45 m/s
 //   pushes of 1.0-1.5 N*s/kg (falls)             -               1.8-2.5 m/s      2.0-2.5 m/s
@@ -46,8 +46,9 @@
 // phases across two strides (long test supervisor_open_ground_dead_drive_sweep): limp, 12 of 108
 // over 1 m/s, worst 1.60 (an ankle roll in single support); silent, 33 of 108, worst 1.45 (a hip
 // pitch in double support), mostly a dead joint in the leg that carries in single support, where
-// sparing it needs the other foot down. A lower-leg bus down (1.08-1.09 m/s), a shutdown after a
-// dead hip drive (1.08 m/s, the support then fades). A push far beyond recovery has the robot
+// sparing it needs the other foot down; a bus going down while walking (long test, the same
+// sweep), for the same reason. A shutdown after a dead hip drive (1.08 m/s, the support then
+// fades). A push far beyond recovery has the robot
 // falling at well over 1 m/s before the fall is detected, and damping does not stop a fall in
 // progress (that needs a falling strategy).
 #include <gtest/gtest.h>
@@ -289,9 +290,10 @@ INSTANTIATE_TEST_SUITE_P(Drives, OpenGroundDeadDrive,
                          });
 
 // A bus that goes down takes its drives out of reach (and a sensor with them); they go limp by
-// their own watchdog (hal/PROTOCOLS.md), half a leg, which the support spares: a hip's three
-// drives, held (0.51 m/s). Known limit: a lower leg's, whose foot unloads as they are spared; the
-// closed chain is then not trusted and the robot gets damping alone (1.08-1.09 m/s).
+// their own watchdog (hal/PROTOCOLS.md), half a leg, which the support spares, held: a hip's three
+// drives (0.51 m/s), or a lower leg's with its foot's F/T sensor (0.52-0.55 m/s), whose load is
+// then what the other foot does not carry of the weight (1.08-1.09 m/s when both F/T sensors were
+// left out for one, the support refusing half a second in).
 class OpenGroundBusDown : public ::testing::TestWithParam<int> {};
 
 TEST_P(OpenGroundBusDown, HalfALegIsSpared) {
@@ -304,9 +306,9 @@ TEST_P(OpenGroundBusDown, HalfALegIsSpared) {
   ASSERT_FALSE(r.supervisor.fault_history().empty());
   EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kBusError);
   EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
-  const double v = max_descent(r, ("bus " + r.robot.buses[bus].name + " down").c_str());
-  EXPECT_LT(v, std::sqrt(2.0 * 9.81 * 0.54));  // slower than a free fall from its height
+  EXPECT_LT(max_descent(r, ("bus " + r.robot.buses[bus].name + " down").c_str()), 1.0);
   EXPECT_EQ(r.supervisor.state(), SupervisorState::kFault);
+  expect_damped_and_held(r);
 }
 
 INSTANTIATE_TEST_SUITE_P(Buses, OpenGroundBusDown, ::testing::Values(0, 1, 2, 3));
@@ -525,6 +527,40 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_Sweep, OpenGroundDeadDriveWhileWalking,
                          [](const ::testing::TestParamInfo<WalkingDeadDriveCase>& i) {
                            return std::string(i.param.kind) + "_" + i.param.joint + "_" +
                                   std::to_string(std::lround(10.0 * i.param.walk_s));
+                         });
+
+// The same for a bus going down while walking: each bus at the sweep's phases.
+class OpenGroundBusDownWhileWalking : public ::testing::TestWithParam<std::pair<int, double>> {};
+
+TEST_P(OpenGroundBusDownWhileWalking, IsNoFreeFall) {
+  const auto [bus, walk_s] = GetParam();
+  SupervisedRun r(test::scenario(open_ground(kDuration_s)), "walking");
+  arm_and_stand(r);
+  r.run_until(5.5);
+  ASSERT_TRUE(r.submit(forward_steps(8)));
+  r.run_until(5.5 + walk_s);
+  r.runner.wire(static_cast<std::size_t>(bus)).set_down(true);
+  run_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  char what[96];
+  std::snprintf(what, sizeof what, "sweep: bus %s down %.1f s into the walk",
+                r.robot.buses[static_cast<std::size_t>(bus)].name.c_str(), walk_s);
+  EXPECT_LT(max_descent(r, what), std::sqrt(2.0 * 9.81 * 0.54));
+}
+
+std::vector<std::pair<int, double>> bus_down_while_walking_cases() {
+  std::vector<std::pair<int, double>> v;
+  for (int bus = 0; bus < 4; ++bus) {
+    for (int k = 0; k < 9; ++k) v.emplace_back(bus, 1.0 + 0.2 * k);
+  }
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(DISABLED_Sweep, OpenGroundBusDownWhileWalking,
+                         ::testing::ValuesIn(bus_down_while_walking_cases()),
+                         [](const ::testing::TestParamInfo<std::pair<int, double>>& i) {
+                           return "bus" + std::to_string(i.param.first) + "_" +
+                                  std::to_string(std::lround(10.0 * i.param.second));
                          });
 
 // A model that is wrong about the CoM (the true torso CoM moved, as by a battery): the weight

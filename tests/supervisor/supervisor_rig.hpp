@@ -131,8 +131,9 @@ struct SupervisorRig {
       hal::imu_encode(can.imu.base_id, seq, imu, f);
       port[can.imu.bus]->send(f);
     }
-    for (const hal::CanFtConfig& ft : can.ft_sensors) {
-      if (!ft_on) continue;
+    for (std::size_t i = 0; i < can.ft_sensors.size(); ++i) {
+      const hal::CanFtConfig& ft = can.ft_sensors[i];
+      if (!ft_on || static_cast<int>(i) == ft_silent) continue;
       std::array<hal::CanFrame, hal::kFtFrameCount> f;
       hal::FtSample s;
       s.force_N = {0.0, 0.0, 150.0};
@@ -191,6 +192,7 @@ struct SupervisorRig {
   bool sensors_on = true;
   bool imu_on = true;
   bool ft_on = true;
+  int ft_silent = -1;  // that F/T sensor alone sends nothing
   std::uint8_t seq = 0;
   std::int64_t t_ns = 1'000'000'000;
 };

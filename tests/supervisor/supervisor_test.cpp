@@ -737,17 +737,24 @@ TEST(Supervisor, AStaleSensorIsLeftOutOfTheWeightSupport) {
   ASSERT_EQ(last_fault(rig).issue, Issue::kImuStale);
   rig.cycles(5);
   EXPECT_FALSE(rig.scripted->last_trust.imu);
-  EXPECT_TRUE(rig.scripted->last_trust.ft);
+  ASSERT_EQ(rig.can.ft_sensors.size(), 2u);
+  EXPECT_EQ(rig.scripted->last_trust.ft, 0b11u);
   EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
   EXPECT_GT(rig.supervisor->counters().supported_damping_cycles, 0u);
+  // Each F/T sensor is judged on its own: the other foot's still says what it carries.
+  rig.ft_silent = 0;
+  rig.cycles(static_cast<int>(rig.robot.thresholds.ft_missed_reads_max) + 2);
+  EXPECT_EQ(rig.scripted->last_trust.ft, 0b10u);
+  EXPECT_FALSE(rig.scripted->last_trust.ft_trusted(0));
+  EXPECT_TRUE(rig.scripted->last_trust.ft_trusted(1));
   rig.ft_on = false;
   rig.cycles(static_cast<int>(rig.robot.thresholds.ft_missed_reads_max) + 2);
   EXPECT_FALSE(rig.scripted->last_trust.imu);
-  EXPECT_FALSE(rig.scripted->last_trust.ft);
+  EXPECT_EQ(rig.scripted->last_trust.ft, 0u);
   rig.imu_on = true;
   rig.cycles(3);
   EXPECT_TRUE(rig.scripted->last_trust.imu);
-  EXPECT_FALSE(rig.scripted->last_trust.ft);
+  EXPECT_EQ(rig.scripted->last_trust.ft, 0u);
 }
 
 TEST(Supervisor, NoWeightSupportForUnreachableDrivesOrAfterAFailedArm) {

@@ -30,8 +30,11 @@ class SupervisedController {
   // overheated or on a bus out of reach. The support spares them (control/weight_support.hpp).
   struct SensorTrust {
     bool imu = true;
-    bool ft = true;  // every F/T sensor
+    // Bit i: the HAL's F/T sensor i (RobotState::ft[i]); a bus that goes down takes one foot's
+    // sensor, and the other's still says what it carries.
+    std::uint32_t ft = ~std::uint32_t{0};
     std::uint64_t lost_joints = 0;
+    bool ft_trusted(std::size_t i) const { return i < 32 && ((ft >> i) & 1u) != 0; }
   };
 
   // Joint torques (the config's joint order) that carry the robot's weight at the posture `state`
