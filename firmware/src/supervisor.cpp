@@ -1,6 +1,7 @@
 #include "stride/firmware/supervisor.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -297,6 +298,8 @@ void Supervisor::set_state(std::int64_t now_ns, SupervisorState s) {
     }
     lost_joints_ = 0;
     support_held_s_ = 0.0;
+    support_lapsed_ = false;
+    support_retaken_ = false;
     lower_from_pending_ = true;
   } else if (!damping) {
     damping_since_ns_ = -1;
@@ -402,7 +405,20 @@ bool Supervisor::fill_damping(std::int64_t now_ns, const hal::RobotState& st,
   if (support) ++counters_.supported_damping_cycles;
   // Support that could not be computed once (a joint stopped answering, neither the IMU nor the F/T
   // sensors trusted) is not taken up again in this episode: the robot has been let go meanwhile.
-  if (share > 0.0 && !support) support_allowed_ = false;
+  // Once, though, with one drive lost in this fault: a silent joint of the leg that carries on one
+  // foot has no position until the other foot lands, and the ground that foot lands on gives it
+  // back (walking_controller_adapter.cpp). Measured over the long sweep's silent drives: 33 -> 23
+  // of 108 cases over 1 m/s, mean 0.85 -> 0.75 m/s. Taken up as often as it comes back: 22 and
+  // 0.72, but a support that comes and goes shakes some robots off their feet (0.75 -> 1.69 m/s, a
+  // hip pitch at the end of a step). With a bus's three drives lost, taken up again it lapsed
+  // within a fraction of a second in most cases, and did worse (each bus down at 9 walking
+  // phases: 17 -> 18 of 36 over 1 m/s, mean 1.02 -> 1.05 m/s).
+  if (share > 0.0 && !support) {
+    if (std::popcount(lost_joints_) != 1 || support_retaken_) support_allowed_ = false;
+    support_lapsed_ = true;
+  } else if (support && support_lapsed_) {
+    support_retaken_ = true;
+  }
   if (lower_from_pending_ && damping_since_ns_ >= 0) {
     lower_from_pending_ = false;
     for (std::size_t j = 0; j < n; ++j) {

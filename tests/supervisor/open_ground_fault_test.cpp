@@ -42,16 +42,20 @@
 // landed since, from the ground the other sole stands on. While its leg carries nothing (it was
 // swinging) the robot is carried on the other leg alone. Otherwise, and when sparing it unloads
 // its foot (a silent knee standing), the support refuses and the robot gets damping alone.
+// A support that lapsed for a single lost drive is taken up again once it can be computed again:
+// a silent joint of the leg that carries on one foot has its position back as the other foot
+// lands.
 // Known limits, printed and not held to 1 m/s: a drive dying while walking, every leg joint at 9
 // phases across two strides (long test supervisor_open_ground_dead_drive_sweep): limp, 12 of 108
-// over 1 m/s, worst 1.60 (an ankle roll in single support); silent, 33 of 108, worst 1.45 (a hip
-// pitch in double support), mostly a dead joint in the leg that carries in single support, where
-// sparing it needs the other foot down; a bus going down while walking (long test, the same
-// sweep), for the same reason. A shutdown after a dead hip drive (1.08 m/s, the support then
-// fades). A push far beyond recovery has the robot
+// over 1 m/s, worst 1.60 (an ankle roll in single support); silent, 23 of 108 (33 before the
+// support was taken up again), worst 1.44, mostly a dead joint in the leg that carries in single
+// support, where sparing it needs the other foot down; a bus going down while walking (the same
+// sweep: 17 of 36), for the same reason. A shutdown after a dead hip drive (1.08 m/s, the support
+// then fades). A push far beyond recovery has the robot
 // falling at well over 1 m/s before the fall is detected, and damping does not stop a fall in
 // progress (that needs a falling strategy).
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <cmath>
 #include <cstdio>
@@ -87,9 +91,22 @@ constexpr double kDuration_s = 18.0;
 // run's max_pelvis_descent_speed_mps also has the drop onto the feet at the gantry's release):
 // what the firmware's own estimate is checked against. Set by run_to_end.
 double lowering_truth_mps = 0.0;
+// The same at the IMU's mount, the point whose descent the firmware estimates: 3.6 cm from the
+// pelvis origin, so up to a few tenths of a m/s apart while the robot tips over fast.
+double lowering_truth_at_imu_mps = 0.0;
+
+double imu_descent_mps(SupervisedRun& r) {
+  sim::SimModel& model = r.runner.simulator().model();
+  static const int body = mj_name2id(model.model(), mjOBJ_BODY, "imu_link");
+  if (body < 0) return 0.0;
+  mjtNum vel[6];
+  mj_objectVelocity(model.model(), model.data(), mjOBJ_BODY, body, vel, 0);
+  return -vel[5];
+}
 
 void run_to_end(SupervisedRun& r, const std::function<void()>& each = {}) {
   lowering_truth_mps = 0.0;
+  lowering_truth_at_imu_mps = 0.0;
   static const bool trace = std::getenv("STRIDE_TRACE") != nullptr;
   int k = 0;
   while (r.step()) {
@@ -97,12 +114,16 @@ void run_to_end(SupervisedRun& r, const std::function<void()>& each = {}) {
     if (!r.supervisor.lowerings().empty()) {
       lowering_truth_mps =
           std::max(lowering_truth_mps, -r.runner.simulator().truth().pelvis_vel_mps[2]);
+      lowering_truth_at_imu_mps = std::max(lowering_truth_at_imu_mps, imu_descent_mps(r));
     }
     if (!trace || (k++ % 25) != 0) continue;
     const sim::GroundTruthSample& t = r.runner.simulator().truth();
-    std::printf("t %.2f pelvis z %.3f vz %+.2f pitch %+.2f roll %+.2f com (%+.3f, %+.3f) %s\n",
-                t.t_s, t.base_pos_m[2], t.pelvis_vel_mps[2], t.pitch_rad, t.roll_rad, t.com_m[0],
-                t.com_m[1], to_string(r.supervisor.state()));
+    std::printf(
+        "t %.2f pelvis z %.3f vz %+.2f pitch %+.2f roll %+.2f com (%+.3f, %+.3f) %s supported "
+        "%llu\n",
+        t.t_s, t.base_pos_m[2], t.pelvis_vel_mps[2], t.pitch_rad, t.roll_rad, t.com_m[0],
+        t.com_m[1], to_string(r.supervisor.state()),
+        static_cast<unsigned long long>(r.supervisor.counters().supported_damping_cycles));
   }
 }
 
@@ -120,24 +141,27 @@ double max_descent(SupervisedRun& r, const char* what) {
         lr.max_tilt_rad, lr.tipped_over ? " (tipped over)" : "", lr.peak_accel_mps2);
   }
   // The firmware's own account of the lowering, from the IMU alone (descent_monitor.hpp), against
-  // the ground truth since the lowering began. Measured over these cases and the long sweep of
-  // drives dying while walking (267 in all): at most 0.14 m/s low (a robot that tipped over after
-  // standing folded on one leg for 6 s), up to 0.39 m/s high when the robot tips over slowly onto
-  // its knees (the attitude's error times the body's horizontal acceleration). A drop by more than
-  // the estimate's low error is never missed; a lowering that never came near 1 m/s is never
-  // called one.
-  constexpr double kEstimateLowMax_mps = 0.15;
-  constexpr double kEstimateHighMax_mps = 0.5;
+  // the ground truth at the IMU's mount since the lowering began. Measured over these cases and
+  // the long sweeps of drives dying and buses going down while walking (300 in all): at most 0.16
+  // m/s low and 0.14 m/s high (0.17 and 0.17 with the support taken up again after every lapse),
+  // the worst in robots that tipped over (onto the knees or flat), a brief peak at the impact. At
+  // the pelvis origin, 3.6 cm away, the same estimate reads up to 0.16 low and 0.40 high: the body
+  // turns fast then. A drop by more than the estimate's low error is never missed; a lowering
+  // that never came near 1 m/s is never called one.
+  constexpr double kEstimateLowMax_mps = 0.2;
+  constexpr double kEstimateHighMax_mps = 0.25;
   if (!r.supervisor.lowerings().empty() && r.supervisor.lowerings().back().imu_cycles > 0 &&
       !r.supervisor.lowerings().back().imu_lost) {
     const LoweringRecord& lr = r.supervisor.lowerings().back();
-    std::printf("  ground truth since the lowering began: %.3f m/s\n", lowering_truth_mps);
-    EXPECT_GE(lr.max_descent_mps, lowering_truth_mps - kEstimateLowMax_mps) << what;
-    EXPECT_LE(lr.max_descent_mps, lowering_truth_mps + kEstimateHighMax_mps) << what;
-    if (lowering_truth_mps > r.robot.supervisor.lowered_descent_max_mps + kEstimateLowMax_mps) {
+    std::printf("  ground truth since the lowering began: %.3f m/s (at the IMU %.3f m/s)\n",
+                lowering_truth_mps, lowering_truth_at_imu_mps);
+    EXPECT_GE(lr.max_descent_mps, lowering_truth_at_imu_mps - kEstimateLowMax_mps) << what;
+    EXPECT_LE(lr.max_descent_mps, lowering_truth_at_imu_mps + kEstimateHighMax_mps) << what;
+    if (lowering_truth_at_imu_mps >
+        r.robot.supervisor.lowered_descent_max_mps + kEstimateLowMax_mps) {
       EXPECT_TRUE(lr.dropped) << what;
     }
-    if (lowering_truth_mps < 0.6) {
+    if (lowering_truth_at_imu_mps < 0.6) {
       EXPECT_FALSE(lr.dropped) << what;
     }
   }

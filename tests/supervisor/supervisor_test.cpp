@@ -796,7 +796,8 @@ TEST(Supervisor, NoWeightSupportForUnreachableDrivesOrAfterAFailedArm) {
     EXPECT_GT(rig.supervisor->counters().supported_damping_cycles, 0u);
   }
   {
-    // Support that could not be computed once is not taken up again in the same episode.
+    // Support that could not be computed once is not taken up again in the same episode (no
+    // drive lost: neither sensor trusted, say).
     SupervisorRig rig(true);
     arm_with_support(rig);
     rig.submit(EStopCommand{});
@@ -841,6 +842,51 @@ TEST(Supervisor, ADeadDriveIsSparedAndTheSupportHeldUntilShutdown) {
   }
   EXPECT_TRUE(faded);
   EXPECT_EQ(rig.supervisor->state(), SupervisorState::kOff);
+}
+
+// With a drive lost in the fault, support that lapsed is taken up again once when it can be
+// computed again (the other foot landed and gives a silent joint's position back), not twice.
+TEST(Supervisor, WithADeadDriveALapsedSupportIsTakenUpAgainOnce) {
+  SupervisorRig rig(true);
+  arm_with_support(rig);
+  const std::size_t knee = rig.joint("l_knee");
+  rig.drive(knee).respond = false;
+  rig.cycles(10);
+  ASSERT_EQ(last_fault(rig).issue, Issue::kJointSilent);
+  EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
+  auto lapse_then_come_back = [&rig] {
+    rig.scripted->support = false;
+    rig.cycles(20);
+    expect_damping(rig);
+    rig.scripted->support = true;
+    rig.cycles(5);
+  };
+  lapse_then_come_back();
+  EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);  // taken up again
+  EXPECT_DOUBLE_EQ(rig.command().joints[knee].tau_ff_Nm, 0.0);
+  lapse_then_come_back();
+  const std::uint64_t calls = rig.scripted->support_calls;
+  rig.cycles(10);
+  expect_damping(rig);
+  EXPECT_EQ(rig.scripted->support_calls, calls);  // not asked again
+}
+
+// With a bus's drives lost the support that lapsed is not taken up again (it did worse: the leg has
+// three free joints).
+TEST(Supervisor, WithABusLostALapsedSupportIsNotTakenUpAgain) {
+  SupervisorRig rig(true);
+  arm_with_support(rig);
+  rig.wires[1]->set_down(true);
+  rig.cycles(5);
+  ASSERT_EQ(last_fault(rig).issue, Issue::kBusError);
+  EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
+  rig.scripted->support = false;
+  rig.cycle();
+  rig.scripted->support = true;
+  const std::uint64_t calls = rig.scripted->support_calls;
+  rig.cycles(10);
+  expect_damping(rig);
+  EXPECT_EQ(rig.scripted->support_calls, calls);
 }
 
 // While the support lets the robot down, shutdown waits: drives leave motor mode only after the

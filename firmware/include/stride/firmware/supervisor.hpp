@@ -32,8 +32,11 @@
 //               lost_joints), and gets no share of it; the support is then held rather than
 //               faded while the fault lasts. Damping alone after a failed arm attempt, or once
 //               the support could not be computed (a working joint's measurement missing or
-//               corrupt, neither IMU nor F/T trusted). A stale or corrupt IMU or F/T sensor is
-//               left out of the support (the leg kinematics stand in for it).
+//               corrupt, neither IMU nor F/T trusted); with a single drive lost it is taken up
+//               again once, when it can be computed again (a silent joint's position found
+//               again as the other foot lands). A stale or corrupt IMU or F/T sensor is left
+//               out of the support, each on its own (the other sensors and the leg kinematics
+//               stand in for it).
 //   fault       the same damping (and lowering), latched, with the reason recorded. An arm
 //               command clears it by arming again (probing re-checks everything, e.g. that a bus
 //               is back).
@@ -324,6 +327,8 @@ class Supervisor final : public Controller {
   // fault allows it, and the torques of this cycle.
   std::int64_t damping_since_ns_ = -1;
   bool support_allowed_ = true;
+  bool support_lapsed_ = false;    // it could not be computed once in this episode
+  bool support_retaken_ = false;   // and came back since (once only: fill_damping)
   std::uint64_t lost_joints_ = 0;  // drives that cannot deliver, this damping episode (bit: joint)
   double support_held_s_ = 0.0;    // how long the fade was put off for them
   std::array<double, hal::kMaxJoints> support_tau_Nm_{};
