@@ -508,6 +508,43 @@ TEST(OpenGroundWalkingSilentAfterTouchdown, WithoutTouchingFeetTheSupportEndsAnd
   EXPECT_LT(r.supervisor.counters().supported_damping_cycles, 1000u);
 }
 
+// A silent drive whose position could not be found for a while (its leg carried alone, or a foot
+// had not come down flat): the support lapses, and is taken up again once the feet give the
+// position back. Measured: 1.20 / 1.35 / 1.14 m/s when a lapse ended it, now 0.51 m/s held to the
+// end, 0.64 and 0.65 m/s lapsing once more as the robot tipped onto its knees.
+struct SupportLapseCase {
+  const char* joint;
+  double walk_s;
+  bool held;  // to the end; false: it lapsed again, damping alone
+};
+
+class OpenGroundWalkingSupportLapses : public ::testing::TestWithParam<SupportLapseCase> {};
+
+TEST_P(OpenGroundWalkingSupportLapses, IsTakenUpAgain) {
+  const auto [joint, walk_s, held] = GetParam();
+  SupervisedRun r(
+      test::scenario(open_ground(
+          kDuration_s, fault_into_walk(walk_s, "silent", std::string("joint: ") + joint))),
+      "walking");
+  walk_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kJointSilent);
+  char what[80];
+  std::snprintf(what, sizeof what, "silent %s %.1f s into the walk, support taken up again", joint,
+                walk_s);
+  EXPECT_LE(max_descent(r, what), 1.0);
+  if (held) {
+    expect_damped_and_held(r);
+  } else {
+    expect_damped(r);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingSupportLapses,
+                         ::testing::Values(SupportLapseCase{"l_ankle_roll", 2.4, true},
+                                           SupportLapseCase{"r_hip_yaw", 2.4, false},
+                                           SupportLapseCase{"r_ankle_pitch", 1.2, false}));
+
 // The known limit, measured (label long, supervisor_open_ground_dead_drive_sweep): every joint of
 // both legs going limp or silent at phases across two strides of the walk. Each case prints its
 // descent; each must only be slower than a free fall from standing height.
