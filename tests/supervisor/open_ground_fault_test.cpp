@@ -395,6 +395,18 @@ void walk_to_end(SupervisedRun& r) {
   run_to_end(r);
 }
 
+// A scenario in which `joint` falls silent `walk_s` into the walk of walk_to_end().
+std::string silent_joint_into_walk(const char* joint, double walk_s) {
+  return fault_into_walk(walk_s, "silent", std::string("joint: ") + joint);
+}
+
+// Walks to the end; the first fault is the silent joint's.
+void walk_with_a_silent_joint(SupervisedRun& r) {
+  walk_to_end(r);
+  ASSERT_FALSE(r.supervisor.fault_history().empty());
+  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kJointSilent);
+}
+
 TEST_P(OpenGroundWalkingSensorSilent, TheWalkingRobotIsLoweredNotDropped) {
   const auto [sensor, walk_s] = GetParam();
   SupervisedRun r(
@@ -451,12 +463,9 @@ class OpenGroundWalkingSilentAfterTouchdown : public ::testing::TestWithParam<co
 
 TEST_P(OpenGroundWalkingSilentAfterTouchdown, IsSparedThroughTheFeet) {
   const char* joint = GetParam();
-  SupervisedRun r(test::scenario(open_ground(
-                      kDuration_s, fault_into_walk(1.4, "silent", std::string("joint: ") + joint))),
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, silent_joint_into_walk(joint, 1.4))),
                   "walking");
-  walk_to_end(r);
-  ASSERT_FALSE(r.supervisor.fault_history().empty());
-  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kJointSilent);
+  walk_with_a_silent_joint(r);
   EXPECT_LE(max_descent(r, (std::string("silent ") + joint + " after a touchdown").c_str()), 1.0);
   EXPECT_FALSE(r.runner.report().fell);
   expect_damped_and_held(r);
@@ -474,13 +483,9 @@ class OpenGroundWalkingSilentInTheSwingLeg
 
 TEST_P(OpenGroundWalkingSilentInTheSwingLeg, IsCarriedOnTheOtherLegThenSpared) {
   const auto [joint, walk_s] = GetParam();
-  SupervisedRun r(
-      test::scenario(open_ground(
-          kDuration_s, fault_into_walk(walk_s, "silent", std::string("joint: ") + joint))),
-      "walking");
-  walk_to_end(r);
-  ASSERT_FALSE(r.supervisor.fault_history().empty());
-  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kJointSilent);
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, silent_joint_into_walk(joint, walk_s))),
+                  "walking");
+  walk_with_a_silent_joint(r);
   char what[64];
   std::snprintf(what, sizeof what, "silent %s %.1f s into the walk, in the swing leg", joint,
                 walk_s);
@@ -522,13 +527,9 @@ class OpenGroundWalkingSupportLapses : public ::testing::TestWithParam<SupportLa
 
 TEST_P(OpenGroundWalkingSupportLapses, IsTakenUpAgain) {
   const auto [joint, walk_s, held] = GetParam();
-  SupervisedRun r(
-      test::scenario(open_ground(
-          kDuration_s, fault_into_walk(walk_s, "silent", std::string("joint: ") + joint))),
-      "walking");
-  walk_to_end(r);
-  ASSERT_FALSE(r.supervisor.fault_history().empty());
-  EXPECT_EQ(r.supervisor.fault_history().front().issue, Issue::kJointSilent);
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, silent_joint_into_walk(joint, walk_s))),
+                  "walking");
+  walk_with_a_silent_joint(r);
   char what[80];
   std::snprintf(what, sizeof what, "silent %s %.1f s into the walk, support taken up again", joint,
                 walk_s);

@@ -32,6 +32,10 @@ void expect_damping(const SupervisorRig& rig) {
   }
 }
 
+const Finding& last_fault(const SupervisorRig& rig) {
+  return rig.supervisor->fault_history().back();
+}
+
 // Arms with a scripted inner controller that offers tau_Nm of weight support on every joint.
 void arm_with_support(SupervisorRig& rig, double tau_Nm = 5.0) {
   rig.scripted->support_Nm.fill(tau_Nm);
@@ -39,8 +43,26 @@ void arm_with_support(SupervisorRig& rig, double tau_Nm = 5.0) {
   ASSERT_TRUE(rig.arm());
 }
 
-const Finding& last_fault(const SupervisorRig& rig) {
-  return rig.supervisor->fault_history().back();
+// Arms with support, then `joint`'s drive falls silent: the fault that loses it. Its index.
+std::size_t arm_then_silence(SupervisorRig& rig, const char* joint) {
+  arm_with_support(rig);
+  const std::size_t j = rig.joint(joint);
+  rig.drive(j).respond = false;
+  rig.cycles(10);
+  EXPECT_EQ(last_fault(rig).issue, Issue::kJointSilent);
+  return j;
+}
+
+// The support fails for one cycle and could be computed again after it: damping alone from then
+// on, the support not even asked.
+void expect_a_lapse_not_taken_up_again(SupervisorRig& rig) {
+  rig.scripted->support = false;
+  rig.cycle();
+  rig.scripted->support = true;
+  const std::uint64_t calls = rig.scripted->support_calls;
+  rig.cycles(10);
+  expect_damping(rig);
+  EXPECT_EQ(rig.scripted->support_calls, calls);
 }
 
 TEST(Supervisor, StartsDisarmedAndSendsNothing) {
@@ -803,13 +825,7 @@ TEST(Supervisor, NoWeightSupportForUnreachableDrivesOrAfterAFailedArm) {
     rig.submit(EStopCommand{});
     rig.cycles(10);
     EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
-    rig.scripted->support = false;
-    rig.cycle();
-    rig.scripted->support = true;
-    const std::uint64_t calls = rig.scripted->support_calls;
-    rig.cycles(10);
-    expect_damping(rig);
-    EXPECT_EQ(rig.scripted->support_calls, calls);
+    expect_a_lapse_not_taken_up_again(rig);
   }
 }
 
@@ -818,11 +834,7 @@ TEST(Supervisor, NoWeightSupportForUnreachableDrivesOrAfterAFailedArm) {
 // need not rest on its joint stops. A shutdown then fades it and ends off; re-arming clears it.
 TEST(Supervisor, ADeadDriveIsSparedAndTheSupportHeldUntilShutdown) {
   SupervisorRig rig(true);
-  arm_with_support(rig);
-  const std::size_t knee = rig.joint("l_knee");
-  rig.drive(knee).respond = false;
-  rig.cycles(10);
-  ASSERT_EQ(last_fault(rig).issue, Issue::kJointSilent);
+  const std::size_t knee = arm_then_silence(rig, "l_knee");
   EXPECT_EQ(rig.scripted->last_trust.lost_joints, std::uint64_t{1} << knee);
   const SupervisorSettings& s = rig.robot.supervisor;
   const double t0 = rig.t_s();
@@ -848,11 +860,7 @@ TEST(Supervisor, ADeadDriveIsSparedAndTheSupportHeldUntilShutdown) {
 // computed again (the other foot landed and gives a silent joint's position back), not twice.
 TEST(Supervisor, WithADeadDriveALapsedSupportIsTakenUpAgainOnce) {
   SupervisorRig rig(true);
-  arm_with_support(rig);
-  const std::size_t knee = rig.joint("l_knee");
-  rig.drive(knee).respond = false;
-  rig.cycles(10);
-  ASSERT_EQ(last_fault(rig).issue, Issue::kJointSilent);
+  const std::size_t knee = arm_then_silence(rig, "l_knee");
   EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
   auto lapse_then_come_back = [&rig] {
     rig.scripted->support = false;
@@ -880,13 +888,7 @@ TEST(Supervisor, WithABusLostALapsedSupportIsNotTakenUpAgain) {
   rig.cycles(5);
   ASSERT_EQ(last_fault(rig).issue, Issue::kBusError);
   EXPECT_DOUBLE_EQ(rig.command().joints[0].tau_ff_Nm, 5.0);
-  rig.scripted->support = false;
-  rig.cycle();
-  rig.scripted->support = true;
-  const std::uint64_t calls = rig.scripted->support_calls;
-  rig.cycles(10);
-  expect_damping(rig);
-  EXPECT_EQ(rig.scripted->support_calls, calls);
+  expect_a_lapse_not_taken_up_again(rig);
 }
 
 // While the support lets the robot down, shutdown waits: drives leave motor mode only after the
