@@ -1,7 +1,7 @@
 # The timeline of the HIL fault drills (sourced by hil_run.sh --drill; at_fw T waits until T s
 # after the firmware's loop started, the clock of its script too). The firmware's script
 # (drills_script.yaml) arms and re-arms; the scenario (scenarios/drills.yaml) releases the gantry
-# at 10 s and silences l_knee at 24 s of the simulator's clock.
+# at 10 s and silences l_knee at 28 s of the simulator's clock.
 # Few processes on purpose: inside user-mode Linux creating one takes milliseconds of kernel time
 # that nothing, the real-time loop included, can preempt.
 stamp() { echo "${EPOCHREALTIME} $*"; }
@@ -36,6 +36,6 @@ stamp "vcan1 up"
 ip link set vcan1 up
 
 # The operator's Ctrl-C: damping until the joints are still, exit motor mode on every drive, exit 0.
-at_fw 30.5
+at_fw 34.5
 stamp "SIGINT to the firmware (pid $FW_PID)"
 kill -INT "$FW_PID"

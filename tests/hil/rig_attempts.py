@@ -30,12 +30,13 @@ prints how long it waited for the CPU at worst and what share of the run it spen
 50 ms or more ("hil_run: processes outside real time waited up to N ms ..., P % of the run"). A
 failure with a wait of at least --max-guest-normal-wait-ms (default 2000, the age at which the
 firmware rejects a command as stale), or with at least --max-guest-normal-wait-pct of the run
-in such waits (default 5), is a platform that starved the processes outside real time (the
+in such waits (default 3), is a platform that starved the processes outside real time (the
 Fast DDS tools, the firmware's DDS threads), whatever the firmware did. Measured on this
-machine: runs that passed, 1.2-2.9 % of the run and one wait of 1.0-1.3 s at worst (the
-simulator's start-up at real-time priority, before the firmware starts); CI's comms_dds_hil in
-the mode where commands arrive seconds stale, 11 % (21 s of waits >= 50 ms, 11 of them >= 0.5 s)
-at 80 % busy.
+machine, the monitor started once the simulator is up: runs that passed, 0.0-0.2 % of the run
+(comms_dds_hil 0.1 %) and once 2.7 % (hil_drills); CI's comms_dds_hil in the mode where the
+firmware's telemetry falls seconds behind and commands never get through, 3.5 %, 3.9 %, 6.0 %
+and 11 % (at 80-91 % busy; with 3.5 % the firmware's loop woke at most 4.3 ms late, so nothing
+else called that run inconclusive).
 
 Every attempt runs CMD with stride-hostmon beside it. An attempt that passes ends the test: passed.
 An attempt that fails on a platform that kept time ends it: failed, with CMD's status. Only an
@@ -163,7 +164,7 @@ def main():
     ap.add_argument("--max-guest-normal-wait-ms", type=float, default=2000.0,
                     help="a process outside real time that waited this long for the guest's CPU: "
                          "the guest starved them")
-    ap.add_argument("--max-guest-normal-wait-pct", type=float, default=5.0,
+    ap.add_argument("--max-guest-normal-wait-pct", type=float, default=3.0,
                     help="this share of the run (%%) in waits >= 50 ms outside real time: the "
                          "guest starved them")
     ap.add_argument("--prio", type=int, default=int(os.environ.get("STRIDE_UML_RT", "20")) + 1,

@@ -162,6 +162,14 @@ class Attempts(unittest.TestCase):
         self.assertIn("11.0 % of the run in waits >= 50 ms", out)
         self.assertIn("inconclusive", out)
 
+    def test_a_failure_with_processes_outside_real_time_kept_waiting_in_a_few_pct_is_repeated(self):
+        # CI's comms_dds_hil at 81 % busy, the firmware's loop on time: 3.5 % in waits >= 50 ms.
+        rc, n, out = self.run_with(2.0, 2, guest_wake_us=4300.0, guest_busy=81,
+                                   normal_wait_ms=375, normal_wait_pct=3.5)
+        self.assertEqual((rc, n), (0, 2), out)
+        self.assertIn("3.5 % of the run in waits >= 50 ms", out)
+        self.assertIn("inconclusive", out)
+
     def test_a_failure_with_processes_outside_real_time_served_stands(self):
         rc, n, out = self.run_with(2.0, 0, guest_wake_us=900.0, guest_busy=70,
                                    normal_wait_ms=900)
