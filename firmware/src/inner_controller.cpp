@@ -45,7 +45,7 @@ class SupervisedWalking final : public Controller, public CommandSink, public Su
   }
   bool weight_support(const hal::RobotState& state, SensorTrust trust,
                       std::span<double> tau_Nm) override {
-    return adapter_.weight_support(state, trust.imu, trust.ft, trust.lost_joints, tau_Nm);
+    return adapter_.weight_support(state, trust, tau_Nm);
   }
   void engage(std::int64_t now_ns, const hal::RobotState& /*state*/) override {
     adapter_.submit(now_ns, Command{DampCommand{}}, nullptr);

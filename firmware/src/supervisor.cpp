@@ -565,7 +565,7 @@ SupervisedController::SensorTrust Supervisor::trusted_sensors(const hal::RobotSt
   t.lost_joints = lost_joints_;
   const std::size_t nft = std::min(st.num_ft, hal::kMaxFtSensors);
   t.ft = 0;
-  for (std::size_t i = 0; i < nft && i < 32; ++i) {
+  for (std::size_t i = 0; i < nft; ++i) {
     if (ft_fresh(st.ft[i], th) && ft_finite(st.ft[i])) t.ft |= std::uint32_t{1} << i;
   }
   return t;

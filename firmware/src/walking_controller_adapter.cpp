@@ -305,18 +305,16 @@ void WalkingControllerAdapter::record_feet(bool both_down, bool all_fresh) {
   left_T_right_valid_ = true;
 }
 
-bool WalkingControllerAdapter::weight_support(const hal::RobotState& state, bool imu_trusted,
-                                              std::uint32_t ft_trusted, std::uint64_t lost,
+bool WalkingControllerAdapter::weight_support(const hal::RobotState& state,
+                                              const SupervisedController::SensorTrust& trust,
                                               std::span<double> tau_Nm) {
   if (tau_Nm.size() < n_) return false;
   // The walking controller's own sensor input (it does not step while the supervisor damps).
   fill_input(state.stamp_ns, state);
-  const bool imu_ok = imu_trusted && input_.imu.valid;
+  const bool imu_ok = trust.imu && input_.imu.valid;
+  const std::uint64_t lost = trust.lost_joints;
   std::array<bool, 2> foot_ft_ok{};
-  for (int s = 0; s < 2; ++s) {
-    const int k = ft_index_[s];
-    foot_ft_ok[s] = k >= 0 && k < 32 && ((ft_trusted >> k) & 1u) != 0 && input_.ft[s].valid;
-  }
+  for (int s = 0; s < 2; ++s) foot_ft_ok[s] = trust.ft_trusted(ft_index_[s]) && input_.ft[s].valid;
   bool ft_ok = foot_ft_ok[0] && foot_ft_ok[1];
   if (!input_.joints_valid) return false;
   control::JointSet unknown = 0;

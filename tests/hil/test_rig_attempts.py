@@ -155,20 +155,17 @@ class Attempts(unittest.TestCase):
         self.assertIn("inconclusive", out)
 
     def test_a_failure_with_processes_outside_real_time_often_kept_waiting_is_repeated(self):
-        # CI's starved comms_dds_hil: no single wait of 2 s, 11 % of the run in waits >= 50 ms.
-        rc, n, out = self.run_with(2.0, 2, guest_wake_us=900.0, guest_busy=80,
-                                   normal_wait_ms=1511, normal_wait_pct=11.0)
-        self.assertEqual((rc, n), (0, 2), out)
-        self.assertIn("11.0 % of the run in waits >= 50 ms", out)
-        self.assertIn("inconclusive", out)
-
-    def test_a_failure_with_processes_outside_real_time_kept_waiting_in_a_few_pct_is_repeated(self):
-        # CI's comms_dds_hil at 81 % busy, the firmware's loop on time: 3.5 % in waits >= 50 ms.
-        rc, n, out = self.run_with(2.0, 2, guest_wake_us=4300.0, guest_busy=81,
-                                   normal_wait_ms=375, normal_wait_pct=3.5)
-        self.assertEqual((rc, n), (0, 2), out)
-        self.assertIn("3.5 % of the run in waits >= 50 ms", out)
-        self.assertIn("inconclusive", out)
+        # CI's starved comms_dds_hil, no single wait of 2 s: 11 % of the run in waits >= 50 ms at
+        # 80 % busy; 3.5 % at 81 %, the firmware's loop on time.
+        for wake_us, busy, wait_ms, pct in ((900.0, 80, 1511, 11.0), (4300.0, 81, 375, 3.5)):
+            with self.subTest(pct=pct):
+                if os.path.exists(self.count):
+                    os.remove(self.count)  # each case's attempts count from 1
+                rc, n, out = self.run_with(2.0, 2, guest_wake_us=wake_us, guest_busy=busy,
+                                           normal_wait_ms=wait_ms, normal_wait_pct=pct)
+                self.assertEqual((rc, n), (0, 2), out)
+                self.assertIn("%.1f %% of the run in waits >= 50 ms" % pct, out)
+                self.assertIn("inconclusive", out)
 
     def test_a_failure_with_processes_outside_real_time_served_stands(self):
         rc, n, out = self.run_with(2.0, 0, guest_wake_us=900.0, guest_busy=70,

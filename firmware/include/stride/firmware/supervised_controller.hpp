@@ -34,8 +34,11 @@ class SupervisedController {
     // sensor, and the other's still says what it carries.
     std::uint32_t ft = ~std::uint32_t{0};
     std::uint64_t lost_joints = 0;
-    bool ft_trusted(std::size_t i) const { return i < 32 && ((ft >> i) & 1u) != 0; }
+    bool ft_trusted(int i) const {
+      return i >= 0 && static_cast<std::size_t>(i) < hal::kMaxFtSensors && ((ft >> i) & 1u) != 0;
+    }
   };
+  static_assert(hal::kMaxFtSensors <= 32, "SensorTrust::ft has a bit per F/T sensor");
 
   // Joint torques (the config's joint order) that carry the robot's weight at the posture `state`
   // measures, through the feet that carry load (control/weight_support.hpp): the feed-forward the

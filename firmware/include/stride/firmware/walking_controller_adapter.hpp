@@ -43,6 +43,7 @@
 #include "stride/firmware/control_config.hpp"
 #include "stride/firmware/controller.hpp"
 #include "stride/firmware/posture_hold.hpp"
+#include "stride/firmware/supervised_controller.hpp"
 
 namespace stride::firmware {
 
@@ -69,10 +70,10 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   const control::SensorInput& sensor_input() const { return input_; }
   std::uint64_t late_rejections() const { return late_rejections_; }
   // SupervisedController::weight_support: the torques that carry the weight at the measured
-  // posture (control::WeightSupport), sparing the `lost` joints (bit j: joint j). `ft_trusted`:
-  // bit i for RobotState::ft[i]. Cycle's thread; allocation free.
-  bool weight_support(const hal::RobotState& state, bool imu_trusted, std::uint32_t ft_trusted,
-                      std::uint64_t lost, std::span<double> tau_Nm);
+  // posture (control::WeightSupport), with the sensors `trust` names and sparing its lost joints.
+  // Cycle's thread; allocation free.
+  bool weight_support(const hal::RobotState& state, const SupervisedController::SensorTrust& trust,
+                      std::span<double> tau_Nm);
   // weight_support() refuses once a joint not in `lost` has missed more replies in a row than
   // this; a lost one's position is then fitted (its sole level at the IMU's attitude).
   static constexpr std::uint32_t kSupportMissedReadsMax = 2;
