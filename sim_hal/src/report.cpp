@@ -153,6 +153,13 @@ std::string report_to_json(const ScenarioReport& r, bool with_timing) {
     w.key("deadline_misses").value(r.deadline_misses);
     w.key("wall_time_s").value(r.wall_time_s);
     w.key("real_time_factor").value(r.real_time_factor);
+    w.key("long_periods").begin_array();
+    for (const auto& b : r.long_periods) {
+      w.begin_object().key("start_monotonic_s").value(b.start_s);
+      w.key("end_monotonic_s").value(b.end_s).end_object();
+    }
+    w.end_array();
+    w.key("long_periods_unlisted").value(r.long_periods_unlisted);
   }
   w.key("touchdowns").value(r.touchdowns);
   w.key("drift_events").value(r.drift_events);

@@ -5,6 +5,8 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "stride/firmware/cycle_core.hpp"
 #include "stride/hal/socketcan_bus.hpp"
@@ -67,9 +69,17 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
   const std::int64_t t0 = firmware::monotonic_now_ns() + period;
   std::uint64_t late = 0;
   std::int64_t k = 0;
+  // Long periods are listed for the rig (hil_check.py): a firmware deadline missed while the
+  // simulated hardware held the CPU is the rig's, not the firmware's. Two clock reads per period,
+  // as before: at ~40 us per system call inside user-mode Linux a third would cost 1 % of a CPU.
+  constexpr std::size_t kMaxLongPeriods = 20000;
+  std::vector<ScenarioReport::BusySpan> long_periods;
+  long_periods.reserve(kMaxLongPeriods);
+  std::uint64_t long_unlisted = 0;
+  std::int64_t now = firmware::monotonic_now_ns();
   while (!sim.done() && !(options.stop && options.stop->load())) {
     const std::int64_t wake = t0 + k * period;
-    if (firmware::monotonic_now_ns() >= wake) {
+    if (now >= wake) {
       // Behind (the platform stalled): the periods are made up back to back, but each one after
       // whatever else is ready at this priority. The simulated drives are hardware on a robot;
       // catching up at equal SCHED_FIFO priority on user-mode Linux's one CPU, they held the
@@ -78,6 +88,7 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
     } else {
       firmware::sleep_until_ns(wake);
     }
+    const std::int64_t start = firmware::monotonic_now_ns();
     sim.step_period();
     while (std::optional<firmware::LocalizationPoseCommand> est = sim.poll_localization()) {
       if (options.localization) {
@@ -86,7 +97,16 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
       }
     }
     ++k;
-    if (firmware::monotonic_now_ns() > wake + period) ++late;  // this period overran the next
+    now = firmware::monotonic_now_ns();
+    if (now > wake + period) ++late;  // this period overran the next
+    if (2 * (now - start) > period) {
+      if (long_periods.size() < kMaxLongPeriods) {
+        long_periods.push_back(
+            {1e-9 * static_cast<double>(start), 1e-9 * static_cast<double>(now)});
+      } else {
+        ++long_unlisted;
+      }
+    }
   }
   const double wall_s = static_cast<double>(firmware::monotonic_now_ns() - t0) * 1e-9;
 
@@ -98,6 +118,8 @@ ScenarioReport run_vcan(const Scenario& scenario, const VcanOptions& options) {
   fill_plan_errors(r);
   r.deadline_misses = late;
   r.wall_time_s = wall_s;
+  r.long_periods = std::move(long_periods);
+  r.long_periods_unlisted = long_unlisted;
   r.real_time_factor = wall_s > 0.0 ? r.time_s / wall_s : 0.0;
   r.ground_truth_csv = options.ground_truth_csv;
   return r;

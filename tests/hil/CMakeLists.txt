@@ -12,8 +12,8 @@
 # virtual machine's steal time, 0.1-0.8 s stalls on this project's CI machines), or while the
 # firmware's loop woke 10 ms late inside the guest, is run again, once (two attempts: on a machine
 # that never keeps time the three HIL tests take 12 min of CI to be skipped with three). Within a
-# run, a deadline missed while the guest itself stalled (hil_run.sh's monitor inside it) is not
-# held against the firmware.
+# run, a deadline missed while the guest itself stalled (hil_run.sh's monitor inside it), or while
+# the firmware waited for a simulator period that ran long, is not held against the firmware.
 # The rig's bus recorder: candump's -L format at a fraction of candump's system calls. candump reads
 # one frame per system call; at ~60 us per call inside user-mode Linux on this project's CI machine
 # it kept 111-195 of the 250 commands per second per drive in a HIL walk (70000 frames dropped),

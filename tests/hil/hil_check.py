@@ -192,20 +192,38 @@ def guest_stalls(run):
     return sorted(out)
 
 
-def split_misses(fw, stalls, period_s):
-    """The firmware's missed deadlines in two: those whose cycle (from its scheduled wake to the
-    end of its computation) overlapped a stall of the guest itself, and the others. Misses beyond
-    the firmware's log of them are counted with the others: nothing excuses them."""
+def simulator_busy(sim):
+    """The simulator's periods that took more than half a period of its own work (sim.json's
+    long_periods), as (start_s, end_s) on CLOCK_MONOTONIC: at the firmware's priority on the
+    guest's one CPU, a firmware cycle due meanwhile could not start before the end. [] when the
+    report lists none."""
+    return [(p["start_monotonic_s"], p["end_monotonic_s"]) for p in sim.get("long_periods") or []]
+
+
+def split_misses(fw, stalls, period_s, sim_busy=()):
+    """The firmware's missed deadlines in three: those whose cycle (from its scheduled wake to the
+    end of its computation) overlapped a stall of the guest itself; those a long period of the
+    simulator accounts for (the firmware was due while that period ran, and its cycle less the
+    wait for the period's end fits in its deadline: the simulated hardware, not the firmware, held
+    the CPU); and the others. Misses beyond the firmware's log of them are counted with the
+    others: nothing excuses them."""
     t = fw["timing"]
     logged = t.get("misses", [])
     excused = 0
+    by_sim = 0
     for m in logged:
         start = m["scheduled_monotonic_s"]
-        end = start + max(m["wake_latency_us"], 0.0) * 1e-6 + m["compute_us"] * 1e-6
-        end = max(end, start + period_s)
-        if any(a <= end and b >= start for a, b in stalls):
+        woke = start + max(m["wake_latency_us"], 0.0) * 1e-6
+        end = woke + m["compute_us"] * 1e-6
+        if any(a <= max(end, start + period_s) and b >= start for a, b in stalls):
             excused += 1
-    return excused, t["deadline_misses"] - excused
+            continue
+        # Only the wait before the cycle started: equal priorities do not preempt each other, so
+        # a simulator period that ran while the firmware computed did not take its CPU.
+        blocked = sum(max(0.0, min(b, woke) - max(a, start)) for a, b in sim_busy)
+        if blocked > 0.0 and end - start - blocked <= period_s:
+            by_sim += 1
+    return excused, by_sim, t["deadline_misses"] - excused - by_sim
 
 
 def timing_line(fw):
@@ -347,9 +365,12 @@ def main():
         # cycle), is the platform's, not the firmware's: only the others count.
         t = fw["timing"]
         stalls = guest_stalls(a.run)
-        excused, own = split_misses(fw, stalls or [], period)
+        busy = simulator_busy(sim)
+        excused, by_sim, own = split_misses(fw, stalls or [], period, busy)
         numbers["deadline_misses_while_guest_stalled"] = excused
+        numbers["deadline_misses_while_simulator_ran_long"] = by_sim
         numbers["guest_stalls"] = None if stalls is None else len(stalls)
+        numbers["simulator_long_periods"] = len(busy)
         where = "" if not t["deadline_misses"] else " (cycles %d..%d)" % (
             t["first_miss_cycle"], t["last_miss_cycle"])
         if stalls is None:
@@ -360,8 +381,10 @@ def main():
             c.check(own <= 2,
                     "the loop kept its deadlines: %d missed in %d cycles at %.0f Hz%s, %d of them "
                     "while the guest stalled or ran something above the firmware (%d stalls >= 1 ms), "
-                    "%d otherwise"
-                    % (t["deadline_misses"], t["cycles"], rate_hz, where, excused, len(stalls), own))
+                    "%d while it waited for a long period of the simulator (%d periods over half a "
+                    "period), %d otherwise"
+                    % (t["deadline_misses"], t["cycles"], rate_hz, where, excused, len(stalls),
+                       by_sim, len(busy), own))
         if a.steps:
             c.check(steps == a.steps, "walked %d steps (controller report: %s)" % (a.steps, steps))
         shutdown = state_times(fw, "shutdown_damping")

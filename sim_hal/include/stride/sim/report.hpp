@@ -83,6 +83,15 @@ struct ScenarioReport {
   std::optional<std::uint64_t> deadline_misses;
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;  // simulated seconds per wall-clock second
+  // vcan mode: the periods whose own work (from the simulator's wake to the end of its period, on
+  // CLOCK_MONOTONIC) took more than half a period. At the firmware's real-time priority on one CPU
+  // nothing else at that priority runs meanwhile: a firmware cycle due then waits for the end.
+  struct BusySpan {
+    double start_s = 0.0;
+    double end_s = 0.0;
+  };
+  std::vector<BusySpan> long_periods;
+  std::uint64_t long_periods_unlisted = 0;  // beyond the list's capacity
 
   std::string ground_truth_csv;  // path of the CSV time series, "" when none
 };
