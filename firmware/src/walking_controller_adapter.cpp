@@ -441,10 +441,12 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
   const std::size_t n = std::min(n_, command.num_joints);
 
   if (mode_ == Mode::kDamping) {
+    last_q_cmd_ns_ = -1;
     damping_command(state, command);
     return;
   }
   if (mode_ == Mode::kStartup) {
+    last_q_cmd_ns_ = -1;
     hold_->step(now_ns, state, command);
     if (hold_->phase() == PostureHold::Phase::kHolding && ready_to_walk(state)) {
       mode_ = Mode::kBlend;
@@ -469,6 +471,7 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
   if (out.damping) {
     ++damping_entries_;
     mode_ = Mode::kDamping;
+    last_q_cmd_ns_ = -1;
     damping_command(state, command);
     return;
   }
@@ -492,6 +495,39 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
     c.tau_ff_Nm = (1.0 - s) * h.tau_ff_Nm + s * jt.tau_ff_Nm[k];
     clamp_into(i, c);
   }
+  limit_speed(now_ns, state, command, n);
+}
+
+void WalkingControllerAdapter::limit_speed(std::int64_t now_ns, const hal::RobotState& state,
+                                           hal::RobotCommand& command, std::size_t n) {
+  // A long gap (the loop stalled) allows as much motion as its length, up to 0.1 s of it: a
+  // target held back over a long stall would only lag further.
+  constexpr double kMaxGap_s = 0.1;
+  const bool have_last = last_q_cmd_ns_ >= 0;
+  const double dt_s =
+      have_last ? std::clamp(1e-9 * static_cast<double>(now_ns - last_q_cmd_ns_), 0.0, kMaxGap_s)
+                : 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    hal::JointCommand& c = command.joints[i];
+    if (have_last) {
+      const double v = kCommandSpeedFraction * limits_[i].velocity_max_radps;
+      const double dq = v * dt_s;
+      c.q_rad = std::clamp(c.q_rad, last_q_cmd_rad_[i] - dq, last_q_cmd_rad_[i] + dq);
+      c.dq_radps = std::clamp(c.dq_radps, -v, v);
+      // A joint already past that speed is driven no faster: no feedforward and no target ahead
+      // of it in the direction it moves, so that only the damping towards the limited speed acts.
+      // The swing knee above was pushed past its limit by its feedforward (13 N m) and by a target
+      // still 0.03 rad ahead while both moved at the limited speed.
+      const hal::JointState& js = state.joints[i];
+      if (js.valid && std::isfinite(js.dq_radps) && std::isfinite(js.q_rad) &&
+          std::abs(js.dq_radps) > v) {
+        if (c.tau_ff_Nm * js.dq_radps > 0.0) c.tau_ff_Nm = 0.0;
+        if ((c.q_rad - js.q_rad) * js.dq_radps > 0.0) c.q_rad = js.q_rad;
+      }
+    }
+    last_q_cmd_rad_[i] = c.q_rad;
+  }
+  last_q_cmd_ns_ = now_ns;
 }
 
 void WalkingControllerAdapter::fill_report(ControllerReport& report) const {

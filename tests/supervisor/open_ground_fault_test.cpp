@@ -515,8 +515,10 @@ TEST(OpenGroundWalkingSilentAfterTouchdown, WithoutTouchingFeetTheSupportEndsAnd
 
 // A silent drive whose position could not be found for a while (its leg carried alone, or a foot
 // had not come down flat): the support lapses, and is taken up again once the feet give the
-// position back. Measured: 1.20 / 1.35 / 1.14 m/s when a lapse ended it, now 0.51 m/s held to the
-// end, 0.64 and 0.65 m/s lapsing once more as the robot tipped onto its knees.
+// position back. Measured: 1.20 / 1.35 / 1.14 m/s when a lapse ended it, now 0.51 and 0.51 m/s
+// held to the end, 0.65 m/s lapsing once more as the robot tipped onto its knees. (The hip yaw
+// case lapsed again at 0.64 m/s before the walking adapter held its joint targets within the
+// joints' speed limits: a slightly different walk into the same fault.)
 struct SupportLapseCase {
   const char* joint;
   double walk_s;
@@ -543,7 +545,7 @@ TEST_P(OpenGroundWalkingSupportLapses, IsTakenUpAgain) {
 
 INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingSupportLapses,
                          ::testing::Values(SupportLapseCase{"l_ankle_roll", 2.4, true},
-                                           SupportLapseCase{"r_hip_yaw", 2.4, false},
+                                           SupportLapseCase{"r_hip_yaw", 2.4, true},
                                            SupportLapseCase{"r_ankle_pitch", 1.2, false}));
 
 // The known limit, measured (label long, supervisor_open_ground_dead_drive_sweep): every joint of
@@ -797,6 +799,45 @@ TEST_P(OpenGroundPush, AFallFromATooLargePushEndsDamped) {
 INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPush,
                          ::testing::Values(std::pair{0.0, 1.5}, std::pair{180.0, 1.5},
                                            std::pair{90.0, 1.5}, std::pair{45.0, 1.0}));
+
+// A push the balance controller recovers from is recovered with the supervisor watching too: no
+// fault cuts the recovery short. Each direction at or just under the standing limit the lockstep
+// sweep measures without the supervisor (standing_push_test.cpp). Before the walking adapter held
+// its joint targets within the joints' speed limits, 7 of these 8 ended in a velocity-limit fault
+// (a swing knee past 5.7 rad/s as the recovery step reached out) and the robot was let down.
+class OpenGroundPushRecovered : public ::testing::TestWithParam<std::pair<double, double>> {};
+
+TEST_P(OpenGroundPushRecovered, NoFaultCutsTheRecoveryShort) {
+  const auto [dir_deg, impulse_Nspkg] = GetParam();
+  const double mass_kg =
+      control::RobotModel::from_urdf_file(test::robots_dir() + "/robot.urdf").total_mass();
+  const double f_N = impulse_Nspkg * mass_kg / 0.1;
+  const double a = dir_deg * std::numbers::pi / 180.0;
+  char push[160];
+  std::snprintf(push, sizeof push,
+                "pushes: [{t_s: 6.0, body: pelvis, force_N: [%.1f, %.1f, 0.0], duration_s: 0.1}]\n",
+                f_N * std::cos(a), f_N * std::sin(a));
+  SupervisedRun r(test::scenario(open_ground(10.0, push)), "walking");
+  arm_and_stand(r);
+  run_to_end(r);
+  for (const Finding& f : r.supervisor.fault_history()) {
+    ADD_FAILURE() << "fault at " << 1e-9 * static_cast<double>(f.t_ns)
+                  << " s: " << describe(f, r.robot);
+  }
+  EXPECT_EQ(r.supervisor.state(), SupervisorState::kActive);
+  const sim::ScenarioReport rep = r.runner.report();
+  EXPECT_FALSE(rep.fell);
+  EXPECT_GT(r.runner.simulator().truth().base_pos_m[2], 0.45);  // standing at the end
+  std::printf("push toward %.0f deg, %.2f N*s/kg: fell %s, %zu faults, final pelvis %.3f m\n",
+              dir_deg, impulse_Nspkg, rep.fell ? "yes" : "no", r.supervisor.fault_history().size(),
+              r.runner.simulator().truth().base_pos_m[2]);
+}
+
+INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPushRecovered,
+                         ::testing::Values(std::pair{0.0, 0.45}, std::pair{45.0, 0.75},
+                                           std::pair{90.0, 0.7}, std::pair{135.0, 0.75},
+                                           std::pair{180.0, 0.5}, std::pair{225.0, 0.8},
+                                           std::pair{270.0, 0.7}, std::pair{315.0, 0.75}));
 
 }  // namespace
 }  // namespace stride::firmware

@@ -7,14 +7,14 @@
 // (attitude compliance vs mu = 0, two steps vs single steps only), when one was measured.
 // Label long: the limit per direction, the largest impulse such that every impulse below it in
 // steps of 0.05 N*s/kg was survived (not fallen), for the shipped config and without each
-// mechanism. Measured (lockstep, seed 17, model mass 30.5 kg; re-run after the standing attitude
-// hand-over of 8ee5941), N*s/kg by direction 0/45/90/135/180/225/270/315 deg (0 = forward,
-// 90 = left):
+// mechanism. Measured (lockstep, seed 17, model mass 30.5 kg; re-run after the joint targets were
+// held within 0.9 of the joints' speed limits), N*s/kg by direction 0/45/90/135/180/225/270/315
+// deg (0 = forward, 90 = left):
 //   shipped (mu 0.25, one or two steps)  0.55 0.80 0.75 0.80 0.55 0.85 0.75 0.80
-//   mu = 0                               0.55 0.45 0.75 0.85 0.55 0.85 0.75 0.75
+//   mu = 0                               0.55 0.75 0.75 0.85 0.55 0.85 0.75 0.80
 //   single steps only                    0.55 0.80 0.75 0.80 0.55 0.85 0.75 0.80
 //   no stepping (ankle/DCM stabilizer)   0.55 0.80 0.75 0.80 0.55 0.80 0.75 0.80
-// (before the hand-over the shipped row read 0.55 0.60 0.75 0.85 0.55 0.85 0.75 0.55.)
+// (without the speed limit mu = 0 read 0.45 at 45 deg and 0.75 at 315 deg, the rest the same.)
 // Beyond these the fall detector trips (DCM 0.25 m outside the feet) before or during the
 // first recovery step: the trigger from Delta_com comes ~0.27 s after a push's onset.
 #include <gtest/gtest.h>
@@ -161,19 +161,25 @@ INSTANTIATE_TEST_SUITE_P(EightDirections, StandingPush, ::testing::Range(0, 8),
 
 // The paper's Fig. 2: a lateral push leaves the feet l_max apart (one step of the left foot
 // out), a second push the same way finds the left foot unable to step further out: two steps
-// (right foot in, then left foot out) recover it, single steps only do not. Measured (seed 17):
-// second push 0.75 N*s/kg, two steps: survived (c1 then c4); single steps only: fell (c1 then
-// c2). Without stepping at all the robot survives it too (see the report of issue 7).
+// (right foot in, then left foot out) recover it, single steps only do not. Measured (seed 17),
+// with the joint targets held within 0.9 of the joints' speed limits (walking_controller_adapter):
+// first push 0.5 N*s/kg, the second 1 s later: two steps survive 0.8 and 0.9 N*s/kg (c1 then
+// c4), single steps only fall in both; at 0.7 both survive, at 0.85 and 1.0 both fall (the
+// margin is thin: one impulse between two survived ones is not). After a first push
+// of 0.35 N*s/kg single steps survive every second push that two steps survive (0.7-0.9, 0.3,
+// 0.7 or 1.0 s later). Before the speed limit the single steps' fall at 0.75 N*s/kg after 0.35
+// was a swing knee whipping past its 5.7 rad/s.
 TEST(StandingPushMechanism, SecondLateralPushWithFeetLmaxApartNeedsTwoSteps) {
   const double left = std::numbers::pi / 2.0;
-  const SecondPush second{6.5, left, 0.75};
-  const PushResult two = push(left, kRequired_Nspkg, {}, second);
+  constexpr double kFirst_Nspkg = 0.5;
+  const SecondPush second{7.0, left, 0.80};
+  const PushResult two = push(left, kFirst_Nspkg, {}, second);
   EXPECT_FALSE(two.fell);
   EXPECT_TRUE(two.at_rest);
   EXPECT_EQ(two.actions[0], 1u);  // c1: the left foot out to l_max
   EXPECT_EQ(two.actions[3], 1u);  // c4: right in, left out
   const PushResult single = push(
-      left, kRequired_Nspkg,
+      left, kFirst_Nspkg,
       [](firmware::RobotConfig& c) {
         c.control->walking.stepping_strategy.two_steps_enabled = false;
       },
@@ -182,16 +188,17 @@ TEST(StandingPushMechanism, SecondLateralPushWithFeetLmaxApartNeedsTwoSteps) {
   EXPECT_EQ(single.actions[2] + single.actions[3], 0u);
 }
 
-// Compliant attitude control (COMAN A3) earns its place: a diagonal push of 0.50 N*s/kg toward
-// the front left is survived with the shipped mu (one left step) and not with mu = 0 (the
-// disturbance then asks for two steps, and the robot falls in them). Measured (seed 17).
+// Compliant attitude control (COMAN A3) earns its place: a diagonal push of 0.80 N*s/kg toward
+// the front left is survived with the shipped mu (one left step) and not with mu = 0 (the same
+// step, and the robot falls). Measured (seed 17): both survive 0.75. Before the joint targets
+// were held within the speed limits, mu = 0 fell from 0.50 (two steps, a knee past its limit).
 TEST(StandingPushMechanism, DiagonalPushNeedsAttitudeCompliance) {
   const double dir = std::numbers::pi / 4.0;
-  const PushResult on = push(dir, 0.50);
+  const PushResult on = push(dir, 0.80);
   EXPECT_FALSE(on.fell);
   EXPECT_TRUE(on.at_rest);
   const PushResult off = push(
-      dir, 0.50, [](firmware::RobotConfig& c) { c.control->walking.attitude_compliance.mu = 0.0; });
+      dir, 0.80, [](firmware::RobotConfig& c) { c.control->walking.attitude_compliance.mu = 0.0; });
   EXPECT_TRUE(off.fell);
 }
 

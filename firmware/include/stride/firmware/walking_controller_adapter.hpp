@@ -77,6 +77,12 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   // weight_support() refuses once a joint not in `lost` has missed more replies in a row than
   // this; a lost one's position is then fitted (its sole level at the IMU's attitude).
   static constexpr std::uint32_t kSupportMissedReadsMax = 2;
+  // The walking controller's joint targets move at most this fraction of each joint's
+  // velocity_max_radps. A recovery step's swing knee was commanded to 5.7 rad/s, its limit, and
+  // overshot it to 5.9 rad/s as the foot reached out: the supervisor's velocity-limit fault then
+  // damped a robot that was recovering (pushes of 0.5-0.8 N*s/kg, tests/supervisor). The margin
+  // leaves room for the overshoot of a joint tracking its target at kp.
+  static constexpr double kCommandSpeedFraction = 0.9;
 
  private:
   bool validate_walk(const Command& command, const char** reason);
@@ -88,6 +94,10 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   control::VelocityCommand velocity(const WalkVelocityCommand& v) const;
   void damping_command(const hal::RobotState& state, hal::RobotCommand& command) const;
   void clamp_into(std::size_t j, hal::JointCommand& c) const;
+  // Holds each commanded position within kCommandSpeedFraction of its joint's speed limit from
+  // the last one sent (and the velocity feedforward to that speed).
+  void limit_speed(std::int64_t now_ns, const hal::RobotState& state, hal::RobotCommand& command,
+                   std::size_t n);
   const char* reject(const char* why, const char** reason);
   const char* reject_queue(const control::QueueResult& r, const char** reason);
 
@@ -122,6 +132,8 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   Mode mode_ = Mode::kStartup;
   bool estop_latched_ = false;
   std::int64_t blend_start_ns_ = 0;
+  std::array<double, hal::kMaxJoints> last_q_cmd_rad_{};
+  std::int64_t last_q_cmd_ns_ = -1;  // -1: the last cycle's command was not the walking one
   std::optional<Command> pending_;
   std::uint64_t late_rejections_ = 0;
   std::uint64_t damping_entries_ = 0;
