@@ -46,11 +46,11 @@
 // a silent joint of the leg that carries on one foot has its position back as the other foot
 // lands.
 // Known limits, printed and not held to 1 m/s: a drive dying while walking, every leg joint at 9
-// phases across two strides (long test supervisor_open_ground_dead_drive_sweep): limp, 12 of 108
+// phases across two strides (long test supervisor_open_ground_dead_drive_sweep): limp, 9 of 108
 // over 1 m/s, worst 1.60 (an ankle roll in single support); silent, 23 of 108 (33 before the
-// support was taken up again), worst 1.44, mostly a dead joint in the leg that carries in single
+// support was taken up again), worst 1.40, mostly a dead joint in the leg that carries in single
 // support, where sparing it needs the other foot down; a bus going down while walking (the same
-// sweep: 17 of 36), for the same reason. A shutdown after a dead hip drive (1.08 m/s, the support
+// sweep: 18 of 36), for the same reason. A shutdown after a dead hip drive (1.08 m/s, the support
 // then fades). A push far beyond recovery has the robot
 // falling at well over 1 m/s before the fall is detected, and damping does not stop a fall in
 // progress (that needs a falling strategy).
@@ -760,14 +760,9 @@ TEST_P(OpenGroundRates, EStopsStandingAndWalkingAreLoweredNotDropped) {
 INSTANTIATE_TEST_SUITE_P(Configs, OpenGroundRates,
                          ::testing::Values("robot_hil.yaml", "robot_1khz.yaml"));
 
-// Known limit (issue 7 line 6): a push far beyond what the balance controller recovers from, 0.1 s
-// on the pelvis. The walking controller detects the fall (or a joint whips past its speed limit
-// first), the supervisor faults and damps, and its report says the robot was dropped; the robot is
-// already falling fast by then.
-class OpenGroundPush : public ::testing::TestWithParam<std::pair<double, double>> {};
-
-TEST_P(OpenGroundPush, AFallFromATooLargePushEndsDamped) {
-  const auto [dir_deg, impulse_Nspkg] = GetParam();
+// The scenario's pushes: one of `impulse_Nspkg` per kg of the model's mass on the pelvis at 6 s,
+// for 0.1 s, toward dir_deg (0: forward, 90: left).
+std::string pelvis_push(double dir_deg, double impulse_Nspkg) {
   const double mass_kg =
       control::RobotModel::from_urdf_file(test::robots_dir() + "/robot.urdf").total_mass();
   const double f_N = impulse_Nspkg * mass_kg / 0.1;
@@ -776,7 +771,19 @@ TEST_P(OpenGroundPush, AFallFromATooLargePushEndsDamped) {
   std::snprintf(push, sizeof push,
                 "pushes: [{t_s: 6.0, body: pelvis, force_N: [%.1f, %.1f, 0.0], duration_s: 0.1}]\n",
                 f_N * std::cos(a), f_N * std::sin(a));
-  SupervisedRun r(test::scenario(open_ground(kDuration_s, push)), "walking");
+  return push;
+}
+
+// Known limit (issue 7 line 6): a push far beyond what the balance controller recovers from, 0.1 s
+// on the pelvis. The walking controller detects the fall (or a joint whips past its speed limit
+// first), the supervisor faults and damps, and its report says the robot was dropped; the robot is
+// already falling fast by then.
+class OpenGroundPush : public ::testing::TestWithParam<std::pair<double, double>> {};
+
+TEST_P(OpenGroundPush, AFallFromATooLargePushEndsDamped) {
+  const auto [dir_deg, impulse_Nspkg] = GetParam();
+  SupervisedRun r(test::scenario(open_ground(kDuration_s, pelvis_push(dir_deg, impulse_Nspkg))),
+                  "walking");
   arm_and_stand(r);
   run_to_end(r);
   char what[64];
@@ -809,15 +816,8 @@ class OpenGroundPushRecovered : public ::testing::TestWithParam<std::pair<double
 
 TEST_P(OpenGroundPushRecovered, NoFaultCutsTheRecoveryShort) {
   const auto [dir_deg, impulse_Nspkg] = GetParam();
-  const double mass_kg =
-      control::RobotModel::from_urdf_file(test::robots_dir() + "/robot.urdf").total_mass();
-  const double f_N = impulse_Nspkg * mass_kg / 0.1;
-  const double a = dir_deg * std::numbers::pi / 180.0;
-  char push[160];
-  std::snprintf(push, sizeof push,
-                "pushes: [{t_s: 6.0, body: pelvis, force_N: [%.1f, %.1f, 0.0], duration_s: 0.1}]\n",
-                f_N * std::cos(a), f_N * std::sin(a));
-  SupervisedRun r(test::scenario(open_ground(10.0, push)), "walking");
+  SupervisedRun r(test::scenario(open_ground(10.0, pelvis_push(dir_deg, impulse_Nspkg))),
+                  "walking");
   arm_and_stand(r);
   run_to_end(r);
   for (const Finding& f : r.supervisor.fault_history()) {
