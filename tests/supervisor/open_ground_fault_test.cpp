@@ -760,17 +760,18 @@ TEST_P(OpenGroundRates, EStopsStandingAndWalkingAreLoweredNotDropped) {
 INSTANTIATE_TEST_SUITE_P(Configs, OpenGroundRates,
                          ::testing::Values("robot_hil.yaml", "robot_1khz.yaml"));
 
-// The scenario's pushes: one of `impulse_Nspkg` per kg of the model's mass on the pelvis at 6 s,
+// The scenario's pushes: one of `impulse_Nspkg` per kg of the model's mass on the pelvis at t_s,
 // for 0.1 s, toward dir_deg (0: forward, 90: left).
-std::string pelvis_push(double dir_deg, double impulse_Nspkg) {
+std::string pelvis_push(double dir_deg, double impulse_Nspkg, double t_s = 6.0) {
   const double mass_kg =
       control::RobotModel::from_urdf_file(test::robots_dir() + "/robot.urdf").total_mass();
   const double f_N = impulse_Nspkg * mass_kg / 0.1;
   const double a = dir_deg * std::numbers::pi / 180.0;
   char push[160];
-  std::snprintf(push, sizeof push,
-                "pushes: [{t_s: 6.0, body: pelvis, force_N: [%.1f, %.1f, 0.0], duration_s: 0.1}]\n",
-                f_N * std::cos(a), f_N * std::sin(a));
+  std::snprintf(
+      push, sizeof push,
+      "pushes: [{t_s: %.3f, body: pelvis, force_N: [%.1f, %.1f, 0.0], duration_s: 0.1}]\n", t_s,
+      f_N * std::cos(a), f_N * std::sin(a));
   return push;
 }
 
@@ -832,6 +833,49 @@ TEST_P(OpenGroundPushRecovered, NoFaultCutsTheRecoveryShort) {
               dir_deg, impulse_Nspkg, rep.fell ? "yes" : "no", r.supervisor.fault_history().size(),
               r.runner.simulator().truth().base_pos_m[2]);
 }
+
+// The same while walking 0.8 s steps (walk_to_end), with the walking impulse: pushes
+// forward, left, back and right at phases across a stride (single and double support). Measured:
+// 16 of 16 without a fault; at 0.4 N*s/kg 2 of the 16 fall (the fall detector; before the joint
+// speed limit a velocity-limit fault caught the same two first).
+struct WalkingPushCase {
+  double dir_deg;
+  double walk_s;
+};
+
+class OpenGroundWalkingPushRecovered : public ::testing::TestWithParam<WalkingPushCase> {};
+
+TEST_P(OpenGroundWalkingPushRecovered, NoFaultCutsTheRecoveryShort) {
+  constexpr double kImpulse_Nspkg = 0.3;
+  const auto [dir_deg, walk_s] = GetParam();
+  SupervisedRun r(
+      test::scenario(open_ground(kDuration_s, pelvis_push(dir_deg, kImpulse_Nspkg, 5.5 + walk_s))),
+      "walking");
+  walk_to_end(r);
+  for (const Finding& f : r.supervisor.fault_history()) {
+    ADD_FAILURE() << "fault at " << 1e-9 * static_cast<double>(f.t_ns)
+                  << " s: " << describe(f, r.robot);
+  }
+  EXPECT_EQ(r.supervisor.state(), SupervisorState::kActive);
+  const sim::ScenarioReport rep = r.runner.report();
+  EXPECT_FALSE(rep.fell);
+  EXPECT_GE(rep.touchdowns, 8u);  // walked on after the push
+  EXPECT_GT(r.runner.simulator().truth().base_pos_m[2], 0.45);
+  std::printf("push toward %.0f deg %.1f s into the walk: fell %s, %zu faults, %llu touchdowns\n",
+              dir_deg, walk_s, rep.fell ? "yes" : "no", r.supervisor.fault_history().size(),
+              static_cast<unsigned long long>(rep.touchdowns));
+}
+
+std::vector<WalkingPushCase> walking_push_cases() {
+  std::vector<WalkingPushCase> v;
+  for (double dir : {0.0, 90.0, 180.0, 270.0}) {
+    for (double ws : {1.0, 1.4, 1.8, 2.2}) v.push_back({dir, ws});
+  }
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingPushRecovered,
+                         ::testing::ValuesIn(walking_push_cases()));
 
 INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPushRecovered,
                          ::testing::Values(std::pair{0.0, 0.45}, std::pair{45.0, 0.75},
