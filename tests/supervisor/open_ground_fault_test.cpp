@@ -813,6 +813,19 @@ INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPush,
 // sweep measures without the supervisor (standing_push_test.cpp). Before the walking adapter held
 // its joint targets within the joints' speed limits, 7 of these 8 ended in a velocity-limit fault
 // (a swing knee past 5.7 rad/s as the recovery step reached out) and the robot was let down.
+// No fault, still active, and by the ground truth not fallen and standing at the end.
+sim::ScenarioReport expect_recovered(SupervisedRun& r) {
+  for (const Finding& f : r.supervisor.fault_history()) {
+    ADD_FAILURE() << "fault at " << 1e-9 * static_cast<double>(f.t_ns)
+                  << " s: " << describe(f, r.robot);
+  }
+  EXPECT_EQ(r.supervisor.state(), SupervisorState::kActive);
+  sim::ScenarioReport rep = r.runner.report();
+  EXPECT_FALSE(rep.fell);
+  EXPECT_GT(r.runner.simulator().truth().base_pos_m[2], 0.45);
+  return rep;
+}
+
 class OpenGroundPushRecovered : public ::testing::TestWithParam<std::pair<double, double>> {};
 
 TEST_P(OpenGroundPushRecovered, NoFaultCutsTheRecoveryShort) {
@@ -821,14 +834,7 @@ TEST_P(OpenGroundPushRecovered, NoFaultCutsTheRecoveryShort) {
                   "walking");
   arm_and_stand(r);
   run_to_end(r);
-  for (const Finding& f : r.supervisor.fault_history()) {
-    ADD_FAILURE() << "fault at " << 1e-9 * static_cast<double>(f.t_ns)
-                  << " s: " << describe(f, r.robot);
-  }
-  EXPECT_EQ(r.supervisor.state(), SupervisorState::kActive);
-  const sim::ScenarioReport rep = r.runner.report();
-  EXPECT_FALSE(rep.fell);
-  EXPECT_GT(r.runner.simulator().truth().base_pos_m[2], 0.45);  // standing at the end
+  const sim::ScenarioReport rep = expect_recovered(r);
   std::printf("push toward %.0f deg, %.2f N*s/kg: fell %s, %zu faults, final pelvis %.3f m\n",
               dir_deg, impulse_Nspkg, rep.fell ? "yes" : "no", r.supervisor.fault_history().size(),
               r.runner.simulator().truth().base_pos_m[2]);
@@ -852,15 +858,8 @@ TEST_P(OpenGroundWalkingPushRecovered, NoFaultCutsTheRecoveryShort) {
       test::scenario(open_ground(kDuration_s, pelvis_push(dir_deg, kImpulse_Nspkg, 5.5 + walk_s))),
       "walking");
   walk_to_end(r);
-  for (const Finding& f : r.supervisor.fault_history()) {
-    ADD_FAILURE() << "fault at " << 1e-9 * static_cast<double>(f.t_ns)
-                  << " s: " << describe(f, r.robot);
-  }
-  EXPECT_EQ(r.supervisor.state(), SupervisorState::kActive);
-  const sim::ScenarioReport rep = r.runner.report();
-  EXPECT_FALSE(rep.fell);
+  const sim::ScenarioReport rep = expect_recovered(r);
   EXPECT_GE(rep.touchdowns, 8u);  // walked on after the push
-  EXPECT_GT(r.runner.simulator().truth().base_pos_m[2], 0.45);
   std::printf("push toward %.0f deg %.1f s into the walk: fell %s, %zu faults, %llu touchdowns\n",
               dir_deg, walk_s, rep.fell ? "yes" : "no", r.supervisor.fault_history().size(),
               static_cast<unsigned long long>(rep.touchdowns));
