@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 namespace stride::firmware {
 namespace {
@@ -439,14 +440,15 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
                                     hal::RobotCommand& command) {
   fill_input(now_ns, state);
   const std::size_t n = std::min(n_, command.num_joints);
+  // Set again by limit_speed() when this cycle sends the walking command; every other command
+  // (damping, the posture hold) leaves the speed limit nothing to start from.
+  const std::int64_t last_q_cmd_ns = std::exchange(last_q_cmd_ns_, -1);
 
   if (mode_ == Mode::kDamping) {
-    last_q_cmd_ns_ = -1;
     damping_command(state, command);
     return;
   }
   if (mode_ == Mode::kStartup) {
-    last_q_cmd_ns_ = -1;
     hold_->step(now_ns, state, command);
     if (hold_->phase() == PostureHold::Phase::kHolding && ready_to_walk(state)) {
       mode_ = Mode::kBlend;
@@ -471,7 +473,6 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
   if (out.damping) {
     ++damping_entries_;
     mode_ = Mode::kDamping;
-    last_q_cmd_ns_ = -1;
     damping_command(state, command);
     return;
   }
@@ -495,17 +496,18 @@ void WalkingControllerAdapter::step(std::int64_t now_ns, const hal::RobotState& 
     c.tau_ff_Nm = (1.0 - s) * h.tau_ff_Nm + s * jt.tau_ff_Nm[k];
     clamp_into(i, c);
   }
-  limit_speed(now_ns, state, command, n);
+  limit_speed(now_ns, last_q_cmd_ns, state, command, n);
 }
 
-void WalkingControllerAdapter::limit_speed(std::int64_t now_ns, const hal::RobotState& state,
-                                           hal::RobotCommand& command, std::size_t n) {
+void WalkingControllerAdapter::limit_speed(std::int64_t now_ns, std::int64_t last_q_cmd_ns,
+                                           const hal::RobotState& state, hal::RobotCommand& command,
+                                           std::size_t n) {
   // A long gap (the loop stalled) allows as much motion as its length, up to 0.1 s of it: a
   // target held back over a long stall would only lag further.
   constexpr double kMaxGap_s = 0.1;
-  const bool have_last = last_q_cmd_ns_ >= 0;
+  const bool have_last = last_q_cmd_ns >= 0;
   const double dt_s =
-      have_last ? std::clamp(1e-9 * static_cast<double>(now_ns - last_q_cmd_ns_), 0.0, kMaxGap_s)
+      have_last ? std::clamp(1e-9 * static_cast<double>(now_ns - last_q_cmd_ns), 0.0, kMaxGap_s)
                 : 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     hal::JointCommand& c = command.joints[i];
@@ -516,8 +518,9 @@ void WalkingControllerAdapter::limit_speed(std::int64_t now_ns, const hal::Robot
       c.dq_radps = std::clamp(c.dq_radps, -v, v);
       // A joint already past that speed is driven no faster: no feedforward and no target ahead
       // of it in the direction it moves, so that only the damping towards the limited speed acts.
-      // The swing knee above was pushed past its limit by its feedforward (13 N m) and by a target
-      // still 0.03 rad ahead while both moved at the limited speed.
+      // The recovery step's swing knee (kCommandSpeedFraction) was pushed past its limit by its
+      // feedforward (13 N m) and by a target still 0.03 rad ahead while both moved at the
+      // limited speed.
       const hal::JointState& js = state.joints[i];
       if (js.valid && std::isfinite(js.dq_radps) && std::isfinite(js.q_rad) &&
           std::abs(js.dq_radps) > v) {

@@ -95,9 +95,10 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   void damping_command(const hal::RobotState& state, hal::RobotCommand& command) const;
   void clamp_into(std::size_t j, hal::JointCommand& c) const;
   // Holds each commanded position within kCommandSpeedFraction of its joint's speed limit from
-  // the last one sent (and the velocity feedforward to that speed).
-  void limit_speed(std::int64_t now_ns, const hal::RobotState& state, hal::RobotCommand& command,
-                   std::size_t n);
+  // the last one sent at last_q_cmd_ns (-1: none, no limit this cycle), and the velocity
+  // feedforward to that speed.
+  void limit_speed(std::int64_t now_ns, std::int64_t last_q_cmd_ns, const hal::RobotState& state,
+                   hal::RobotCommand& command, std::size_t n);
   const char* reject(const char* why, const char** reason);
   const char* reject_queue(const control::QueueResult& r, const char** reason);
 
@@ -133,7 +134,7 @@ class WalkingControllerAdapter final : public Controller, public CommandSink {
   bool estop_latched_ = false;
   std::int64_t blend_start_ns_ = 0;
   std::array<double, hal::kMaxJoints> last_q_cmd_rad_{};
-  std::int64_t last_q_cmd_ns_ = -1;  // -1: the last cycle's command was not the walking one
+  std::int64_t last_q_cmd_ns_ = -1;  // when last_q_cmd_rad_ was sent; -1: not the last cycle
   std::optional<Command> pending_;
   std::uint64_t late_rejections_ = 0;
   std::uint64_t damping_entries_ = 0;
