@@ -84,6 +84,8 @@ std::string open_ground(double duration_s, const std::string& extra = "") {
 
 // Lowering (2 s), hold (0.5 s) and fade (6 s) after a fault at ~6 s, and time to settle.
 constexpr double kDuration_s = 18.0;
+// When the walking cases submit their footstep plan, the robot standing since its gantry release.
+constexpr double kWalkStart_s = 5.5;
 
 // Runs to the end; `each` (optional) sees every period. STRIDE_TRACE=1 prints the ground truth
 // every 50 ms.
@@ -357,9 +359,9 @@ class OpenGroundWalkingEStop : public ::testing::TestWithParam<double> {};
 TEST_P(OpenGroundWalkingEStop, TheWalkingRobotIsLoweredNotDropped) {
   SupervisedRun r(test::scenario(open_ground(kDuration_s)), "walking");
   arm_and_stand(r);
-  r.run_until(5.5);
+  r.run_until(kWalkStart_s);
   ASSERT_TRUE(r.submit(forward_steps(8)));
-  r.run_until(5.5 + GetParam());
+  r.run_until(kWalkStart_s + GetParam());
   ASSERT_GT(r.runner.report().touchdowns, 0u);  // walking
   ASSERT_TRUE(r.submit(EStopCommand{}));
   run_to_end(r);
@@ -382,15 +384,15 @@ class OpenGroundWalkingSensorSilent
 // "sensor: name".
 std::string fault_into_walk(double walk_s, const char* kind, const std::string& what) {
   char fault[128];
-  std::snprintf(fault, sizeof fault, "faults: [{t_s: %.2f, kind: %s, %s}]\n", 5.5 + walk_s, kind,
-                what.c_str());
+  std::snprintf(fault, sizeof fault, "faults: [{t_s: %.2f, kind: %s, %s}]\n", kWalkStart_s + walk_s,
+                kind, what.c_str());
   return fault;
 }
 
-// Arms, stands, walks 0.8 s steps from 5.5 s and runs to the end.
+// Arms, stands, walks 0.8 s steps from kWalkStart_s and runs to the end.
 void walk_to_end(SupervisedRun& r) {
   arm_and_stand(r);
-  r.run_until(5.5);
+  r.run_until(kWalkStart_s);
   ASSERT_TRUE(r.submit(forward_steps(8)));
   run_to_end(r);
 }
@@ -600,9 +602,9 @@ TEST_P(OpenGroundBusDownWhileWalking, IsNoFreeFall) {
   const auto [bus, walk_s] = GetParam();
   SupervisedRun r(test::scenario(open_ground(kDuration_s)), "walking");
   arm_and_stand(r);
-  r.run_until(5.5);
+  r.run_until(kWalkStart_s);
   ASSERT_TRUE(r.submit(forward_steps(8)));
-  r.run_until(5.5 + walk_s);
+  r.run_until(kWalkStart_s + walk_s);
   r.runner.wire(static_cast<std::size_t>(bus)).set_down(true);
   run_to_end(r);
   ASSERT_FALSE(r.supervisor.fault_history().empty());
@@ -648,11 +650,11 @@ double estop_with_model_error(const ModelErrorCase& c, bool learn) {
   SupervisedRun r(test::scenario(open_ground(kDuration_s, c.mismatch)), "walking",
                   learn_offset(learn));
   arm_and_stand(r);
-  r.run_until(5.5);
+  r.run_until(kWalkStart_s);
   if (c.walk_s > 0.0) {
     EXPECT_TRUE(r.submit(forward_steps(8)));
   }
-  r.run_until(5.5 + std::max(c.walk_s, 0.5));
+  r.run_until(kWalkStart_s + std::max(c.walk_s, 0.5));
   EXPECT_TRUE(r.submit(EStopCommand{}));
   run_to_end(r);
   EXPECT_GT(r.supervisor.counters().supported_damping_cycles, 0u);
@@ -725,7 +727,7 @@ TEST(OpenGroundWalkingEStop, DampingAloneDropsTheWalkingRobot) {
   SupervisedRun r(test::scenario(open_ground(kDuration_s)), "walking",
                   [](RobotConfig& c) { c.supervisor.support_fade_s = 0.0; });
   arm_and_stand(r);
-  r.run_until(5.5);
+  r.run_until(kWalkStart_s);
   ASSERT_TRUE(r.submit(forward_steps(8)));
   r.run_until(6.9);
   ASSERT_TRUE(r.submit(EStopCommand{}));
@@ -744,11 +746,11 @@ TEST_P(OpenGroundRates, EStopsStandingAndWalkingAreLoweredNotDropped) {
   for (const double walk_s : {0.0, 1.8}) {
     SupervisedRun r(test::scenario(open_ground(kDuration_s, robot)), "walking");
     arm_and_stand(r);
-    r.run_until(5.5);
+    r.run_until(kWalkStart_s);
     if (walk_s > 0.0) {
       ASSERT_TRUE(r.submit(forward_steps(8)));
     }
-    r.run_until(5.5 + std::max(walk_s, 0.5));
+    r.run_until(kWalkStart_s + std::max(walk_s, 0.5));
     ASSERT_TRUE(r.submit(EStopCommand{}));
     run_to_end(r);
     const std::string what = std::string(GetParam()) + (walk_s > 0.0 ? ", walking" : ", standing");
@@ -808,11 +810,6 @@ INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPush,
                          ::testing::Values(std::pair{0.0, 1.5}, std::pair{180.0, 1.5},
                                            std::pair{90.0, 1.5}, std::pair{45.0, 1.0}));
 
-// A push the balance controller recovers from is recovered with the supervisor watching too: no
-// fault cuts the recovery short. Each direction at or just under the standing limit the lockstep
-// sweep measures without the supervisor (standing_push_test.cpp). Before the walking adapter held
-// its joint targets within the joints' speed limits, 7 of these 8 ended in a velocity-limit fault
-// (a swing knee past 5.7 rad/s as the recovery step reached out) and the robot was let down.
 // No fault, still active, and by the ground truth not fallen and standing at the end.
 sim::ScenarioReport expect_recovered(SupervisedRun& r) {
   for (const Finding& f : r.supervisor.fault_history()) {
@@ -826,6 +823,11 @@ sim::ScenarioReport expect_recovered(SupervisedRun& r) {
   return rep;
 }
 
+// A push the balance controller recovers from is recovered with the supervisor watching too: no
+// fault cuts the recovery short. Each direction at or just under the standing limit the lockstep
+// sweep measures without the supervisor (standing_push_test.cpp). Before the walking adapter held
+// its joint targets within the joints' speed limits, 7 of these 8 ended in a velocity-limit fault
+// (a swing knee past 5.7 rad/s as the recovery step reached out) and the robot was let down.
 class OpenGroundPushRecovered : public ::testing::TestWithParam<std::pair<double, double>> {};
 
 TEST_P(OpenGroundPushRecovered, NoFaultCutsTheRecoveryShort) {
@@ -839,6 +841,12 @@ TEST_P(OpenGroundPushRecovered, NoFaultCutsTheRecoveryShort) {
               dir_deg, impulse_Nspkg, rep.fell ? "yes" : "no", r.supervisor.fault_history().size(),
               r.runner.simulator().truth().base_pos_m[2]);
 }
+
+INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPushRecovered,
+                         ::testing::Values(std::pair{0.0, 0.45}, std::pair{45.0, 0.75},
+                                           std::pair{90.0, 0.7}, std::pair{135.0, 0.75},
+                                           std::pair{180.0, 0.5}, std::pair{225.0, 0.8},
+                                           std::pair{270.0, 0.7}, std::pair{315.0, 0.75}));
 
 // The same while walking 0.8 s steps (walk_to_end), with the walking impulse: pushes
 // forward, left, back and right at phases across a stride (single and double support). Measured:
@@ -854,9 +862,9 @@ class OpenGroundWalkingPushRecovered : public ::testing::TestWithParam<WalkingPu
 TEST_P(OpenGroundWalkingPushRecovered, NoFaultCutsTheRecoveryShort) {
   constexpr double kImpulse_Nspkg = 0.3;
   const auto [dir_deg, walk_s] = GetParam();
-  SupervisedRun r(
-      test::scenario(open_ground(kDuration_s, pelvis_push(dir_deg, kImpulse_Nspkg, 5.5 + walk_s))),
-      "walking");
+  SupervisedRun r(test::scenario(open_ground(
+                      kDuration_s, pelvis_push(dir_deg, kImpulse_Nspkg, kWalkStart_s + walk_s))),
+                  "walking");
   walk_to_end(r);
   const sim::ScenarioReport rep = expect_recovered(r);
   EXPECT_GE(rep.touchdowns, 8u);  // walked on after the push
@@ -875,12 +883,6 @@ std::vector<WalkingPushCase> walking_push_cases() {
 
 INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingPushRecovered,
                          ::testing::ValuesIn(walking_push_cases()));
-
-INSTANTIATE_TEST_SUITE_P(Pushes, OpenGroundPushRecovered,
-                         ::testing::Values(std::pair{0.0, 0.45}, std::pair{45.0, 0.75},
-                                           std::pair{90.0, 0.7}, std::pair{135.0, 0.75},
-                                           std::pair{180.0, 0.5}, std::pair{225.0, 0.8},
-                                           std::pair{270.0, 0.7}, std::pair{315.0, 0.75}));
 
 }  // namespace
 }  // namespace stride::firmware
