@@ -40,6 +40,8 @@ const char* to_string(QueueStatus s) {
       return "bad command";
     case QueueStatus::kGoalNotReached:
       return "goal not reached by the closing steps";
+    case QueueStatus::kFootSwinging:
+      return "the first step is for the foot swinging now: start with the other foot";
   }
   return "unknown";
 }
@@ -126,7 +128,8 @@ QueueResult FootstepQueue::close_at(StanceFeet* feet, Side last, const Pose2& wo
   return status(QueueStatus::kOk, size_);
 }
 
-QueueResult FootstepQueue::plan_velocity(const VelocityCommand& c, std::size_t keep) {
+QueueResult FootstepQueue::plan_velocity(const VelocityCommand& c, std::size_t keep,
+                                         std::optional<Side> lead) {
   if (keep > size_ || !std::isfinite(c.vx_mps) || !std::isfinite(c.vy_mps) ||
       !std::isfinite(c.wz_radps) || !std::isfinite(c.duration_s) || c.duration_s < 0.0) {
     return status(QueueStatus::kBadCommand, size_);
@@ -160,6 +163,7 @@ QueueResult FootstepQueue::plan_velocity(const VelocityCommand& c, std::size_t k
   } else if (std::abs(d.yaw_rad) > 1e-9) {
     side = d.yaw_rad > 0.0 ? Side::kLeft : Side::kRight;
   }
+  if (lead) side = *lead;
 
   scratch_size_ = 0;
   scratch_overflow_ = false;
@@ -180,7 +184,8 @@ QueueResult FootstepQueue::plan_velocity(const VelocityCommand& c, std::size_t k
   return commit_scratch(keep);
 }
 
-QueueResult FootstepQueue::plan_goal(const Pose2& goal, GoalPath path, std::size_t keep) {
+QueueResult FootstepQueue::plan_goal(const Pose2& goal, GoalPath path, std::size_t keep,
+                                     std::optional<Side> lead) {
   if (keep > size_ || !finite(goal)) return status(QueueStatus::kBadCommand, size_);
   const SteppingLimitsParams& lim = limits_.params();
   const double f = gait_.planning_fraction;
@@ -217,7 +222,7 @@ QueueResult FootstepQueue::plan_goal(const Pose2& goal, GoalPath path, std::size
     const std::size_t n3 = steps_for(turn2, max_turn);
     if (n1 + n2 + n3 > kCapacity) return status(QueueStatus::kTooManySteps, size_);
     // Turning left, the left foot opens first (an outward turn), and vice versa.
-    side = turn1 >= 0.0 ? Side::kLeft : Side::kRight;
+    side = lead.value_or(turn1 >= 0.0 ? Side::kLeft : Side::kRight);
     last = opposite(side);
     for (std::size_t k = 1; k <= n1; ++k) {
       step_at({start.x_m, start.y_m,
@@ -243,6 +248,7 @@ QueueResult FootstepQueue::plan_goal(const Pose2& goal, GoalPath path, std::size
     } else {
       side = rel.yaw_rad >= 0.0 ? Side::kLeft : Side::kRight;
     }
+    if (lead) side = *lead;
     last = opposite(side);
     for (std::size_t k = 1; k <= n; ++k) {
       const double a = static_cast<double>(k) / static_cast<double>(n);

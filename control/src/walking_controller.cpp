@@ -449,8 +449,27 @@ QueueResult WalkingController::command_footsteps(std::span<const Footstep> steps
   if (!initialised_ || st == WalkingState::kFault) return {QueueStatus::kBadCommand};
   if (st == WalkingState::kStanding) queue_.set_start(current_feet());
   const bool in_swing = st == WalkingState::kSingleSupport || st == WalkingState::kHeelStrike;
+  const std::optional<Side> lead = committed_lead();
+  const bool other_first = lead && !steps.empty() && steps.front().side != *lead;
+  // The swing step is kept, so that foot would lift again just as the weight comes onto it
+  // (measured: a plan given at heel-strike that starts with the landing foot, the robot fell).
+  if (in_swing && other_first) return {QueueStatus::kFootSwinging, 0, {}, queue_.size()};
+  // In double support, a plan starting with the other foot than the one about to lift follows
+  // that step: the weight cannot go back across in what is left of the double support.
   stop_requested_ = false;
-  return accept(queue_.replace(steps, in_swing ? 1 : 0));
+  return accept(queue_.replace(steps, in_swing || other_first ? 1 : 0));
+}
+
+std::optional<Side> WalkingController::committed_lead() const {
+  const WalkingState st = fsm_.state();
+  if (queue_.empty()) return std::nullopt;
+  if (st == WalkingState::kDoubleSupport || st == WalkingState::kToeOff) {
+    return queue_.front().side;
+  }
+  if (st == WalkingState::kSingleSupport || st == WalkingState::kHeelStrike) {
+    return opposite(queue_.front().side);
+  }
+  return std::nullopt;
 }
 
 QueueResult WalkingController::command_velocity(const VelocityCommand& command) {
@@ -459,7 +478,7 @@ QueueResult WalkingController::command_velocity(const VelocityCommand& command) 
   if (st == WalkingState::kStanding) queue_.set_start(current_feet());
   const bool in_swing = st == WalkingState::kSingleSupport || st == WalkingState::kHeelStrike;
   stop_requested_ = false;
-  return accept(queue_.plan_velocity(command, in_swing ? 1 : 0));
+  return accept(queue_.plan_velocity(command, in_swing ? 1 : 0, committed_lead()));
 }
 
 QueueResult WalkingController::command_goal(const Pose2& world_T_goal, GoalPath path) {
@@ -470,7 +489,7 @@ QueueResult WalkingController::command_goal(const Pose2& world_T_goal, GoalPath 
   stop_requested_ = false;
   // The goal is the pelvis's; the queue plans the frame between the feet.
   const Pose2 mid_goal = compose(world_T_goal, inverse(mid_T_base()));
-  return accept(queue_.plan_goal(mid_goal, path, in_swing ? 1 : 0));
+  return accept(queue_.plan_goal(mid_goal, path, in_swing ? 1 : 0, committed_lead()));
 }
 
 void WalkingController::command_stop() {

@@ -248,6 +248,65 @@ std::size_t count(const std::vector<WalkingState>& seq, WalkingState s) {
   return static_cast<std::size_t>(std::count(seq.begin(), seq.end(), s));
 }
 
+// Runs until the walking state is `s` with the front step for `side`; false if it never comes.
+bool run_until_phase(KinematicRobot& robot, WalkingState s, Side side) {
+  for (int k = 0; k < 5000; ++k) {
+    const WalkingController& c = robot.controller();
+    if (c.state() == s && !c.queue().empty() && c.queue().front().side == side) return true;
+    robot.cycle();
+  }
+  return false;
+}
+
+// A plan that replaces the queue mid-walk never lifts a foot the weight is moving onto: in double
+// support the step about to lift keeps its foot (velocity and goal plans lead with it; a footstep
+// plan that starts with the other foot follows it); in single support the swing step is kept and
+// the next one is the other foot's (a footstep plan for the swinging foot is refused, unchanged).
+TEST(WalkingControllerLoop, ANewPlanMidWalkNeverLiftsTheFootTakingTheWeight) {
+  for (const Side next : {Side::kLeft, Side::kRight}) {
+    SCOPED_TRACE(next == Side::kLeft ? "left foot next" : "right foot next");
+    KinematicRobot robot{WalkingControllerParams{}};
+    WalkingController& c = robot.controller();
+    for (int k = 0; k < 500; ++k) robot.cycle();
+    ASSERT_TRUE(c.command_velocity({0.1, 0.0, 0.0, 6.0}).ok());
+    // Double support before `next` lifts: every new plan starts with it.
+    ASSERT_TRUE(run_until_phase(robot, WalkingState::kDoubleSupport, next));
+    robot.cycle();
+    ASSERT_EQ(c.state(), WalkingState::kDoubleSupport);
+    // Sideways toward the other foot's side, which would lead with it.
+    const double away = next == Side::kLeft ? -0.1 : 0.1;
+    ASSERT_TRUE(c.command_velocity({0.0, away, 0.0, 2.0}).ok());
+    EXPECT_EQ(c.queue().front().side, next);
+    ASSERT_TRUE(c.command_goal({0.5, 2.0 * away, 0.0}, GoalPath::kDirect).ok());
+    EXPECT_EQ(c.queue().front().side, next);
+    const Footstep kept = c.queue().front();
+    const StanceFeet feet = c.queue().start();
+    const Side other = opposite(next);
+    const Footstep other_first{other, compose(feet.of(other), {0.1, 0.0, 0.0}), {}};
+    ASSERT_TRUE(c.command_footsteps(std::vector<Footstep>{other_first}).ok());
+    ASSERT_EQ(c.queue().size(), 2u);
+    EXPECT_EQ(c.queue()[0].side, next);
+    EXPECT_EQ(pose_distance(c.queue()[0].world_T_sole, kept.world_T_sole), 0.0);
+    EXPECT_EQ(c.queue()[1].side, other);
+    // Single support of `next`: the next plan step is the other foot's.
+    ASSERT_TRUE(c.command_velocity({0.1, 0.0, 0.0, 4.0}).ok());
+    ASSERT_TRUE(run_until_phase(robot, WalkingState::kSingleSupport, next));
+    ASSERT_TRUE(c.command_velocity({0.0, -away, 0.0, 2.0}).ok());  // would lead with `next`
+    ASSERT_GE(c.queue().size(), 2u);
+    EXPECT_EQ(c.queue()[0].side, next);
+    EXPECT_EQ(c.queue()[1].side, other);
+    const std::vector<Footstep> before(c.queue().steps().begin(), c.queue().steps().end());
+    const Footstep swing_first{next, compose(c.queue().start().of(other), {0.1, 0.0, 0.0}), {}};
+    EXPECT_EQ(c.command_footsteps(std::vector<Footstep>{swing_first}).status,
+              QueueStatus::kFootSwinging);
+    ASSERT_EQ(c.queue().size(), before.size());
+    for (std::size_t i = 0; i < before.size(); ++i) {
+      EXPECT_EQ(c.queue()[i].side, before[i].side);
+      EXPECT_EQ(pose_distance(c.queue()[i].world_T_sole, before[i].world_T_sole), 0.0);
+    }
+  }
+}
+
 TEST(WalkingControllerLoop, NormalStrideWalksWithoutToeOff) {
   for (const double stride : {0.15}) {
     const WalkResult r = walk(wide_margin(), stride, 6);

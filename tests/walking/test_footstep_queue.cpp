@@ -182,6 +182,55 @@ TEST(FootstepQueue, RandomGoalsFromRandomStancesAreReachedFeasibly) {
   }
 }
 
+// Sides alternate from `first`, every step is feasible from the queue's start.
+void expect_alternates_from(const FootstepQueue& q, Side first) {
+  ASSERT_GT(q.size(), 0u);
+  EXPECT_TRUE(q.limits().check_plan(q.start(), q.steps()).ok);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    EXPECT_EQ(q[i].side, i % 2 == 0 ? first : opposite(first)) << "step " << i;
+  }
+}
+
+// A lead foot (the one a double support is already shifting the weight for) starts the plan,
+// whichever side the motion would lead with; the plan still goes where it was asked.
+TEST(FootstepQueue, ALeadFootStartsTheVelocityAndGoalPlans) {
+  const std::array<VelocityCommand, 4> commands = {
+      {{0.1, 0.0, 0.0, 2.0}, {0.0, 0.1, 0.0, 2.0}, {0.0, -0.1, 0.3, 3.0}, {-0.1, 0.05, -0.4, 2.5}}};
+  const std::array<Pose2, 4> goals = {
+      {{0.6, 0.0, 0.0}, {0.3, -0.4, -1.0}, {0.0, 0.0, 1.2}, {-0.3, 0.2, 0.3}}};
+  for (const Side lead : {Side::kLeft, Side::kRight}) {
+    for (const VelocityCommand& c : commands) {
+      SCOPED_TRACE(testing::Message() << "lead " << static_cast<int>(lead) << " velocity "
+                                      << c.vx_mps << " " << c.vy_mps << " " << c.wz_radps);
+      FootstepQueue q = make_queue();
+      ASSERT_TRUE(q.plan_velocity(c).ok());
+      const Pose2 free_end = midpoint(q.final_feet());
+      FootstepQueue led = make_queue();
+      ASSERT_TRUE(led.plan_velocity(c, 0, lead).ok());
+      expect_alternates_from(led, lead);
+      const StanceFeet end = led.final_feet();
+      EXPECT_NEAR(relative(end.right, end.left).y_m, kWidth, 1e-9);  // side by side at the end
+      // Within one step's worth of the unconstrained plan's end.
+      EXPECT_LT(std::hypot(midpoint(end).x_m - free_end.x_m, midpoint(end).y_m - free_end.y_m),
+                0.25);
+    }
+    for (const Pose2& g : goals) {
+      for (const GoalPath path : {GoalPath::kTurnWalkTurn, GoalPath::kDirect}) {
+        SCOPED_TRACE(testing::Message() << "lead " << static_cast<int>(lead) << " goal " << g.x_m
+                                        << " " << g.y_m << " " << g.yaw_rad);
+        FootstepQueue q = make_queue();
+        ASSERT_TRUE(q.plan_goal(g, path, 0, lead).ok());
+        expect_alternates_from(q, lead);
+        expect_reaches(q, g);
+      }
+    }
+  }
+  // Without one, the foot on the side of the motion leads, as before.
+  FootstepQueue q = make_queue();
+  ASSERT_TRUE(q.plan_velocity({0.0, -0.1, 0.0, 1.0}).ok());
+  EXPECT_EQ(q.front().side, Side::kRight);
+}
+
 TEST(FootstepQueue, GoalTooFarForTheQueueIsRefusedWithoutChange) {
   FootstepQueue q = make_queue();
   ASSERT_TRUE(q.replace(forward_plan(2, 0.1)).ok());

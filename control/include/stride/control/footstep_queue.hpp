@@ -25,6 +25,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 
 #include "stride/control/footstep.hpp"
@@ -62,6 +63,7 @@ enum class QueueStatus : std::uint8_t {
   kTooManySteps,    // more than kCapacity steps would be needed
   kBadCommand,      // non-finite or negative command, or an index out of range
   kGoalNotReached,  // the closing steps could not bring the feet to the goal
+  kFootSwinging,    // a plan given in single support starts with the foot that is swinging
 };
 
 const char* to_string(QueueStatus status);
@@ -106,11 +108,15 @@ class FootstepQueue {
 
   // Steps that walk the commanded velocity for the duration (rounded up to whole steps, each
   // component clamped to what the limits allow per step), then bring the feet side by side.
-  QueueResult plan_velocity(const VelocityCommand& command, std::size_t keep = 0);
+  // `lead`: the foot that must step first (a double support already shifting the weight for its
+  // liftoff); otherwise the foot on the side the robot moves or turns to.
+  QueueResult plan_velocity(const VelocityCommand& command, std::size_t keep = 0,
+                            std::optional<Side> lead = std::nullopt);
 
-  // Steps that bring the frame between the feet to world_T_goal, feet side by side there.
+  // Steps that bring the frame between the feet to world_T_goal, feet side by side there. `lead`
+  // as for plan_velocity.
   QueueResult plan_goal(const Pose2& world_T_goal, GoalPath path = GoalPath::kTurnWalkTurn,
-                        std::size_t keep = 0);
+                        std::size_t keep = 0, std::optional<Side> lead = std::nullopt);
 
   // Removes the front step once it has landed. `landed` is where it actually landed (the
   // estimate); empty: as planned. Returns false when the queue was empty.

@@ -298,6 +298,11 @@ class WalkingController {
   bool com_shift_running(double t_s) const { return com_shift_.active && t_s < com_shift_.t2_s; }
   void start_swing(double t_s);
   bool swinging(Side s) const;
+  // The foot a new velocity or goal plan lifts first. In double support (and toe-off) the front
+  // step's: the weight is already shifting onto the other foot for its liftoff. In single
+  // support the one not swinging (the swing step is kept): the feet alternate. Empty when
+  // standing or stopping.
+  std::optional<Side> committed_lead() const;
   QueueResult accept(const QueueResult& r);
   Pose2 stance_target(int i, double t_s, double* z_m) const;
   // Toe-off. The pelvis at t_s predicted from the plan (end of a double support).
