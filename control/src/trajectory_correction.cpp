@@ -140,6 +140,7 @@ void TrajectoryCorrection::reset() {
   decided_at_s_ = -1e300;
   sample_size_ = 0;
   drift_integral_ = {};
+  pair_drift_ = {};
 }
 
 void TrajectoryCorrection::add_error(double t_s, const Pose2& e) {
@@ -234,23 +235,29 @@ CorrectionRecord TrajectoryCorrection::decide_final(double t, double from_s,
     r.outcome = CorrectionOutcome::kWithinDeadband;
     return r;
   }
-  r.anticipated = drift_integral_;
+  // The first pair aims at the error alone: the drift integral was learnt from walking strides
+  // and turns, not from steps in place (measured over 16 goals walked with drift: anticipating it
+  // overshot, up to 0.025 m left after three pairs). What a pair leaves is then taken for its own
+  // drift, anticipated for the next one in full (an integral of gain 1).
+  r.anticipated = {};
   if (after_pair) {
-    r.anticipated =
-        bound_error({drift_integral_.x_m + r.error.x_m, drift_integral_.y_m + r.error.y_m,
-                     drift_integral_.yaw_rad + r.error.yaw_rad},
-                    params_.bound, nullptr);
+    r.anticipated = bound_error({pair_drift_.x_m + r.error.x_m, pair_drift_.y_m + r.error.y_m,
+                                 pair_drift_.yaw_rad + r.error.yaw_rad},
+                                params_.bound, nullptr);
   }
-  const Pose2 total{r.error.x_m + r.anticipated.x_m, r.error.y_m + r.anticipated.y_m,
-                    wrap_angle(r.error.yaw_rad + r.anticipated.yaw_rad)};
-  r.applied = bound_error(total, params_.bound, &r.bounded);
+  // Not the bound per two steps of a walk, which keeps a moving CoM's reshaped reference within
+  // reach: a pair from standing is planned afresh, and the caller halves it until both steps are
+  // within the stepping limits (with the bound, 1 cm of lateral drift a step ate half of each
+  // pair: 0.1 m left after three).
+  r.applied = {r.error.x_m + r.anticipated.x_m, r.error.y_m + r.anticipated.y_m,
+               wrap_angle(r.error.yaw_rad + r.anticipated.yaw_rad)};
   r.outcome = CorrectionOutcome::kApplied;
   return r;
 }
 
 void TrajectoryCorrection::commit_final(const CorrectionRecord& r, double step_period_s) {
   record(r);
-  drift_integral_ = r.anticipated;
+  pair_drift_ = r.anticipated;
   t_next_s_ = r.t_s + 2.0 * step_period_s;
   window_start_s_ = r.t_s;
   decided_at_s_ = r.t_s;

@@ -644,9 +644,13 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
   }
   // The cubic moves the ZMP by about the correction while the other foot alone carries the
   // robot: a correction whose ZMP would leave the support polygon is halved (zmp_halvings times
-  // at most) before it is rejected, still checked.
+  // at most) before it is rejected, still checked. So is one that moves a step out of the
+  // stepping limits: a plan walking near its reach (a goal's straight leg) has room for part of
+  // it only, and rejecting it all left the error to grow (measured: a 2.4 m goal with 1 cm of
+  // lateral drift a step, 7 corrections in a row refused, 0.09 m off at the end).
   Pose2 applied = rec.applied;
   bool supported = false;
+  bool feasible = false;
   int halvings = 0;
   for (int k = 0; k <= params_.correction.zmp_halvings; ++k) {
     if (k > 0) {
@@ -655,12 +659,10 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
     }
     const QueueResult q = queue_.transform_pending(dx, 0);
     if (!q.ok()) {
-      if (k > 0) break;  // the full correction was feasible: its ZMP was the problem
-      rec.outcome = CorrectionOutcome::kInfeasible;
       rec.step_rejection = static_cast<std::uint8_t>(q.step.reason);
-      correction_.reject(rec);
-      return;
+      continue;
     }
+    feasible = true;
     if (cubic) {
       shift.delta_m = transform_point(dx, now_ref.com_m) - now_ref.com_m;
       shift.dx = dx;
@@ -677,10 +679,11 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
     replan(t, fo, false, &now_ref);
   }
   if (!supported) {
-    rec.outcome = CorrectionOutcome::kZmpOutside;
+    rec.outcome = feasible ? CorrectionOutcome::kZmpOutside : CorrectionOutcome::kInfeasible;
     correction_.reject(rec);
     return;
   }
+  rec.step_rejection = 0;
   if (halvings > 0) {
     rec.applied = applied;
     rec.bounded = true;  // cut, by the support polygon
@@ -719,19 +722,29 @@ void WalkingController::final_correction(double t) {
     final_armed_ = false;
     return;
   }
-  // Each foot to dx . foot (s <- dx . s), the one moved outward first (the paper's rule).
-  const Pose2 dx = world_correction(estimator_.state().base_pose(), rec.applied);
-  rec.world_delta = dx;
+  // Each foot to dx . foot (s <- dx . s), the one moved outward first (the paper's rule); halved
+  // until both steps are within the stepping limits.
   const StanceFeet feet = current_feet();
-  const Pose2 left = compose(dx, feet.left), right = compose(dx, feet.right);
-  const double out_left = outward_sign(Side::kLeft) * relative(feet.left, left).y_m;
-  const double out_right = outward_sign(Side::kRight) * relative(feet.right, right).y_m;
-  const Side first = out_left >= out_right ? Side::kLeft : Side::kRight;
-  const std::array<Footstep, 2> steps{
-      Footstep{first, first == Side::kLeft ? left : right, std::nullopt},
-      Footstep{opposite(first), first == Side::kLeft ? right : left, std::nullopt}};
   queue_.set_start(feet);
-  const QueueResult q = queue_.replace(std::span<const Footstep>(steps.data(), steps.size()));
+  QueueResult q{QueueStatus::kBadCommand};
+  Pose2 dx{};
+  for (int k = 0; k <= kFinalHalvings && !q.ok(); ++k) {
+    if (k > 0) {
+      rec.applied = {0.5 * rec.applied.x_m, 0.5 * rec.applied.y_m, 0.5 * rec.applied.yaw_rad};
+      rec.bounded = true;
+      rec.zmp_halvings = static_cast<std::uint8_t>(k);
+    }
+    dx = world_correction(estimator_.state().base_pose(), rec.applied);
+    const Pose2 left = compose(dx, feet.left), right = compose(dx, feet.right);
+    const double out_left = outward_sign(Side::kLeft) * relative(feet.left, left).y_m;
+    const double out_right = outward_sign(Side::kRight) * relative(feet.right, right).y_m;
+    const Side first = out_left >= out_right ? Side::kLeft : Side::kRight;
+    const std::array<Footstep, 2> steps{
+        Footstep{first, first == Side::kLeft ? left : right, std::nullopt},
+        Footstep{opposite(first), first == Side::kLeft ? right : left, std::nullopt}};
+    q = queue_.replace(std::span<const Footstep>(steps.data(), steps.size()));
+  }
+  rec.world_delta = dx;
   if (!q.ok()) {
     queue_.clear();
     queue_.set_start(feet);

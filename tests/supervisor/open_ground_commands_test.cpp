@@ -228,5 +228,56 @@ TEST_P(OpenGroundRandomCommands, TheRobotWalksThemAllWithoutFalling) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, OpenGroundRandomCommands, ::testing::Range(1, 13));
 
+// Goals no test wrote by hand, each from standing: 0.3-2.5 m away in any direction, any final
+// heading, with a drift of up to 1 cm a step forward and sideways and 0.006 rad a step in yaw,
+// the localization of paper 001 (16 Hz, 1 cm / 0.01 rad noise, 5 % outliers, 50 ms latency).
+// By the ground truth the pelvis ends within 3 cm and 0.03 rad of the goal. Measured, these 8
+// seeds: 0.002-0.012 m (mean 0.007). Before the final corrective pairs were sized by the stepping
+// limits instead of the walking bound per two steps, and before a walking correction that moved a
+// step out of those limits was halved instead of refused: 0.006-0.133 m (mean 0.029), seeds 5
+// and 6 beyond 3 cm (the bound let each pair undo only what its own drift did not take back).
+class OpenGroundRandomGoals : public ::testing::TestWithParam<int> {};
+
+TEST_P(OpenGroundRandomGoals, TheRobotArrivesWhereItWasSent) {
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(GetParam()));
+  auto uniform = [&rng](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  const double distance_m = uniform(0.3, 2.5);
+  const double direction_rad = uniform(-std::numbers::pi, std::numbers::pi);
+  const double heading_rad = uniform(-3.1, 3.1);
+  char extra[320];
+  std::snprintf(extra, sizeof extra,
+                "localization: {frame: pelvis, rate_hz: 16, noise_m: 0.01, noise_rad: 0.01, "
+                "outlier_rate: 0.05, latency_s: 0.05}\n"
+                "drift: {per_step_m: [%.4f, %.4f], per_step_rad: %.4f}\n",
+                uniform(0.0, 0.01), uniform(-0.01, 0.01), uniform(-0.006, 0.006));
+  SupervisedRun r(test::scenario(test::gantry_yaml(60.0, 5, 0.05, extra)), "walking");
+  arm_and_stand(r);
+  r.run_until(kWalkStart_s);
+  const auto& p = r.runner.simulator().truth().base_pos_m;
+  GoalCommand g;
+  g.world_goal = {p[0] + distance_m * std::cos(direction_rad),
+                  p[1] + distance_m * std::sin(direction_rad), heading_rad};
+  ASSERT_TRUE(r.submit(g));
+  r.run_to_end();
+  const sim::ScenarioReport rep = r.runner.report();
+  const sim::GroundTruthSample& end = r.runner.simulator().truth();
+  const double error_m =
+      std::hypot(end.base_pos_m[0] - g.world_goal.x_m, end.base_pos_m[1] - g.world_goal.y_m);
+  const double yaw_error_rad = std::remainder(end.yaw_rad - heading_rad, 2.0 * std::numbers::pi);
+  std::printf(
+      "seed %d: goal %.2f m toward %+.2f rad, heading %+.2f rad: %s, error %.3f m, %+.3f "
+      "rad, %llu touchdowns\n",
+      GetParam(), distance_m, direction_rad, heading_rad, rep.fell ? "fell" : "standing", error_m,
+      yaw_error_rad, static_cast<unsigned long long>(rep.touchdowns));
+  EXPECT_FALSE(rep.fell);
+  EXPECT_TRUE(r.supervisor.fault_history().empty());
+  EXPECT_LT(error_m, 0.03);
+  EXPECT_LT(std::abs(yaw_error_rad), 0.03);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, OpenGroundRandomGoals, ::testing::Range(1, 9));
+
 }  // namespace
 }  // namespace stride::firmware

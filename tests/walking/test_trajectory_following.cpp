@@ -306,8 +306,9 @@ TEST(TrajectoryCorrection, DriftIntegralAndPooledEstimates) {
 }
 
 // The final correction standing after the plan: the mean of the standing estimates alone, the
-// threshold, the drift integral anticipated for the two corrective steps, and after a pair its
-// residual added to the anticipation in full.
+// threshold, the first pair aimed at the error alone (not the walking drift integral), after a
+// pair its residual taken for that pair's drift and anticipated in full; not bounded per two
+// steps (the walking controller halves a pair to the stepping limits).
 TEST(TrajectoryCorrection, FinalCorrectionPoolsTheStandingEstimates) {
   TrajectoryCorrectionParams p;
   p.final_max_corrections = 2;
@@ -333,23 +334,30 @@ TEST(TrajectoryCorrection, FinalCorrectionPoolsTheStandingEstimates) {
   r = c.decide_final(6.0, 5.0, false);
   ASSERT_EQ(r.outcome, CorrectionOutcome::kApplied);
   EXPECT_NEAR(r.error.x_m, -0.015, 1e-12);
-  EXPECT_NEAR(r.anticipated.x_m, -0.01, 1e-12);
-  EXPECT_NEAR(r.applied.x_m, -0.025, 1e-12);
+  EXPECT_NEAR(r.anticipated.x_m, 0.0, 1e-12);  // the walking integral describes strides
+  EXPECT_NEAR(r.applied.x_m, -0.015, 1e-12);
   c.commit_final(r, 0.8);
   EXPECT_NEAR(c.next_correction_s(), 7.6, 1e-12);
-  // After the pair: 1 cm left over (the pair drifted 1 cm more than anticipated).
+  EXPECT_NEAR(c.drift_integral().x_m, -0.01, 1e-12);  // kept for the next walk
+  // After the pair: 1 cm left over (the pair drifted 1 cm).
   c.add_error(9.0, {-0.01, 0.0, 0.0});
   r = c.decide_final(9.5, 8.8, true);
   ASSERT_EQ(r.outcome, CorrectionOutcome::kApplied);
+  EXPECT_NEAR(r.anticipated.x_m, -0.01, 1e-12);
+  EXPECT_NEAR(r.applied.x_m, -0.02, 1e-12);
+  c.commit_final(r, 0.8);
+  // Another centimetre left: the anticipation grows by it.
+  c.add_error(12.0, {-0.01, 0.0, 0.0});
+  r = c.decide_final(12.5, 11.8, true);
   EXPECT_NEAR(r.anticipated.x_m, -0.02, 1e-12);
   EXPECT_NEAR(r.applied.x_m, -0.03, 1e-12);
   c.commit_final(r, 0.8);
-  EXPECT_NEAR(c.drift_integral().x_m, -0.02, 1e-12);
-  // Still within the bound per two steps.
-  c.add_error(12.0, {-0.2, 0.0, 0.0});
-  r = c.decide_final(12.5, 11.8, true);
-  EXPECT_TRUE(r.bounded);
-  EXPECT_NEAR(r.applied.x_m, -p.bound.forward_m, 1e-12);
+  // A large error is not cut to the bound per two steps; the anticipation still is.
+  c.add_error(15.0, {-0.2, 0.0, 0.0});
+  r = c.decide_final(15.5, 14.8, true);
+  EXPECT_FALSE(r.bounded);
+  EXPECT_NEAR(r.anticipated.x_m, -p.bound.forward_m, 1e-12);
+  EXPECT_NEAR(r.applied.x_m, -0.2 - p.bound.forward_m, 1e-12);
 }
 
 TEST(TrajectoryCorrection, DisabledNeverCorrects) {

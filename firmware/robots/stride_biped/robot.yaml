@@ -327,8 +327,9 @@ supervisor:
 #                           it ends; window_max_s (1.0); deadband_m, deadband_rad (0.002);
 #                           zmp_margin_m (0); com_cubic (true: the CoM reshaped by Eq. 7's cubic
 #                           during the ZMP shift, over at least com_min_window_s (0.6), a
-#                           correction whose ZMP leaves the support halved up to zmp_halvings
-#                           (2) times; false: the DCM replanned over the corrected footholds);
+#                           correction whose ZMP leaves the support, or that moves a step out
+#                           of the stepping limits, halved up to zmp_halvings (2) times; false:
+#                           the DCM replanned over the corrected footholds);
 #                           drift_gain (0: the paper's proportional correction;
 #                           in [0, 1]: the share of each error integrated into the anticipated
 #                           drift); pool_s (0: estimates since the touchdown only; else pooled
@@ -336,7 +337,7 @@ supervisor:
 #                           standing after the plan, the error pooled over final_pool_s (1.0) after
 #                           final_settle_s (0.5) is corrected by two steps in place when above
 #                           final_threshold_m (0.008) or final_threshold_rad (0.01), at most this
-#                           many times); gate {max_age_s 0.5, chi2_gate 11.34
+#                           many times, each pair halved to the stepping limits, not bounded); gate {max_age_s 0.5, chi2_gate 11.34
 #                           (99 %, 3 dof), prior_m 0.03, prior_rad 0.03, slip_accept_s 0.5,
 #                           slip_min_samples 4, filter_gain 0.5} (localization_gate.hpp)
 #   planner                 (optional) cop_inward_shift_m (ESCHER: 0.02)

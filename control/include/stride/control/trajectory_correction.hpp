@@ -33,9 +33,11 @@
 // of its double support. With final_max_corrections > 0, once the plan is done and the robot
 // stands, the error is pooled over final_pool_s of standing estimates (after final_settle_s) and,
 // when it exceeds final_threshold_m / final_threshold_rad, corrected by two steps in place (each
-// foot to dx . foot, the outward one first) aimed at the error plus the drift integral (the drift
-// of those two steps), still within the bound per two steps; repeated at most
-// final_max_corrections times (each pair drifts too: a pair's residual corrects the anticipation).
+// foot to dx . foot, the outward one first) aimed at the error, halved until both steps are within
+// the stepping limits (not the bound per two steps: that one keeps a walking CoM's reshaped
+// reference within reach, and the pair is planned from standing); repeated at most
+// final_max_corrections times, each pair after the first also aimed at the drift the one before
+// it left (the walking drift integral is not used: it describes strides, not steps in place).
 //
 // Real-time contract: fixed capacity, nothing allocates.
 #pragma once
@@ -78,8 +80,9 @@ struct TrajectoryCorrectionParams {
   // this long, reaching back into the swing: its ZMP offset at the ends is 6 dx / (omega T)^2,
   // 8.5 dx over a 0.2 s double support, 0.9 dx over 0.6 s.
   double com_min_window_s = 0.6;
-  // A correction whose reference ZMP would leave the support polygon is halved up to this many
-  // times (each checked again) before it is rejected (0: rejected at once).
+  // A correction whose reference ZMP would leave the support polygon, or that moves a step out of
+  // the stepping limits, is halved up to this many times (each checked again) before it is
+  // rejected (0: rejected at once).
   int zmp_halvings = 2;
   // Share of each applied correction's measured error added to the drift integral (0: off).
   double drift_gain = 0.0;
@@ -141,7 +144,7 @@ struct CorrectionRecord {
   int samples = 0;
   Pose2 world_delta{};  // dx in the controller's world (s <- dx . s); identity unless applied
   std::uint8_t step_rejection = 0;  // StepRejection of an infeasible step
-  std::uint8_t zmp_halvings = 0;    // times the applied correction was halved for the ZMP
+  std::uint8_t zmp_halvings = 0;    // times the applied correction was halved (ZMP, limits)
 };
 
 struct CorrectionStats {
@@ -180,12 +183,12 @@ class TrajectoryCorrection {
   // (the caller then checks feasibility and calls commit() or reject()).
   CorrectionRecord decide(double t_s) const;
   // The final decision standing: the mean error of the estimates stamped in [from_s, t_s] (no
-  // touchdown in between) plus the anticipated drift of the two corrective steps, bounded;
-  // kWithinDeadband below final_threshold_m and final_threshold_rad. The anticipation is the
-  // drift integral; after_pair (standing after a corrective pair, whose drift was anticipated):
-  // what is left is what that anticipation missed, added to it in full (an integral of gain 1).
+  // touchdown in between), not bounded; kWithinDeadband below final_threshold_m and
+  // final_threshold_rad. after_pair (standing after a corrective pair): what is left is taken for
+  // that pair's drift and anticipated for the next, added to the last anticipation in full (an
+  // integral of gain 1, within the bound per two steps).
   CorrectionRecord decide_final(double t_s, double from_s, bool after_pair) const;
-  // A final correction was applied: the anticipation becomes the drift integral.
+  // A final correction was applied: its anticipation is the next pair's starting point.
   void commit_final(const CorrectionRecord& record, double step_period_s);
   // The correction was applied: t_next = t + 2 T_step.
   void commit(const CorrectionRecord& record, double step_period_s);
@@ -209,6 +212,7 @@ class TrajectoryCorrection {
   double window_start_s_ = -1e300;
   double decided_at_s_ = -1e300;  // one decision per double support
   Pose2 drift_integral_{};        // robot frame, per correction period
+  Pose2 pair_drift_{};            // a final corrective pair's anticipated drift, robot frame
   std::array<double, kWindow> sample_t_{};
   std::array<Pose2, kWindow> sample_error_{};
   std::array<std::uint64_t, kWindow> sample_touchdowns_{};

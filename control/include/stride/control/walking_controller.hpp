@@ -228,7 +228,12 @@ class WalkingController {
   const WalkingOutput& step(const SensorInput& in);
 
   // ---- commands (between cycles) ----
-  // Steps to take from now on, in the world frame of the estimate.
+  // Mid-walk, each replaces the queue from the first step that may still change: the swing step
+  // is kept, and in double support the foot about to lift stays the next to lift (the weight is
+  // already leaving it); see committed_lead().
+  // Steps to take from now on, in the world frame of the estimate. Refused (kFootSwinging,
+  // nothing changes) when it starts with the foot being swung; in double support, one that
+  // starts with the other foot follows the step about to lift.
   QueueResult command_footsteps(std::span<const Footstep> steps);
   QueueResult command_velocity(const VelocityCommand& command);
   // world_T_goal: the pelvis ground pose to reach (the queue plans the frame between the feet).
@@ -303,6 +308,8 @@ class WalkingController {
   // support the one not swinging (the swing step is kept): the feet alternate. Empty when
   // standing or stopping.
   std::optional<Side> committed_lead() const;
+  // A final correction's pair of steps is halved at most this often to fit the stepping limits.
+  static constexpr int kFinalHalvings = 4;
   QueueResult accept(const QueueResult& r);
   Pose2 stance_target(int i, double t_s, double* z_m) const;
   // Toe-off. The pelvis at t_s predicted from the plan (end of a double support).
