@@ -141,6 +141,7 @@ void TrajectoryCorrection::reset() {
   sample_size_ = 0;
   drift_integral_ = {};
   pair_drift_ = {};
+  pair_halved_ = false;
 }
 
 void TrajectoryCorrection::add_error(double t_s, const Pose2& e) {
@@ -240,7 +241,10 @@ CorrectionRecord TrajectoryCorrection::decide_final(double t, double from_s,
   // overshot, up to 0.025 m left after three pairs). What a pair leaves is then taken for its own
   // drift, anticipated for the next one in full (an integral of gain 1).
   r.anticipated = {};
-  if (after_pair) {
+  if (after_pair && pair_halved_) {
+    // Part of that pair's aim was cut to fit the stepping limits: what is left is not its drift.
+    r.anticipated = pair_drift_;
+  } else if (after_pair) {
     r.anticipated = bound_error({pair_drift_.x_m + r.error.x_m, pair_drift_.y_m + r.error.y_m,
                                  pair_drift_.yaw_rad + r.error.yaw_rad},
                                 params_.bound, nullptr);
@@ -258,6 +262,7 @@ CorrectionRecord TrajectoryCorrection::decide_final(double t, double from_s,
 void TrajectoryCorrection::commit_final(const CorrectionRecord& r, double step_period_s) {
   record(r);
   pair_drift_ = r.anticipated;
+  pair_halved_ = r.bounded;
   t_next_s_ = r.t_s + 2.0 * step_period_s;
   window_start_s_ = r.t_s;
   decided_at_s_ = r.t_s;

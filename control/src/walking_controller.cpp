@@ -651,6 +651,7 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
   Pose2 applied = rec.applied;
   bool supported = false;
   bool feasible = false;
+  std::uint8_t step_rejection = 0;
   int halvings = 0;
   for (int k = 0; k <= params_.correction.zmp_halvings; ++k) {
     if (k > 0) {
@@ -659,7 +660,7 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
     }
     const QueueResult q = queue_.transform_pending(dx, 0);
     if (!q.ok()) {
-      rec.step_rejection = static_cast<std::uint8_t>(q.step.reason);
+      step_rejection = static_cast<std::uint8_t>(q.step.reason);
       continue;
     }
     feasible = true;
@@ -680,13 +681,13 @@ void WalkingController::correct_trajectory(double t, const WalkingFsmOutput& fo)
   }
   if (!supported) {
     rec.outcome = feasible ? CorrectionOutcome::kZmpOutside : CorrectionOutcome::kInfeasible;
+    if (!feasible) rec.step_rejection = step_rejection;
     correction_.reject(rec);
     return;
   }
-  rec.step_rejection = 0;
   if (halvings > 0) {
     rec.applied = applied;
-    rec.bounded = true;  // cut, by the support polygon
+    rec.bounded = true;  // cut, by the support polygon or the stepping limits
     rec.zmp_halvings = static_cast<std::uint8_t>(halvings);
   }
   rec.world_delta = dx;

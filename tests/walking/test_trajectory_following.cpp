@@ -358,6 +358,14 @@ TEST(TrajectoryCorrection, FinalCorrectionPoolsTheStandingEstimates) {
   EXPECT_FALSE(r.bounded);
   EXPECT_NEAR(r.anticipated.x_m, -p.bound.forward_m, 1e-12);
   EXPECT_NEAR(r.applied.x_m, -0.2 - p.bound.forward_m, 1e-12);
+  // The walking controller had to halve that pair to the stepping limits: what it left is not
+  // taken for its drift.
+  r.bounded = true;
+  c.commit_final(r, 0.8);
+  c.add_error(18.0, {-0.1, 0.0, 0.0});
+  r = c.decide_final(18.5, 17.8, true);
+  EXPECT_NEAR(r.anticipated.x_m, -p.bound.forward_m, 1e-12);
+  EXPECT_NEAR(r.applied.x_m, -0.1 - p.bound.forward_m, 1e-12);
 }
 
 TEST(TrajectoryCorrection, DisabledNeverCorrects) {

@@ -213,6 +213,7 @@ class TrajectoryCorrection {
   double decided_at_s_ = -1e300;  // one decision per double support
   Pose2 drift_integral_{};        // robot frame, per correction period
   Pose2 pair_drift_{};            // a final corrective pair's anticipated drift, robot frame
+  bool pair_halved_ = false;      // ... and its aim was cut to the stepping limits
   std::array<double, kWindow> sample_t_{};
   std::array<Pose2, kWindow> sample_error_{};
   std::array<std::uint64_t, kWindow> sample_touchdowns_{};
