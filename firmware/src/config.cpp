@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "stride/control/robot_model.hpp"
+#include "stride/control/stance_reach.hpp"
 
 namespace stride::firmware {
 namespace {
@@ -244,6 +245,32 @@ SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const Ro
   return s;
 }
 
+// The least knee bend the walking CoM height may leave when the feet stand at the stepping
+// limits' farthest corners (control/stance_reach.hpp). Measured with random gaits and commands on
+// the simulated robot: com_height_m 0.50 leaves 0.79 rad there and walked every random command
+// sequence; from 0.519 m (below 0.5 rad) walks of 0.6-1.0 s steps ended in knee speed-limit
+// faults (4 of 32), 0.54 m puts the longest step out of reach in double support.
+constexpr double kMinKneeAtSteppingLimits_rad = 0.6;
+
+void check_walking_height(const control::RobotModel& model, const ControlConfig& control,
+                          const YamlReader& root) {
+  const control::WalkingControllerParams& w = control.walking;
+  const control::StanceReach reach = control::stance_reach(model, w.limits, w.com_height_m);
+  if (reach.min_knee_rad >= kMinKneeAtSteppingLimits_rad) return;
+  const double highest = control::highest_com_for_knee(
+      model, w.limits, kMinKneeAtSteppingLimits_rad, 0.2, w.com_height_m);
+  char msg[400];
+  std::snprintf(msg, sizeof msg,
+                "%.3g m leaves a knee bent only %.2f rad (at least %.2f needed) with the feet at "
+                "the stepping limits' corner %.2f m %s and %.2f m wide: a swing reaching further "
+                "straightens it at full speed and the knee overruns its speed limit; at most "
+                "%.3f m with these stepping limits, or narrow control.stepping_limits",
+                w.com_height_m, reach.min_knee_rad, kMinKneeAtSteppingLimits_rad,
+                std::abs(reach.forward_m), reach.forward_m >= 0.0 ? "forward" : "back",
+                reach.width_m, highest);
+  throw root.map("control").error("com_height_m", msg);
+}
+
 // The URDF is the model every controller computes with: it must parse, and name every joint and
 // frame the config refers to, before anything reaches a drive.
 void check_against_urdf(const RobotConfig& c, const YamlReader& root) {
@@ -271,6 +298,7 @@ void check_against_urdf(const RobotConfig& c, const YamlReader& root) {
     throw control.error("trajectory_following", "the URDF has no frame (link) named '" + frame +
                                                     "' (the default localization frame)");
   }
+  check_walking_height(model, *c.control, root);
 }
 
 RobotConfig parse(const YamlDocument& doc, const LoadOptions& options) {

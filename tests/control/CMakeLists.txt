@@ -33,6 +33,7 @@ stride_control_test(test_robot_model test_robot_model.cpp)
 target_link_libraries(test_robot_model PRIVATE stride_control_kdl_reference)
 
 stride_control_test(test_leg_ik test_leg_ik.cpp)
+stride_control_test(test_stance_reach test_stance_reach.cpp)
 
 # The walking controller's own modules: foot wrench, fall detector, whole-body reference, state
 # estimator.

@@ -229,6 +229,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"the controller's damping beyond the drives' kd", "  com_height_m: 0.50\n",
                 "  com_height_m: 0.50\n  damping_kd_Nm_s_per_rad: 50\n", false,
                 "control.damping_kd_Nm_s_per_rad", "must be in (0, 5] (got 50)"},
+        BadCase{"a walking height that straightens the legs of the longest step",
+                "  com_height_m: 0.50\n", "  com_height_m: 0.55\n", false, "control.com_height_m",
+                "leaves a knee bent only 0.00 rad (at least 0.60 needed) with the feet at the "
+                "stepping limits' corner 0.25 m forward"},
+        BadCase{"a walking height just above what the stepping limits allow",
+                "  com_height_m: 0.50\n", "  com_height_m: 0.52\n", false, "control.com_height_m",
+                "at most 0.514 m with these stepping limits"},
         BadCase{"a CoM velocity filter above the Nyquist rate", "  com_height_m: 0.50\n",
                 "  com_height_m: 0.50\n  estimator: {com_velocity_cutoff_hz: 300}\n", false,
                 "control.estimator.com_velocity_cutoff_hz", "must be below half the loop rate"},

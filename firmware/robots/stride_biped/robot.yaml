@@ -296,7 +296,10 @@ supervisor:
 # firmware/src/control_config.cpp; the modules are in control/). Optional section: without it the
 # controller's built-in defaults (the same values as here) apply. Keys marked (optional) may be
 # left out; everything else in the section is required.
-#   com_height_m            LIPM CoM height z_c above the ground: omega = sqrt(g / z_c)
+#   com_height_m            LIPM CoM height z_c above the ground: omega = sqrt(g / z_c). Checked
+#                           against the URDF: with the feet at the stepping limits' corners the
+#                           knees stay bent >= 0.6 rad (at most 0.514 m with this robot's limits;
+#                           control/stance_reach.hpp)
 #   startup_blend_s         (optional, 1.0) posture hold -> walking controller blend
 #   damping_kd_Nm_s_per_rad (optional, 2.0) Damp / EStop / fall: kp 0, this kd
 #   open_velocity_horizon_s (optional, 2.0) steps planned ahead for an open-ended velocity command
