@@ -35,7 +35,8 @@ add_test(NAME supervisor_cli
           ${CMAKE_SOURCE_DIR}/firmware/scripts ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(supervisor_cli PROPERTIES LABELS unit TIMEOUT 60)
 
-add_executable(test_supervisor_open_ground open_ground_fault_test.cpp open_ground_commands_test.cpp)
+add_executable(test_supervisor_open_ground open_ground_fault_test.cpp open_ground_commands_test.cpp
+  open_ground_gaits_test.cpp)
 target_link_libraries(test_supervisor_open_ground PRIVATE stride_firmware_runtime stride_sim GTest::gtest_main)
 target_compile_definitions(test_supervisor_open_ground PRIVATE STRIDE_ROBOTS_DIR="${STRIDE_ROBOTS_DIR}")
 stride_target(test_supervisor_open_ground)
