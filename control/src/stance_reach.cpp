@@ -42,7 +42,7 @@ double highest_com_for_knee(const RobotModel& model, const SteppingLimitsParams&
   if (stance_reach(model, limits, low_m).min_knee_rad < min_knee_rad) return low_m;
   if (stance_reach(model, limits, high_m).min_knee_rad >= min_knee_rad) return high_m;
   // The knee straightens monotonically as the CoM rises.
-  while (high_m - low_m > 1e-3) {
+  while (high_m - low_m > 1e-5) {
     const double mid = 0.5 * (low_m + high_m);
     (stance_reach(model, limits, mid).min_knee_rad >= min_knee_rad ? low_m : high_m) = mid;
   }

@@ -267,7 +267,7 @@ void check_walking_height(const control::RobotModel& model, const ControlConfig&
                 "%.3f m with these stepping limits, or narrow control.stepping_limits",
                 w.com_height_m, reach.min_knee_rad, kMinKneeAtSteppingLimits_rad,
                 std::abs(reach.forward_m), reach.forward_m >= 0.0 ? "forward" : "back",
-                reach.width_m, highest);
+                reach.width_m, std::floor(highest * 1e3) / 1e3);
   throw root.map("control").error("com_height_m", msg);
 }
 

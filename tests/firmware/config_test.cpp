@@ -235,7 +235,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "stepping limits' corner 0.25 m forward"},
         BadCase{"a walking height just above what the stepping limits allow",
                 "  com_height_m: 0.50\n", "  com_height_m: 0.52\n", false, "control.com_height_m",
-                "at most 0.514 m with these stepping limits"},
+                "at most 0.513 m with these stepping limits"},
         BadCase{"a CoM velocity filter above the Nyquist rate", "  com_height_m: 0.50\n",
                 "  com_height_m: 0.50\n  estimator: {com_velocity_cutoff_hz: 300}\n", false,
                 "control.estimator.com_velocity_cutoff_hz", "must be below half the loop rate"},

@@ -3,7 +3,7 @@
 // height), loaded through the config's validation as `stride --config` would, then random walking
 // commands, judged by the simulator's ground truth. The envelope: steps of 0.6-1.0 s with 10-35 %
 // in double support, 3-8 cm step height, 0.16-0.26 m stance width, the CoM at 0.46 m up to the
-// highest height the config check allows (0.514 m with this robot's stepping limits).
+// highest height the config check allows (0.513 m with this robot's stepping limits).
 //
 // Measured (random commands as below): inside the envelope 64 of 64 configs walked without a fall
 // or a fault, 32 of them with a 0.25 N*s/kg push; a CoM at 0.519-0.54 m ended 4 of 32 walks in
@@ -56,7 +56,7 @@ TEST_P(OpenGroundRandomGaits, WalkRandomCommandsWithoutFallingOrAFault) {
   const double ds_s = uniform(0.10, 0.35) * step_s;
   const double height_m = uniform(0.03, 0.08);
   const double width_m = uniform(0.16, 0.26);
-  const double com_m = uniform(0.46, 0.514);
+  const double com_m = uniform(0.46, 0.513);
   std::string yaml = read_file(test::robots_dir() + "/robot.yaml");
   set_number(yaml, "step_duration_s", step_s);
   set_number(yaml, "double_support_s", ds_s);

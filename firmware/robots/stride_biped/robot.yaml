@@ -298,7 +298,7 @@ supervisor:
 # left out; everything else in the section is required.
 #   com_height_m            LIPM CoM height z_c above the ground: omega = sqrt(g / z_c). Checked
 #                           against the URDF: with the feet at the stepping limits' corners the
-#                           knees stay bent >= 0.6 rad (at most 0.514 m with this robot's limits;
+#                           knees stay bent >= 0.6 rad (at most 0.513 m with this robot's limits;
 #                           control/stance_reach.hpp)
 #   startup_blend_s         (optional, 1.0) posture hold -> walking controller blend
 #   damping_kd_Nm_s_per_rad (optional, 2.0) Damp / EStop / fall: kp 0, this kd

@@ -32,7 +32,7 @@ struct StanceReach {
 StanceReach stance_reach(const RobotModel& model, const SteppingLimitsParams& limits,
                          double com_height_m);
 
-// The highest CoM (within [low_m, high_m], to 1 mm) whose stance_reach() keeps every knee bent
+// The highest CoM (within [low_m, high_m], to 0.01 mm) whose stance_reach() keeps every knee bent
 // at least min_knee_rad; low_m when even that height does not.
 double highest_com_for_knee(const RobotModel& model, const SteppingLimitsParams& limits,
                             double min_knee_rad, double low_m, double high_m);
