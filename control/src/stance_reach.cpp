@@ -9,7 +9,11 @@ namespace stride::control {
 
 StanceReach stance_reach(const RobotModel& model, const SteppingLimitsParams& limits,
                          double com_height_m) {
-  WholeBodyReference whole_body(model);
+  // A cold start each time, so more CoM iterations than the warm-started control cycle needs.
+  WholeBodyParams params;
+  params.com_iterations = 20;
+  params.com_tolerance_m = 1e-6;
+  WholeBodyReference whole_body(model, params);
   StanceReach worst;
   worst.min_knee_rad = 1e9;
   for (const double forward : {limits.max_forward_m, -limits.max_backward_m}) {

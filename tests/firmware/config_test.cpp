@@ -231,8 +231,13 @@ INSTANTIATE_TEST_SUITE_P(
                 "control.damping_kd_Nm_s_per_rad", "must be in (0, 5] (got 50)"},
         BadCase{"a walking height that straightens the legs of the longest step",
                 "  com_height_m: 0.50\n", "  com_height_m: 0.55\n", false, "control.com_height_m",
-                "leaves a knee bent only 0.00 rad (at least 0.60 needed) with the feet at the "
+                "leaves a knee bent only 0.000 rad (at least 0.60 needed) with the feet at the "
                 "stepping limits' corner 0.25 m forward"},
+        BadCase{"stepping limits no walking height can reach",
+                "  planner: {cop_inward_shift_m: 0.02}\n",
+                "  planner: {cop_inward_shift_m: 0.02}\n  stepping_limits: {max_forward_m: 1.2}\n",
+                false, "control.com_height_m",
+                "no walking height down to 0.20 m will do: narrow control.stepping_limits"},
         BadCase{"a walking height just above what the stepping limits allow",
                 "  com_height_m: 0.50\n", "  com_height_m: 0.52\n", false, "control.com_height_m",
                 "at most 0.513 m with these stepping limits"},

@@ -11,6 +11,7 @@
 // of 1.0-1.2 s (single supports of 0.7-1.0 s, where the DCM diverges e^(omega T) = 20-80 fold per
 // step at this height) fell or faulted in 3 of 32.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 #include "supervised_run.hpp"
 
@@ -35,7 +37,8 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-// robot.yaml with the first `key: number` under the control section replaced.
+// robot.yaml with the first indented `key: number` in the file replaced (these keys appear
+// once, in the control section).
 void set_number(std::string& yaml, const std::string& key, double value) {
   const std::regex line("\n( +)" + key + ": [-0-9.e]+");
   ASSERT_TRUE(std::regex_search(yaml, line)) << key;
@@ -63,14 +66,20 @@ TEST_P(OpenGroundRandomGaits, WalkRandomCommandsWithoutFallingOrAFault) {
   set_number(yaml, "step_height_m", height_m);
   set_number(yaml, "nominal_width_m", width_m);
   set_number(yaml, "com_height_m", com_m);
+  if (HasFatalFailure()) return;
   const std::filesystem::path dir =
-      std::filesystem::path(::testing::TempDir()) / ("stride_gait_" + std::to_string(GetParam()));
+      std::filesystem::path(::testing::TempDir()) /
+      ("stride_gait_" + std::to_string(::getpid()) + "_" + std::to_string(GetParam()));
   std::filesystem::create_directories(dir);
   for (const char* f : {"robot.urdf", "sim.yaml"}) {
     std::filesystem::copy_file(std::filesystem::path(test::robots_dir()) / f, dir / f,
                                std::filesystem::copy_options::overwrite_existing);
   }
-  std::ofstream(dir / "robot.yaml") << yaml;
+  {
+    std::ofstream out(dir / "robot.yaml");
+    out << yaml;
+    ASSERT_TRUE(out.good()) << dir;
+  }
   char gait[160];
   std::snprintf(gait, sizeof gait,
                 "steps %.2f s (%.2f s double support), %.3f m high, %.3f m wide, CoM %.3f m",
@@ -119,6 +128,8 @@ TEST_P(OpenGroundRandomGaits, WalkRandomCommandsWithoutFallingOrAFault) {
   EXPECT_EQ(r.supervisor.state(), SupervisorState::kActive);
   EXPECT_GT(r.runner.simulator().truth().base_pos_m[2], 0.45);  // standing at the end
   EXPECT_GE(rep.touchdowns, 8u);                                // it walked
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, OpenGroundRandomGaits, ::testing::Range(1, 9));

@@ -137,10 +137,11 @@ const char* to_string(CorrectionOutcome outcome);
 struct CorrectionRecord {
   double t_s = 0.0;
   CorrectionOutcome outcome = CorrectionOutcome::kNoEstimate;
-  Pose2 error{};        // mean error, robot frame (x_hat^-1 . x_planned)
-  Pose2 anticipated{};  // the drift integral added to it (robot frame)
-  Pose2 applied{};      // the bounded sum (robot frame); zero unless applied
-  bool bounded = false;
+  Pose2 error{};         // mean error, robot frame (x_hat^-1 . x_planned)
+  Pose2 anticipated{};   // the drift integral added to it (robot frame)
+  Pose2 applied{};       // the sum as applied (robot frame): bounded, or halved to fit the
+                         // support and the stepping limits; zero unless applied
+  bool bounded = false;  // cut by the bound or halved by the caller
   int samples = 0;
   Pose2 world_delta{};  // dx in the controller's world (s <- dx . s); identity unless applied
   std::uint8_t step_rejection = 0;  // StepRejection of an infeasible step
@@ -150,7 +151,7 @@ struct CorrectionRecord {
 struct CorrectionStats {
   std::uint64_t decisions = 0;
   std::uint64_t applied = 0;
-  std::uint64_t bounded = 0;     // applied with the bound cutting the error
+  std::uint64_t bounded = 0;     // applied cut: by the bound, or halved by the caller
   std::uint64_t zmp_halved = 0;  // applied halved (once or more) to keep the ZMP supported
   std::uint64_t no_estimate = 0;
   std::uint64_t within_deadband = 0;
@@ -186,7 +187,8 @@ class TrajectoryCorrection {
   // touchdown in between), not bounded; kWithinDeadband below final_threshold_m and
   // final_threshold_rad. after_pair (standing after a corrective pair): what is left is taken for
   // that pair's drift and anticipated for the next, added to the last anticipation in full (an
-  // integral of gain 1, within the bound per two steps).
+  // integral of gain 1, within the bound per two steps); after a pair the caller had to halve
+  // (commit_final with bounded set), the last anticipation is kept as it was.
   CorrectionRecord decide_final(double t_s, double from_s, bool after_pair) const;
   // A final correction was applied: its anticipation is the next pair's starting point.
   void commit_final(const CorrectionRecord& record, double step_period_s);
