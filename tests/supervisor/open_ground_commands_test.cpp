@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "random_commands.hpp"
 #include "stride/control/robot_model.hpp"
 #include "supervised_run.hpp"
 
@@ -186,30 +187,7 @@ TEST_P(OpenGroundRandomCommands, TheRobotWalksThemAllWithoutFalling) {
       push_t_s, f_N * std::cos(push_rad), f_N * std::sin(push_rad));
   SupervisedRun r(test::scenario(test::gantry_yaml(kEnd_s + 5.0, 5, 0.05, push)), "walking");
   arm_and_stand(r);
-  std::string sent;
-  double t_s = kWalkStart_s;
-  while (t_s < kEnd_s) {
-    r.run_until(t_s);
-    char what[96];
-    if (uniform(0.0, 1.0) < 0.7) {
-      const WalkVelocityCommand v{uniform(-0.15, 0.25), uniform(-0.1, 0.1), uniform(-0.5, 0.5),
-                                  uniform(1.5, 4.0)};
-      std::snprintf(what, sizeof what, " %.1f s: walk (%.2f, %.2f, %.2f) for %.1f s;", t_s,
-                    v.vx_mps, v.vy_mps, v.wz_radps, v.duration_s);
-      ASSERT_TRUE(r.submit(v)) << what;
-      t_s += v.duration_s;
-    } else {
-      const auto& p = r.runner.simulator().truth().base_pos_m;
-      GoalCommand g;
-      g.world_goal = {p[0] + uniform(-1.0, 1.5), p[1] + uniform(-1.0, 1.0), uniform(-1.5, 1.5)};
-      std::snprintf(what, sizeof what, " %.1f s: goal (%.2f, %.2f, %.2f);", t_s, g.world_goal.x_m,
-                    g.world_goal.y_m, g.world_goal.yaw_rad);
-      ASSERT_TRUE(r.submit(g)) << what;
-      t_s += 5.0;
-    }
-    sent += what;
-  }
-  r.run_until(kEnd_s);
+  const std::string sent = test::send_random_commands(r, rng, kWalkStart_s, kEnd_s);
   ASSERT_TRUE(r.submit(StandCommand{}));
   r.run_to_end();
   const sim::ScenarioReport rep = r.runner.report();
