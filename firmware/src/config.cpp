@@ -209,6 +209,8 @@ SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const Ro
   s.implausible_window_s =
       r->get_or<double>("implausible_window_s", s.implausible_window_s, seconds);
   s.tilt_max_rad = r->get_or<double>("tilt_max_rad", s.tilt_max_rad, in_range(0.05, 3.14));
+  s.arm_tilt_max_rad =
+      r->get_or<double>("arm_tilt_max_rad", s.arm_tilt_max_rad, in_range(0.01, 3.14));
   s.lowered_descent_max_mps = r->get_or<double>("lowered_descent_max_mps",
                                                 s.lowered_descent_max_mps, above_up_to(0.0, 10.0));
   s.command_timeout_s = r->get_or<double>("command_timeout_s", s.command_timeout_s, seconds);

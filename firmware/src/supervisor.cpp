@@ -713,11 +713,15 @@ bool Supervisor::check_arming(const hal::RobotState& st, Finding& f) const {
   }
   f.joint = -1;
   if (config_.imu) {
+    // The ramp to standing moves joint by joint and does not balance: from a robot folded on
+    // open ground it tips the robot over. Hanging in the gantry or held upright, the pelvis is
+    // level.
     const double tilt = tilt_rad(st);
-    if (tilt > s.tilt_max_rad) {
+    const double limit = std::min(s.tilt_max_rad, s.arm_tilt_max_rad);
+    if (tilt > limit) {
       f.issue = Issue::kTilt;
       f.value = tilt;
-      f.limit = s.tilt_max_rad;
+      f.limit = limit;
       return true;
     }
   }

@@ -884,5 +884,40 @@ std::vector<WalkingPushCase> walking_push_cases() {
 INSTANTIATE_TEST_SUITE_P(Phases, OpenGroundWalkingPushRecovered,
                          ::testing::ValuesIn(walking_push_cases()));
 
+// Arming a robot folded on open ground is refused, naming the tilt: the ramp to standing goes
+// joint by joint and does not balance. Measured before the refusal: damped mid-walk at 6 random
+// moments, folded onto its feet (pelvis 0.33-0.36 m, tilted 0.45-0.7 rad), then re-armed: the
+// ramp tipped it over every time (the tilt fault 0.4-1.6 s into the ramp, then a fall). Refused,
+// it stays damped with no fault, and a re-arm from the gantry (level pelvis) still works
+// (SupervisorLockstep.ReArmAfterAFaultRampsToThePostureAgain, the HIL drills). Folded after a
+// walking damp the robot later tips forward onto the ground by itself, armed or not (pelvis
+// 0.33 -> 0.23 m, about 6 s after the damp): lowered, not dropped.
+TEST(OpenGroundReArm, AFoldedRobotIsNotArmed) {
+  SupervisedRun r(test::scenario(open_ground(16.0)), "walking");
+  arm_and_stand(r);
+  r.run_until(5.5);
+  ASSERT_TRUE(r.submit(WalkVelocityCommand{0.1, 0.0, 0.0, 4.0}));
+  r.run_until(7.0);
+  ASSERT_TRUE(r.submit(DampCommand{}));
+  r.run_until(12.0);
+  ASSERT_EQ(r.supervisor.state(), SupervisorState::kDamping);
+  const sim::GroundTruthSample folded = r.runner.simulator().truth();
+  ASSERT_TRUE(r.submit(ArmCommand{}));
+  r.run_until(13.0);
+  EXPECT_EQ(r.supervisor.counters().arms_refused, 1u);
+  ASSERT_FALSE(r.supervisor.arm_refusals().empty());
+  const Finding& why = r.supervisor.arm_refusals().back();
+  EXPECT_EQ(why.issue, Issue::kTilt);
+  EXPECT_NEAR(why.limit, r.robot.supervisor.arm_tilt_max_rad, 1e-12);
+  EXPECT_GT(why.value, why.limit);
+  std::printf("folded: pelvis %.3f m; arming refused: %s\n", folded.base_pos_m[2],
+              describe(why, r.robot).c_str());
+  EXPECT_EQ(r.supervisor.counters().arms_completed, 1u);
+  r.run_to_end();
+  EXPECT_EQ(r.supervisor.state(), SupervisorState::kDamping);
+  EXPECT_TRUE(r.supervisor.fault_history().empty());
+  EXPECT_LE(max_descent(r, "re-arm refused"), 1.0);
+}
+
 }  // namespace
 }  // namespace stride::firmware

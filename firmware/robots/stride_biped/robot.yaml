@@ -41,6 +41,8 @@
 #                         limit_violation_cycles [2] cycles over a position/speed/torque limit;
 #                         temperature_max_C [80]; implausible_replies_max [3] rejected replies of
 #                         one drive within implausible_window_s [1]: fault; tilt_max_rad [0.8];
+#                         arm_tilt_max_rad [0.3] arming refused beyond this pelvis tilt (the ramp
+#                         does not balance: re-arm a robot folded on open ground from the gantry);
 #                         lowered_descent_max_mps [1] in (0, 10]: a robot let down whose pelvis
 #                         descends faster (the IMU's estimate) is reported dropped, not lowered;
 #                         command_timeout_s [0.5] open-ended walk_velocity not renewed: stand;
@@ -259,6 +261,7 @@ supervisor:
   implausible_replies_max: 3
   implausible_window_s: 1.0
   tilt_max_rad: 0.8
+  arm_tilt_max_rad: 0.3
   lowered_descent_max_mps: 1.0
   command_timeout_s: 0.5
   still_velocity_radps: 0.1

@@ -208,6 +208,7 @@ supervisor:
   implausible_replies_max: 3
   implausible_window_s: 1.0
   tilt_max_rad: 0.8
+  arm_tilt_max_rad: 0.3
   command_timeout_s: 0.5
   still_velocity_radps: 0.1
   still_time_s: 0.3

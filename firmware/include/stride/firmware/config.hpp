@@ -121,6 +121,9 @@ struct SupervisorSettings {
   std::uint32_t implausible_replies_max = 3;  // rejected replies of one drive within the window
   double implausible_window_s = 1.0;
   double tilt_max_rad = 0.8;  // pelvis tilt (IMU) beyond this: fall
+  // Arming refused beyond this tilt: the ramp to standing is joint by joint, and from a robot
+  // folded on open ground (after a damp, 0.45-0.7 rad) it tipped the robot over every time.
+  double arm_tilt_max_rad = 0.3;
   // A robot let down whose pelvis descends faster than this (IMU estimate) was dropped, not
   // lowered: reported, as issue 5 measures a lowering.
   double lowered_descent_max_mps = 1.0;
