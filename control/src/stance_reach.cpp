@@ -1,7 +1,6 @@
 #include "stride/control/stance_reach.hpp"
 
-#include <algorithm>
-#include <array>
+#include <cmath>
 
 #include "stride/control/whole_body_reference.hpp"
 
@@ -41,9 +40,10 @@ StanceReach stance_reach(const RobotModel& model, const SteppingLimitsParams& li
   return worst;
 }
 
-double highest_com_for_knee(const RobotModel& model, const SteppingLimitsParams& limits,
-                            double min_knee_rad, double low_m, double high_m) {
-  if (stance_reach(model, limits, low_m).min_knee_rad < min_knee_rad) return low_m;
+std::optional<double> highest_com_for_knee(const RobotModel& model,
+                                           const SteppingLimitsParams& limits, double min_knee_rad,
+                                           double low_m, double high_m) {
+  if (stance_reach(model, limits, low_m).min_knee_rad < min_knee_rad) return std::nullopt;
   if (stance_reach(model, limits, high_m).min_knee_rad >= min_knee_rad) return high_m;
   // The knee straightens monotonically as the CoM rises.
   while (high_m - low_m > 1e-5) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -254,31 +255,21 @@ SupervisorSettings parse_supervisor(const std::optional<YamlReader>& r, const Ro
 // faults (4 of 32), 0.54 m puts the longest step out of reach in double support.
 constexpr double kMinKneeAtSteppingLimits_rad = 0.6;
 
-std::string urdf_legs_message(const char* what) {
-  return std::string("the walking controller cannot set up its legs from the URDF: ") + what;
-}
-
-bool stance_ok(const control::RobotModel& model, const control::WalkingControllerParams& w,
-               double com_height_m) {
-  return control::stance_reach(model, w.limits, com_height_m).min_knee_rad >=
-         kMinKneeAtSteppingLimits_rad;
-}
-
 void check_walking_height(const control::RobotModel& model, const ControlConfig& control,
                           const YamlReader& root) {
   const control::WalkingControllerParams& w = control.walking;
   constexpr double kLowest_m = 0.2;  // the lowest com_height_m parsing accepts
   control::StanceReach reach;
-  double highest = kLowest_m;
-  bool some_height_will_do = false;
+  std::optional<double> highest;
   try {
     reach = control::stance_reach(model, w.limits, w.com_height_m);
     if (reach.min_knee_rad >= kMinKneeAtSteppingLimits_rad) return;
     highest = control::highest_com_for_knee(model, w.limits, kMinKneeAtSteppingLimits_rad,
                                             kLowest_m, w.com_height_m);
-    some_height_will_do = stance_ok(model, w, highest);
   } catch (const std::exception& e) {  // the legs' joints and frames, as the controller needs them
-    throw root.error("urdf", urdf_legs_message(e.what()));
+    throw root.error("urdf", std::string("the walking controller cannot set up its legs from the "
+                                         "URDF: ") +
+                                 e.what());
   }
   char msg[480];
   const int n = std::snprintf(
@@ -289,10 +280,10 @@ void check_walking_height(const control::RobotModel& model, const ControlConfig&
       w.com_height_m, reach.min_knee_rad, kMinKneeAtSteppingLimits_rad, std::abs(reach.forward_m),
       reach.forward_m >= 0.0 ? "forward" : "back", reach.width_m);
   const std::size_t used = n > 0 ? std::min(static_cast<std::size_t>(n), sizeof msg - 1) : 0;
-  if (some_height_will_do) {
+  if (highest) {
     std::snprintf(msg + used, sizeof msg - used,
                   "at most %.3f m with these stepping limits, or narrow control.stepping_limits",
-                  std::floor(highest * 1e3) / 1e3);
+                  std::floor(*highest * 1e3) / 1e3);
   } else {
     std::snprintf(msg + used, sizeof msg - used,
                   "no walking height down to %.2f m will do: narrow control.stepping_limits",

@@ -4,6 +4,8 @@
 // (tests/firmware/config_test.cpp).
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "stride/control/robot_model.hpp"
 #include "stride/control/stance_reach.hpp"
 
@@ -38,14 +40,16 @@ TEST(StanceReach, TheKneeStraightensAsTheWalkingHeightRises) {
 TEST(StanceReach, HighestComForAKneeBend) {
   const RobotModel model = load();
   const SteppingLimitsParams limits;
-  const double z = highest_com_for_knee(model, limits, 0.6, 0.2, 0.6);
+  const std::optional<double> found = highest_com_for_knee(model, limits, 0.6, 0.2, 0.6);
+  ASSERT_TRUE(found.has_value());
+  const double z = *found;
   EXPECT_GT(z, 0.45);
   EXPECT_LT(z, 0.55);
   EXPECT_GE(stance_reach(model, limits, z).min_knee_rad, 0.6);
   EXPECT_LT(stance_reach(model, limits, z + 0.002).min_knee_rad, 0.6);
   // Bounds: already bent enough at the top, not even at the bottom.
   EXPECT_EQ(highest_com_for_knee(model, limits, 0.6, 0.2, 0.4), 0.4);
-  EXPECT_EQ(highest_com_for_knee(model, limits, 3.0, 0.3, 0.5), 0.3);
+  EXPECT_FALSE(highest_com_for_knee(model, limits, 3.0, 0.3, 0.5).has_value());
 }
 
 }  // namespace

@@ -17,6 +17,8 @@
 // bend of both legs over the corners (0 where a sole is out of reach), and at which corner.
 #pragma once
 
+#include <optional>
+
 #include "stride/control/robot_model.hpp"
 #include "stride/control/stepping_limits.hpp"
 
@@ -33,8 +35,9 @@ StanceReach stance_reach(const RobotModel& model, const SteppingLimitsParams& li
                          double com_height_m);
 
 // The highest CoM (within [low_m, high_m], to 0.01 mm) whose stance_reach() keeps every knee bent
-// at least min_knee_rad; low_m when even that height does not.
-double highest_com_for_knee(const RobotModel& model, const SteppingLimitsParams& limits,
-                            double min_knee_rad, double low_m, double high_m);
+// at least min_knee_rad; none when even low_m does not.
+std::optional<double> highest_com_for_knee(const RobotModel& model,
+                                           const SteppingLimitsParams& limits, double min_knee_rad,
+                                           double low_m, double high_m);
 
 }  // namespace stride::control
